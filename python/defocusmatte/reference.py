@@ -1,0 +1,186 @@
+"""Plain NumPy/SciPy transcription of the defocus model: the oracle for tests.
+
+Nothing here is fast and nothing here is used by the product; the C++ core
+(`defocusmatte._core`) must agree with it.  Conventions (NOTES §1):
+
+* A rig is a list of sensors ``(fg_radius, bg_radius, weight)``: ``fg_radius``
+  blurs the foreground plane (the paper's ``h``), ``bg_radius`` the background
+  plane (``g``).  The default three-sensor rig is
+  ``[(0, 0, 0.25), (0, rb, 1), (rf, 0, 1)]`` -- pinhole, foreground-focused,
+  background-focused.
+* The composite of a sensor is Eq. 5:
+  ``C = (alpha F) (x) h + (1 - alpha (x) h) (B (x) g)``.
+* Residual rows are ``e_s = weight_s * (C_s - I_s)`` and the cost is
+  ``Q = 1/2 sum |e|^2``; the gradient is ``J^T e``.
+* Convolution extends edge values (paper §5.1); its adjoint is the
+  zero-extended ("full") convolution folded back onto the border pixels.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy import ndimage, signal
+
+__all__ = [
+    "disk_kernel",
+    "convolve",
+    "convolve_adjoint",
+    "three_sensor_rig",
+    "composite",
+    "residuals",
+    "cost",
+    "gradient",
+    "jacobian_times",
+    "jacobian_transpose_times",
+    "psf_radius",
+]
+
+
+def psf_radius(focal_mm, fnumber, pixel_um, focus_depth_m, object_depth_m):
+    """Eq. 2: the circle-of-confusion radius in pixels."""
+    f = focal_mm * 1e-3
+    sigma = pixel_um * 1e-6
+    zf = focus_depth_m
+    zr = object_depth_m
+    return f / (2.0 * sigma * fnumber) * abs(zr * (zf - f) / (zf * (zr - f)) - 1.0)
+
+
+def _strip_area(r, t):
+    """Area of the disk of radius r between heights 0 and t (0 <= t <= r)."""
+    t = min(t, r)
+    return t * math.sqrt(max(r * r - t * t, 0.0)) + r * r * math.asin(t / r)
+
+
+def disk_kernel(r):
+    """The normalised, anti-aliased disk of radius r as a dense (2R+1)^2 array.
+
+    Row dy holds exactly the disk's area inside the strip [dy-1/2, dy+1/2];
+    within the row that mass is spread as a run of constant weight with one
+    fractional pixel at each end (half-width = the chord at the strip's inner
+    edge).  An impulse for r < 0.5; continuous in r.
+    """
+    r = float(r)
+    if r < 0.5:
+        return np.ones((1, 1), np.float64)
+    R = math.ceil(r + 0.5) - 1
+    k = np.zeros((2 * R + 1, 2 * R + 1), np.float64)
+    dx = np.arange(-R, R + 1)
+    for dy in range(-R, R + 1):
+        t_in = max(abs(dy) - 0.5, 0.0)
+        if t_in >= r:
+            continue
+        if dy == 0:
+            mass = 2.0 * _strip_area(r, 0.5)
+        else:
+            mass = _strip_area(r, abs(dy) + 0.5) - _strip_area(r, abs(dy) - 0.5)
+        hw = math.sqrt(r * r - t_in * t_in)
+        profile = np.clip(hw - np.abs(dx) + 0.5, 0.0, 1.0)
+        k[dy + R] = mass * profile / profile.sum()
+    return k / k.sum()
+
+
+def convolve(image, r):
+    """image (x) disk(r) with edge extension; image is HxW or HxWxC."""
+    k = disk_kernel(r)
+    if k.shape == (1, 1):
+        return np.array(image, np.float64)
+    image = np.asarray(image, np.float64)
+    if image.ndim == 2:
+        return ndimage.correlate(image, k, mode="nearest")
+    return np.stack([ndimage.correlate(image[..., c], k, mode="nearest")
+                     for c in range(image.shape[2])], axis=-1)
+
+
+def _adjoint_2d(w, k):
+    H, W = w.shape
+    R = k.shape[0] // 2
+    full = signal.convolve2d(w, k, mode="full")  # rows -R..H+R-1
+    ys = np.clip(np.arange(-R, H + R), 0, H - 1)
+    xs = np.clip(np.arange(-R, W + R), 0, W - 1)
+    out = np.zeros((H, W), np.float64)
+    np.add.at(out, (ys[:, None], xs[None, :]), full)
+    return out
+
+
+def convolve_adjoint(image, r):
+    """The exact adjoint of `convolve` (differs from it near the border)."""
+    k = disk_kernel(r)
+    image = np.asarray(image, np.float64)
+    if k.shape == (1, 1):
+        return image.copy()
+    if image.ndim == 2:
+        return _adjoint_2d(image, k)
+    return np.stack([_adjoint_2d(image[..., c], k)
+                     for c in range(image.shape[2])], axis=-1)
+
+
+def three_sensor_rig(rf, rb, pinhole_weight=0.25):
+    """The paper's rig: pinhole, foreground-focused, background-focused."""
+    return [(0.0, 0.0, pinhole_weight), (0.0, float(rb), 1.0), (float(rf), 0.0, 1.0)]
+
+
+def composite(alpha, fg, bg, rig):
+    """Eq. 5 for every sensor of the rig; returns a list of HxWxC arrays."""
+    alpha = np.asarray(alpha, np.float64)
+    fg = np.asarray(fg, np.float64)
+    bg = np.asarray(bg, np.float64)
+    out = []
+    for rh, rg, _ in rig:
+        a_h = convolve(alpha, rh)
+        p_h = convolve(alpha[..., None] * fg, rh)
+        b_g = convolve(bg, rg)
+        out.append(p_h + (1.0 - a_h)[..., None] * b_g)
+    return out
+
+
+def residuals(alpha, fg, bg, images, rig):
+    """Weighted residual rows e_s = w_s (C_s - I_s)."""
+    comps = composite(alpha, fg, bg, rig)
+    return [w * (c - np.asarray(i, np.float64)) for c, i, (_, _, w) in zip(comps, images, rig)]
+
+
+def cost(alpha, fg, bg, images, rig):
+    """Q = 1/2 sum of squared weighted residuals."""
+    return 0.5 * sum(float(np.sum(e * e)) for e in residuals(alpha, fg, bg, images, rig))
+
+
+def jacobian_times(alpha, fg, bg, rig, d_alpha, d_fg, d_bg):
+    """J v: the change of every weighted residual for a step (d_alpha, d_fg, d_bg)."""
+    alpha = np.asarray(alpha, np.float64)
+    fg = np.asarray(fg, np.float64)
+    bg = np.asarray(bg, np.float64)
+    out = []
+    for rh, rg, w in rig:
+        a_h = convolve(alpha, rh)
+        b_g = convolve(bg, rg)
+        dp = convolve(d_alpha[..., None] * fg + alpha[..., None] * d_fg, rh)
+        da = convolve(d_alpha, rh)
+        db = convolve(d_bg, rg)
+        out.append(w * (dp - da[..., None] * b_g + (1.0 - a_h)[..., None] * db))
+    return out
+
+
+def jacobian_transpose_times(alpha, fg, bg, rig, ys):
+    """J^T y for one array y_s per sensor; returns (g_alpha, g_fg, g_bg)."""
+    alpha = np.asarray(alpha, np.float64)
+    fg = np.asarray(fg, np.float64)
+    bg = np.asarray(bg, np.float64)
+    g_a = np.zeros_like(alpha)
+    g_f = np.zeros_like(fg)
+    g_b = np.zeros_like(bg)
+    for (rh, rg, w), y in zip(rig, ys):
+        y = w * np.asarray(y, np.float64)
+        a_h = convolve(alpha, rh)
+        b_g = convolve(bg, rg)
+        t_f = convolve_adjoint(y, rh)
+        t_a = convolve_adjoint(np.sum(y * b_g, axis=-1), rh)
+        g_f += alpha[..., None] * t_f
+        g_a += np.sum(fg * t_f, axis=-1) - t_a
+        g_b += convolve_adjoint(y * (1.0 - a_h)[..., None], rg)
+    return g_a, g_f, g_b
+
+
+def gradient(alpha, fg, bg, images, rig):
+    """The gradient of Q: J^T e (Eqs. 18-23)."""
+    return jacobian_transpose_times(alpha, fg, bg, rig, residuals(alpha, fg, bg, images, rig))
