@@ -1,0 +1,51 @@
+cmake_minimum_required(VERSION 3.18)
+project(defocusmatte LANGUAGES CXX VERSION 0.1.0)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
+
+find_package(OpenMP REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(Ceres REQUIRED)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc)
+find_package(OpenImageIO REQUIRED)
+
+# Layered core: core (model) <- solver (Ceres) ; io (files) ; cli and bindings on top.
+add_library(dm_core STATIC
+  cpp/core/parallel.cc cpp/core/disk.cc cpp/core/convolve.cc cpp/core/camera.cc
+  cpp/core/model.cc)
+target_include_directories(dm_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cpp)
+target_link_libraries(dm_core PUBLIC OpenMP::OpenMP_CXX)
+
+file(GLOB DM_SOLVER_SOURCES CONFIGURE_DEPENDS cpp/solver/*.cc)
+add_library(dm_solver STATIC ${DM_SOLVER_SOURCES} cpp/core/parallel.cc)
+target_link_libraries(dm_solver PUBLIC dm_core Ceres::ceres Eigen3::Eigen ${OpenCV_LIBS})
+target_include_directories(dm_solver PUBLIC ${OpenCV_INCLUDE_DIRS})
+
+file(GLOB DM_IO_SOURCES CONFIGURE_DEPENDS cpp/io/*.cc)
+add_library(dm_io STATIC ${DM_IO_SOURCES})
+target_link_libraries(dm_io PUBLIC dm_core OpenImageIO::OpenImageIO)
+
+file(GLOB DM_CLI_SOURCES CONFIGURE_DEPENDS cpp/cli/*.cc)
+add_executable(defocusmatte-cli ${DM_CLI_SOURCES})
+target_link_libraries(defocusmatte-cli PRIVATE dm_solver dm_io)
+
+if(SKBUILD)
+  set(PYBIND11_FINDPYTHON ON)
+  find_package(Python REQUIRED COMPONENTS Interpreter Development.Module)
+  find_package(pybind11 CONFIG REQUIRED)
+  file(GLOB DM_BINDING_SOURCES CONFIGURE_DEPENDS cpp/bindings/*.cc)
+  pybind11_add_module(_core ${DM_BINDING_SOURCES})
+  target_link_libraries(_core PRIVATE dm_solver dm_io)
+  install(TARGETS _core DESTINATION defocusmatte)
+  if(NOT SKBUILD_STATE STREQUAL "editable")
+    install(TARGETS defocusmatte-cli DESTINATION ${SKBUILD_SCRIPTS_DIR})
+  endif()
+else()
+  install(TARGETS defocusmatte-cli DESTINATION bin)
+endif()

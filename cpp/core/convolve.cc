@@ -1,0 +1,148 @@
+#include "core/convolve.h"
+
+#include <algorithm>
+#include <cstring>
+#include <vector>
+
+#include "core/check.h"
+#include "core/parallel.h"
+
+#if defined(__GNUC__) && defined(__x86_64__) && !defined(__clang__)
+#define DM_MULTIVERSION __attribute__((target_clones("arch=haswell", "default")))
+#else
+#define DM_MULTIVERSION
+#endif
+
+namespace dm {
+namespace {
+
+// box[a][j] = sum_{|d| <= a} row[j + d * stride], built incrementally.
+DM_MULTIVERSION void BoxSums(const float* padded, int n, int stride, int pad, int max_a,
+                             float* box) {
+  const float* centre = padded + static_cast<size_t>(pad) * stride;
+  std::memcpy(box, centre, sizeof(float) * n);
+  for (int a = 1; a <= max_a; ++a) {
+    const float* prev = box + static_cast<size_t>(a - 1) * n;
+    float* cur = box + static_cast<size_t>(a) * n;
+    const float* left = centre - static_cast<size_t>(a) * stride;
+    const float* right = centre + static_cast<size_t>(a) * stride;
+    for (int j = 0; j < n; ++j) cur[j] = prev[j] + left[j] + right[j];
+  }
+}
+
+// out += w_inner * inner + w_outer * outer (inner may be null: S_-1 = 0).
+DM_MULTIVERSION void AddRow(const float* inner, float w_inner, const float* outer, float w_outer,
+                            int n, float* out) {
+  if (inner == nullptr) {
+    for (int j = 0; j < n; ++j) out[j] += w_outer * outer[j];
+  } else {
+    for (int j = 0; j < n; ++j) out[j] += w_inner * inner[j] + w_outer * outer[j];
+  }
+}
+
+// Filters output rows [y_begin, y_end) of an image whose output domain is the
+// input domain grown by `margin` pixels on every side.  With zero_border the
+// input is extended by zeros, otherwise by its edge values.
+void FilterBlock(ConstImageView in, const DiskKernel& k, bool zero_border, int margin,
+                 ImageView out, int y_begin, int y_end) {
+  const int C = in.channels, H = in.height, W = in.width;
+  const int R = k.extent;
+  const int pad = R + 1;  // S_(a+1) reaches a + 1 <= R + 1 pixels out
+  const int out_w = out.width;
+  const int n = out_w * C;
+  const int max_a = std::max(k.MaxFull() + 1, 0);
+  std::vector<float> padded(static_cast<size_t>(out_w + 2 * pad) * C);
+  std::vector<float> box(static_cast<size_t>(max_a + 1) * n);
+  std::fill(out.data + static_cast<size_t>(y_begin) * n, out.data + static_cast<size_t>(y_end) * n, 0.0f);
+
+  for (int yi = y_begin - margin - R; yi < y_end - margin + R; ++yi) {
+    if (zero_border && (yi < 0 || yi >= H)) continue;
+    const float* src = in.data + static_cast<size_t>(std::clamp(yi, 0, H - 1)) * W * C;
+    for (int jx = 0; jx < out_w + 2 * pad; ++jx) {
+      const int x = jx - pad - margin;
+      float* dst = padded.data() + static_cast<size_t>(jx) * C;
+      if (zero_border && (x < 0 || x >= W)) {
+        for (int c = 0; c < C; ++c) dst[c] = 0.0f;
+      } else {
+        const float* p = src + static_cast<size_t>(std::clamp(x, 0, W - 1)) * C;
+        for (int c = 0; c < C; ++c) dst[c] = p[c];
+      }
+    }
+    BoxSums(padded.data(), n, C, pad, max_a, box.data());
+    for (int dy = 0; dy <= R; ++dy) {
+      const DiskKernel::Row& row = k.rows[dy];
+      if (row.w_inner == 0.0f && row.w_outer == 0.0f) continue;
+      const float* inner = row.full >= 0 ? box.data() + static_cast<size_t>(row.full) * n : nullptr;
+      const float* outer = box.data() + static_cast<size_t>(row.full + 1) * n;
+      const int targets[2] = {yi - dy + margin, yi + dy + margin};
+      for (int t = 0; t < (dy == 0 ? 1 : 2); ++t) {
+        const int yo = targets[t];
+        if (yo < y_begin || yo >= y_end) continue;
+        AddRow(inner, row.w_inner, outer, row.w_outer, n, out.data + static_cast<size_t>(yo) * n);
+      }
+    }
+  }
+}
+
+void CheckShapes(ConstImageView in, ImageView out) {
+  DM_CHECK(in.data != nullptr && out.data != nullptr, "image data must not be null");
+  DM_CHECK(in.height > 0 && in.width > 0 && in.channels > 0, "image must not be empty");
+  DM_CHECK(in.height == out.height && in.width == out.width && in.channels == out.channels,
+           "input and output images must have the same shape");
+}
+
+void FilterParallel(ConstImageView in, const DiskKernel& k, bool zero_border, int margin,
+                    ImageView out, int num_threads) {
+  const int threads = std::min(ResolveThreads(num_threads), out.height);
+#pragma omp parallel for num_threads(threads) schedule(static, 1)
+  for (int t = 0; t < threads; ++t) {
+    FilterBlock(in, k, zero_border, margin, out, SplitStart(out.height, threads, t),
+                SplitStart(out.height, threads, t + 1));
+  }
+}
+
+}  // namespace
+
+void DiskFilter(ConstImageView in, const DiskKernel& kernel, ImageView out, int num_threads) {
+  CheckShapes(in, out);
+  if (kernel.IsIdentity()) {
+    std::memcpy(out.data, in.data, sizeof(float) * in.size());
+    return;
+  }
+  FilterParallel(in, kernel, /*zero_border=*/false, /*margin=*/0, out, num_threads);
+}
+
+void DiskFilterAdjoint(ConstImageView in, const DiskKernel& kernel, ImageView out,
+                       int num_threads) {
+  CheckShapes(in, out);
+  if (kernel.IsIdentity()) {
+    std::memcpy(out.data, in.data, sizeof(float) * in.size());
+    return;
+  }
+  const int R = kernel.extent, H = in.height, W = in.width, C = in.channels;
+  const int EH = H + 2 * R, EW = W + 2 * R;
+  thread_local std::vector<float> ext_storage;  // reused: large, and page faults are slow
+  ext_storage.resize(static_cast<size_t>(EH) * EW * C);
+  const float* ext = ext_storage.data();  // (thread_local names differ inside the workers)
+  FilterParallel(in, kernel, /*zero_border=*/true, /*margin=*/R,
+                 ImageView{ext_storage.data(), EH, EW, C}, num_threads);
+  // Fold: every extended pixel goes to the input pixel its clamped index names.
+  const int threads = std::min(ResolveThreads(num_threads), H);
+#pragma omp parallel for num_threads(threads) schedule(static)
+  for (int y = 0; y < H; ++y) {
+    const int row_begin = y == 0 ? 0 : y + R;
+    const int row_end = y == H - 1 ? EH : y + R + 1;
+    float* dst = out.data + static_cast<size_t>(y) * W * C;
+    std::fill(dst, dst + static_cast<size_t>(W) * C, 0.0f);
+    for (int Y = row_begin; Y < row_end; ++Y) {
+      const float* src = ext + static_cast<size_t>(Y) * EW * C;
+      for (int j = 0; j < W * C; ++j) dst[j] += src[R * C + j];
+      for (int X = 0; X < R; ++X)
+        for (int c = 0; c < C; ++c) dst[c] += src[X * C + c];
+      for (int X = W + R; X < EW; ++X)
+        for (int c = 0; c < C; ++c) dst[(W - 1) * C + c] += src[X * C + c];
+    }
+  }
+}
+
+}  // namespace dm

@@ -1,0 +1,204 @@
+#include "core/model.h"
+
+#include <cmath>
+#include <cstring>
+
+#include "core/check.h"
+#include "core/convolve.h"
+#include "core/parallel.h"
+
+namespace dm {
+namespace {
+
+double KernelKey(double r) { return r < 0.5 ? 0.0 : r; }
+
+}  // namespace
+
+int CompositeModel::FindOrAdd(std::vector<Blur>* blurs, double radius) {
+  for (size_t i = 0; i < blurs->size(); ++i)
+    if (KernelKey((*blurs)[i].kernel.radius) == KernelKey(radius)) return static_cast<int>(i);
+  blurs->push_back(Blur{DiskKernel::Make(radius), {}});
+  return static_cast<int>(blurs->size()) - 1;
+}
+
+CompositeModel::CompositeModel(const Rig& rig, int height, int width, int channels,
+                               int num_threads)
+    : rig_(rig), height_(height), width_(width), channels_(channels),
+      threads_(ResolveThreads(num_threads)) {
+  rig_.Check();
+  DM_CHECK(height > 0 && width > 0, "image size must be positive, got " << height << "x" << width);
+  DM_CHECK(channels > 0 && channels <= 64, "channel count must be in [1, 64], got " << channels);
+  for (const Sensor& s : rig_.sensors) {
+    fg_index_.push_back(FindOrAdd(&fg_blurs_, s.fg_radius));
+    bg_index_.push_back(FindOrAdd(&bg_blurs_, s.bg_radius));
+  }
+}
+
+void CompositeModel::SetScene(const float* alpha, const float* fg, const float* bg) {
+  const size_t n = pixels(), C = channels_, P = C + 1;
+  alpha_.assign(alpha, alpha + n);
+  fg_.assign(fg, fg + n * C);
+  bg_.assign(bg, bg + n * C);
+  std::vector<float>& packed = packed_;
+  packed.resize(n * P);
+#pragma omp parallel for num_threads(threads_) schedule(static)
+  for (long long i = 0; i < static_cast<long long>(n); ++i) {
+    for (size_t c = 0; c < C; ++c) packed[i * P + c] = alpha[i] * fg[i * C + c];
+    packed[i * P + C] = alpha[i];
+  }
+  for (Blur& blur : fg_blurs_) {
+    blur.filtered.resize(n * P);
+    DiskFilter(ConstImageView(packed.data(), height_, width_, P), blur.kernel,
+               ImageView{blur.filtered.data(), height_, width_, static_cast<int>(P)}, threads_);
+  }
+  for (Blur& blur : bg_blurs_) {
+    blur.filtered.resize(n * C);
+    DiskFilter(ConstImageView(bg, height_, width_, C), blur.kernel,
+               ImageView{blur.filtered.data(), height_, width_, channels_}, threads_);
+  }
+}
+
+void CompositeModel::Composite(int sensor, float* out) const {
+  DM_CHECK(sensor >= 0 && sensor < num_sensors(), "sensor index out of range");
+  DM_CHECK(!alpha_.empty(), "SetScene must be called first");
+  const size_t n = pixels(), C = channels_, P = C + 1;
+  const float* ph = fg_blurs_[fg_index_[sensor]].filtered.data();
+  const float* bgf = bg_blurs_[bg_index_[sensor]].filtered.data();
+#pragma omp parallel for num_threads(threads_) schedule(static)
+  for (long long i = 0; i < static_cast<long long>(n); ++i) {
+    const float coverage = ph[i * P + C];
+    for (size_t c = 0; c < C; ++c)
+      out[i * C + c] = ph[i * P + c] + (1.0f - coverage) * bgf[i * C + c];
+  }
+}
+
+double CompositeModel::Residuals(const float* const* images, float* const* residuals) const {
+  DM_CHECK(!alpha_.empty(), "SetScene must be called first");
+  const size_t n = pixels(), C = channels_, P = C + 1;
+  double total = 0.0;
+  for (int s = 0; s < num_sensors(); ++s) {
+    const float w = static_cast<float>(rig_.sensors[s].weight);
+    const float* ph = fg_blurs_[fg_index_[s]].filtered.data();
+    const float* bgf = bg_blurs_[bg_index_[s]].filtered.data();
+    const float* image = images[s];
+    float* res = residuals ? residuals[s] : nullptr;
+    double sum = 0.0;
+#pragma omp parallel for num_threads(threads_) schedule(static) reduction(+ : sum)
+    for (long long i = 0; i < static_cast<long long>(n); ++i) {
+      const float coverage = ph[i * P + C];
+      for (size_t c = 0; c < C; ++c) {
+        const float e = w * (ph[i * P + c] + (1.0f - coverage) * bgf[i * C + c] - image[i * C + c]);
+        if (res) res[i * C + c] = e;
+        sum += static_cast<double>(e) * e;
+      }
+    }
+    total += sum;
+  }
+  return 0.5 * total;
+}
+
+void CompositeModel::JacobianTimes(const float* d_alpha, const float* d_fg, const float* d_bg,
+                                   float* const* out) const {
+  DM_CHECK(!alpha_.empty(), "SetScene must be called first");
+  const size_t n = pixels(), C = channels_, P = C + 1;
+  // d(alpha F) and d(alpha), packed, then filtered once per distinct kernel.
+  std::vector<float>& packed = packed_;
+  packed.resize(n * P);
+#pragma omp parallel for num_threads(threads_) schedule(static)
+  for (long long i = 0; i < static_cast<long long>(n); ++i) {
+    for (size_t c = 0; c < C; ++c)
+      packed[i * P + c] = d_alpha[i] * fg_[i * C + c] + alpha_[i] * d_fg[i * C + c];
+    packed[i * P + C] = d_alpha[i];
+  }
+  std::vector<std::vector<float>>& dp = work_h_;
+  std::vector<std::vector<float>>& db = work_g_;
+  dp.resize(fg_blurs_.size());
+  db.resize(bg_blurs_.size());
+  for (size_t k = 0; k < fg_blurs_.size(); ++k) {
+    dp[k].resize(n * P);
+    DiskFilter(ConstImageView(packed.data(), height_, width_, P), fg_blurs_[k].kernel,
+               ImageView{dp[k].data(), height_, width_, static_cast<int>(P)}, threads_);
+  }
+  for (size_t k = 0; k < bg_blurs_.size(); ++k) {
+    db[k].resize(n * C);
+    DiskFilter(ConstImageView(d_bg, height_, width_, C), bg_blurs_[k].kernel,
+               ImageView{db[k].data(), height_, width_, channels_}, threads_);
+  }
+  for (int s = 0; s < num_sensors(); ++s) {
+    const float w = static_cast<float>(rig_.sensors[s].weight);
+    const float* ph = fg_blurs_[fg_index_[s]].filtered.data();
+    const float* bgf = bg_blurs_[bg_index_[s]].filtered.data();
+    const float* dps = dp[fg_index_[s]].data();
+    const float* dbs = db[bg_index_[s]].data();
+    float* o = out[s];
+#pragma omp parallel for num_threads(threads_) schedule(static)
+    for (long long i = 0; i < static_cast<long long>(n); ++i) {
+      const float coverage = ph[i * P + C], d_coverage = dps[i * P + C];
+      for (size_t c = 0; c < C; ++c)
+        o[i * C + c] = w * (dps[i * P + c] - d_coverage * bgf[i * C + c] +
+                            (1.0f - coverage) * dbs[i * C + c]);
+    }
+  }
+}
+
+void CompositeModel::JacobianTransposeTimes(const float* const* y, float* g_alpha, float* g_fg,
+                                            float* g_bg) const {
+  DM_CHECK(!alpha_.empty(), "SetScene must be called first");
+  const size_t n = pixels(), C = channels_, P = C + 1;
+  // Gather, per distinct kernel, what its adjoint is applied to:
+  //   h: [sum_s w_s y_s, sum_s w_s <y_s, B (x) g_s>]     g: sum_s w_s y_s (1 - alpha (x) h_s)
+  std::vector<std::vector<float>>& acc_h = work_h_;
+  std::vector<std::vector<float>>& acc_g = work_g_;
+  acc_h.resize(fg_blurs_.size());
+  acc_g.resize(bg_blurs_.size());
+  for (auto& a : acc_h) a.assign(n * P, 0.0f);
+  for (auto& a : acc_g) a.assign(n * C, 0.0f);
+  for (int s = 0; s < num_sensors(); ++s) {
+    const float w = static_cast<float>(rig_.sensors[s].weight);
+    const float* ph = fg_blurs_[fg_index_[s]].filtered.data();
+    const float* bgf = bg_blurs_[bg_index_[s]].filtered.data();
+    float* ah = acc_h[fg_index_[s]].data();
+    float* ag = acc_g[bg_index_[s]].data();
+    const float* ys = y[s];
+#pragma omp parallel for num_threads(threads_) schedule(static)
+    for (long long i = 0; i < static_cast<long long>(n); ++i) {
+      const float open = 1.0f - ph[i * P + C];
+      float dot = 0.0f;
+      for (size_t c = 0; c < C; ++c) {
+        const float v = w * ys[i * C + c];
+        ah[i * P + c] += v;
+        dot += v * bgf[i * C + c];
+        ag[i * C + c] += v * open;
+      }
+      ah[i * P + C] += dot;
+    }
+  }
+  std::memset(g_alpha, 0, sizeof(float) * n);
+  std::memset(g_fg, 0, sizeof(float) * n * C);
+  std::memset(g_bg, 0, sizeof(float) * n * C);
+  std::vector<float>& t = adjoint_h_;
+  t.resize(n * P);
+  for (size_t k = 0; k < fg_blurs_.size(); ++k) {
+    DiskFilterAdjoint(ConstImageView(acc_h[k].data(), height_, width_, P), fg_blurs_[k].kernel,
+                      ImageView{t.data(), height_, width_, static_cast<int>(P)}, threads_);
+#pragma omp parallel for num_threads(threads_) schedule(static)
+    for (long long i = 0; i < static_cast<long long>(n); ++i) {
+      float ga = -t[i * P + C];
+      for (size_t c = 0; c < C; ++c) {
+        g_fg[i * C + c] += alpha_[i] * t[i * P + c];
+        ga += fg_[i * C + c] * t[i * P + c];
+      }
+      g_alpha[i] += ga;
+    }
+  }
+  std::vector<float>& tb = adjoint_g_;
+  tb.resize(n * C);
+  for (size_t k = 0; k < bg_blurs_.size(); ++k) {
+    DiskFilterAdjoint(ConstImageView(acc_g[k].data(), height_, width_, C), bg_blurs_[k].kernel,
+                      ImageView{tb.data(), height_, width_, channels_}, threads_);
+#pragma omp parallel for num_threads(threads_) schedule(static)
+    for (long long i = 0; i < static_cast<long long>(n * C); ++i) g_bg[i] += tb[i];
+  }
+}
+
+}  // namespace dm

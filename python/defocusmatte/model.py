@@ -1,0 +1,81 @@
+"""The defocus model (paper Eq. 5) backed by the C++ core.
+
+`simulate_sensors` is the fixed entry point (NOTES §4); `Model` exposes the
+composite, residuals, gradient and the matrix-free products J v and J^T w for
+any rig.  The plain NumPy version of everything here is `reference.py`.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import _core
+
+__all__ = ["simulate_sensors", "Model", "Rig", "psf_radius", "disk_kernel", "disk_filter",
+           "camera_radii"]
+
+psf_radius = _core.psf_radius
+disk_kernel = _core.disk_kernel
+
+
+def disk_filter(image, radius, *, adjoint=False, num_threads=0):
+    """``image (x) disk(radius)`` with edge extension (or its exact adjoint)."""
+    return _core.disk_filter(image, float(radius), adjoint, num_threads)
+
+
+def camera_radii(camera):
+    """(r_F, r_B) in pixels for a camera mapping with the CAMERA.json keys."""
+    return _core.camera_radii(float(camera["focal_mm"]), float(camera["pixel_um"]),
+                              float(camera["fg_depth_m"]), float(camera["bg_depth_m"]),
+                              float(camera["lens_fnumber"]))
+
+
+@dataclass
+class Rig:
+    """Sensors as ``(fg_radius, bg_radius, weight)``: fg_radius blurs the
+    foreground plane (h), bg_radius the background plane (g), weight scales
+    the sensor's residual rows."""
+
+    sensors: list = field(default_factory=list)
+
+    @classmethod
+    def three_sensor(cls, rf, rb, pinhole_weight=0.25):
+        """Pinhole, foreground-focused and background-focused sensors."""
+        return cls([(0.0, 0.0, float(pinhole_weight)), (0.0, float(rb), 1.0), (float(rf), 0.0, 1.0)])
+
+
+class Model(_core.Model):
+    """The composite of every sensor of `rig` on H x W x C images.
+
+    Call ``set_scene(alpha, foreground, background)`` first; then
+    ``composites()``, ``residuals(images) -> (Q, [e_s])``,
+    ``gradient(images) -> (Q, g_alpha, g_fg, g_bg)``,
+    ``jacobian_times(d_alpha, d_fg, d_bg) -> [J_s v]`` and
+    ``jacobian_transpose_times([y_s]) -> (g_alpha, g_fg, g_bg)``.
+    All arrays are float32; the GIL is released while the core works.
+    """
+
+    def __init__(self, rig, height, width, channels=3, num_threads=0):
+        sensors = rig.sensors if isinstance(rig, Rig) else list(rig)
+        super().__init__([tuple(map(float, s)) for s in sensors], int(height), int(width),
+                         int(channels), int(num_threads))
+
+
+def simulate_sensors(alpha, foreground, background, rf, rb):
+    """The three sensor images of the default rig by the filter model (Eq. 5).
+
+    Parameters
+    ----------
+    alpha : (H, W) float32
+    foreground, background : (H, W, 3) float32, linear
+    rf : float
+        Blur radius (px) of the foreground plane in the background-focused sensor.
+    rb : float
+        Blur radius (px) of the background plane in the foreground-focused sensor.
+
+    Returns
+    -------
+    (pinhole, foreground_focused, background_focused), float32 (H, W, 3) each.
+    """
+    return _core.simulate_sensors(alpha, foreground, background, float(rf), float(rb))

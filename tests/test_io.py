@@ -1,0 +1,58 @@
+"""Image files through OpenImageIO."""
+import numpy as np
+import pytest
+
+from defocusmatte import io
+
+
+@pytest.mark.parametrize("name, bits, tol", [("a.png", 16, 1 / 65535), ("a.tif", 16, 1 / 65535),
+                                              ("a.exr", 32, 1e-7), ("a.png", 8, 0.02)])
+def test_round_trip(tmp_path, rng, name, bits, tol):
+    x = rng.random((13, 17, 3)).astype(np.float32)
+    path = tmp_path / name
+    io.write_image(path, x, bits=bits)
+    y = io.read_image(path)
+    assert y.dtype == np.float32 and y.shape == x.shape
+    np.testing.assert_allclose(y, x, atol=tol)
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".tmp")]
+
+
+def test_eight_bit_is_srgb_by_default(tmp_path):
+    grey = np.full((4, 4, 3), 0.5, np.float32)
+    io.write_image(tmp_path / "g.png", grey, bits=8)
+    import cv2
+    stored = cv2.imread(str(tmp_path / "g.png"), cv2.IMREAD_UNCHANGED)
+    assert abs(int(stored[0, 0, 0]) - 188) <= 1  # sRGB(0.5) = 0.7354 -> 188
+    linear = io.read_image(tmp_path / "g.png", encoding="linear")
+    assert abs(float(linear[0, 0, 0]) - 188 / 255) < 1e-6
+    assert abs(float(io.read_image(tmp_path / "g.png")[0, 0, 0]) - 0.5) < 0.005
+
+
+def test_sixteen_bit_is_linear_by_default(tmp_path):
+    import cv2
+    v = np.array([[[1000, 30000, 65535]]], np.uint16)
+    cv2.imwrite(str(tmp_path / "v.png"), v)
+    x = io.read_image(tmp_path / "v.png")
+    np.testing.assert_allclose(x[0, 0], v[0, 0, ::-1] / 65535.0, atol=1e-7)  # cv2 writes BGR
+
+
+def test_grey_and_rgb_helpers(tmp_path, rng):
+    g = rng.random((5, 6)).astype(np.float32)
+    io.write_image(tmp_path / "g.png", g)
+    assert io.read_image(tmp_path / "g.png").shape == (5, 6, 1)
+    assert io.read_rgb(tmp_path / "g.png").shape == (5, 6, 3)
+    np.testing.assert_allclose(io.read_grey(tmp_path / "g.png"), g, atol=1e-4)
+
+
+def test_errors_are_value_errors(tmp_path):
+    with pytest.raises(ValueError, match="cannot read"):
+        io.read_image(tmp_path / "missing.png")
+    (tmp_path / "junk.png").write_bytes(b"not an image")
+    with pytest.raises(ValueError):
+        io.read_image(tmp_path / "junk.png")
+    with pytest.raises(ValueError, match="non-finite"):
+        io.write_image(tmp_path / "n.png", np.full((2, 2), np.nan, np.float32))
+    with pytest.raises(ValueError):
+        io.write_image(tmp_path / "no_such_dir" / "x.png", np.zeros((2, 2), np.float32))
+    with pytest.raises(ValueError, match="encoding"):
+        io.read_image(tmp_path / "x.png", encoding="gamma")
