@@ -12,7 +12,7 @@ set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
 find_package(OpenMP REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Ceres REQUIRED)
-find_package(OpenCV REQUIRED COMPONENTS core imgproc)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc photo)
 find_package(OpenImageIO REQUIRED)
 
 # Layered core: core (model) <- solver (Ceres) ; io (files) ; cli and bindings on top.
@@ -23,7 +23,7 @@ target_include_directories(dm_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cpp)
 target_link_libraries(dm_core PUBLIC OpenMP::OpenMP_CXX)
 
 file(GLOB DM_SOLVER_SOURCES CONFIGURE_DEPENDS cpp/solver/*.cc)
-add_library(dm_solver STATIC ${DM_SOLVER_SOURCES} cpp/core/parallel.cc)
+add_library(dm_solver STATIC ${DM_SOLVER_SOURCES})
 target_link_libraries(dm_solver PUBLIC dm_core Ceres::ceres Eigen3::Eigen ${OpenCV_LIBS})
 target_include_directories(dm_solver PUBLIC ${OpenCV_INCLUDE_DIRS})
 

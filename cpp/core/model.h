@@ -32,6 +32,15 @@ class CompositeModel {
   // filters them.  All later calls refer to this point.
   void SetScene(const float* alpha, const float* fg, const float* bg);
 
+  // Planes of the current scene filtered for sensor s: the packed
+  // [alpha F_0 .. alpha F_(C-1), alpha] (x) h_s image (stride C + 1), and
+  // B (x) g_s (stride C).  Valid until the next SetScene.
+  const float* FilteredForeground(int sensor) const { return fg_blurs_[fg_index_[sensor]].filtered.data(); }
+  const float* FilteredBackground(int sensor) const { return bg_blurs_[bg_index_[sensor]].filtered.data(); }
+  const DiskKernel& ForegroundKernel(int sensor) const { return fg_blurs_[fg_index_[sensor]].kernel; }
+  const DiskKernel& BackgroundKernel(int sensor) const { return bg_blurs_[bg_index_[sensor]].kernel; }
+  int num_threads() const { return threads_; }
+
   // The composite of sensor s (H x W x C).
   void Composite(int sensor, float* out) const;
   // Writes e_s = w_s (C_s - I_s) for every sensor and returns Q = 1/2 |e|^2.

@@ -64,29 +64,52 @@ _LUMA = np.array([0.2126, 0.7152, 0.0722])  # Rec. 709 weights on linear RGB
 class TrimapOptions:
     """Options of `trimap_from_defocus` and `refine_trimap`.
 
-    All lengths are in pixels.  ``None`` for a length means "derived from the
-    PSF radii" as described on the field.
+    Lengths are in pixels.  The robust method's thresholds ("snr") are
+    multiples of the noise energy of a difference of two sensor images, so
+    they need no retuning for other exposure or noise levels.
     """
 
     method: str = "robust"  # "robust" (default) or "paper" (literal Eqs. 8-12)
+    border: float | None = None  # image border forced unknown; None: max(rf, rb) for "paper", 0 for "robust"
     # --- "paper" method (Section 6) ---
     fg_threshold: float = 0.6  # Eq. 8: share of D where |grad I_F| > |grad I_B|
     bg_threshold: float = 0.4  # Eq. 9: share of D where |grad I_F| < |grad I_B|
     bg_texture_gain: float = 1.0  # Eq. 9 tests |grad I_F| < gain |grad I_B|; > 1 lowers the bar for background texture
-    # --- "robust" method ---
-    noise_sigma: float | None = None  # sensor noise (linear units); None: estimated from the images
+    # --- "robust" method: cues ---
+    noise_sigma: float | None = None  # per-sensor noise, linear units; None: estimated from the images
+    noise_bins: int = 8  # luminance bins of the estimated (signal-dependent) noise; 1: one global level
+    min_noise_sigma: float = 2e-4  # floor of the noise level (noise-free synthetic data)
     window_sigma: float = 2.0  # Gaussian window of the local energies
-    cue_snr: float = 4.0  # a cue is "present" when its energy exceeds cue_snr x the noise energy
-    absent_snr: float = 1.5  # a cue is "absent" when its energy stays below absent_snr x the noise energy
-    ratio_threshold: float = 2.0  # gradient-energy ratio I_F : I_B (or I_B : I_F) that confirms a seed
-    band_margin: float = 3.0  # unknown band = larger PSF radius + band_margin around every transition
-    fg_erosion: float | None = None  # extra erosion of definite fg; None: the larger PSF radius
+    energy_clip: float = 10.0  # each pixel's energy is clipped at this x noise before windowing (limits leakage)
+    highpass_sigma: float = 2.0  # I - G(I) at this scale removes the blurred spill of nearby foreground
+    fg_snr: float = 2.0  # foreground cue |I_P - I_B|^2 present above this
+    hf_snr: float = 1.5  # ... and its high-pass part (structure at the pixel, not spill) above this
+    sharp_share: float = 0.6  # fg seeds: share of the window where I_P has more high-pass energy than I_B (0: off)
+    sharp_sigma: float = 1.0  # high-pass scale of that vote
+    sharp_window: float = 2.0  # Gaussian window of that vote
+    texture_snr: float = 0.0  # fg seeds need this much high-pass energy in I_P itself (0: off)
+    bg_snr: float = 4.0  # background cue |I_P - I_F|^2 present above this
+    absent_snr: float = 1.5  # a cue is absent below this
+    translucency_sigma: float = 6.0  # wide window testing fg seeds for faint background (0: off)
+    translucency_excess: float = 0.08  # fg seeds whose wide mean bg cue exceeds the typical one by this share are dropped
+    # --- "robust" method: regions ---
+    open_radius: float = 0.0  # open the fg seeds with this disk first (drops thin structures before the filling); 0: off
+    fill_mode: str = "close"  # fill small texture-less gaps in the seeds: "close" (disk closing), "holes" (enclosed holes only)
+    fill_radius: float = 9.0  # disk of the closing / holes up to the area of this disk; 0: off
+    fill_density: float = 0.6  # "close": a filled pixel needs more than this share of seeds within fill_radius
+    grow_sigma: float = 2.0  # smoothing of I_P before the flatness test of region growing
+    grow_fg: float = 1.5  # fg seeds grow through cue-less pixels whose gradient is below this x noise (0: off)
+    grow_bg: float = 8.0  # the same for background seeds (safer: they cannot cross foreground structure)
+    fg_erosion: float = 3.0  # definite fg lies farther than this from anything that is not a fg seed
+    smooth_erosion: float = 6.0  # ... and farther than this from non-seed pixels that show no background either
+    bg_margin: float = 2.0  # definite bg lies farther than this from any foreground structure
+    strand_band: float | None = None  # definite bg lies farther than this from stray fg structure (strands); None: max(rf, rb) + 3
+    strand_snr: float = 2.5  # ... where stray structure is fg-ish pixels not attached to a fg seed that reach this somewhere
     min_region: int = 64  # known components smaller than this many pixels become unknown
-    border: bool = True  # pixels within the larger PSF radius of the image border are unknown
     # --- refine_trimap ---
     refine_low: float = 0.02  # alpha below this is background-ish
     refine_high: float = 0.98  # alpha above this is foreground-ish
-    refine_margin: float = 4.0  # known pixels must lie this far inside the alpha < low / > high regions
+    refine_margin: float = 4.0  # known pixels lie farther than this from any pixel that is not background- / foreground-ish
 
     def check(self) -> None:
         """Raise ValueError for an unusable combination of options."""
@@ -96,19 +119,21 @@ class TrimapOptions:
             raise ValueError("trimap thresholds must lie in [0, 1]")
         if self.bg_texture_gain <= 0:
             raise ValueError("bg_texture_gain must be positive")
-        if self.noise_sigma is not None and self.noise_sigma < 0:
+        if self.noise_sigma is not None and not self.noise_sigma >= 0:
             raise ValueError("noise_sigma must be non-negative")
-        if self.window_sigma <= 0:
-            raise ValueError("window_sigma must be positive")
-        if self.absent_snr <= 0 or self.cue_snr < self.absent_snr:
-            raise ValueError("need 0 < absent_snr <= cue_snr")
-        if self.ratio_threshold < 1:
-            raise ValueError("ratio_threshold must be >= 1")
-        for name in ("band_margin", "refine_margin"):
-            if getattr(self, name) < 0:
+        if self.noise_bins < 1:
+            raise ValueError("noise_bins must be >= 1")
+        for name in ("window_sigma", "energy_clip", "highpass_sigma", "sharp_sigma", "sharp_window", "grow_sigma", "absent_snr", "min_noise_sigma"):
+            if not getattr(self, name) > 0:
+                raise ValueError(f"{name} must be positive")
+        for name in ("fg_snr", "hf_snr", "bg_snr", "strand_snr"):
+            if getattr(self, name) < self.absent_snr:
+                raise ValueError(f"{name} must be >= absent_snr")
+        for name in ("border", "open_radius", "sharp_share", "translucency_sigma", "translucency_excess", "fill_radius", "grow_fg",
+                     "grow_bg", "fg_erosion", "smooth_erosion", "bg_margin", "strand_band", "refine_margin"):
+            value = getattr(self, name)
+            if value is not None and not value >= 0:
                 raise ValueError(f"{name} must be non-negative")
-        if self.fg_erosion is not None and self.fg_erosion < 0:
-            raise ValueError("fg_erosion must be non-negative")
         if not 0.0 <= self.refine_low < self.refine_high <= 1.0:
             raise ValueError("need 0 <= refine_low < refine_high <= 1")
 
@@ -290,11 +315,11 @@ def trimap_from_defocus(pinhole, foreground_focused, background_focused, rf, rb,
     rf, rb = _check_radii(rf, rb)
     if opts.method == "paper":
         tri, r = _paper_trimap(foreground_focused, background_focused, rf, rb, opts)
+        border = r if opts.border is None else opts.border
     else:
         tri, r = _robust_trimap(pinhole, foreground_focused, background_focused, rf, rb, opts)
-    if opts.border:
-        tri = _border_unknown(tri, r)
-    return tri
+        border = 0.0 if opts.border is None else opts.border
+    return _border_unknown(tri, border)
 
 
 def refine_trimap(alpha, options=None, radius=None):
@@ -444,15 +469,105 @@ def _drop_small(mask, min_size):
     return keep[labels]
 
 
-def _estimate_noise_energy(e_bg, e_fg):
-    """Noise energy of a windowed difference energy, from the pure regions.
+def _blur(image, sigma):
+    """Gaussian blur of an H x W array (reflect-101 border)."""
+    return cv2.GaussianBlur(image, (0, 0), sigma, borderType=cv2.BORDER_REFLECT_101)
 
-    In every opaque pixel ``I_P - I_F`` is noise only and in every pixel with
-    no foreground within ``r_F`` ``I_P - I_B`` is; so the pixelwise minimum of
-    the two energies is noise-only almost everywhere except at textured
-    mixed pixels, and its median is a robust noise floor.
+
+def _sq(diff):
+    """Per-pixel sum over channels of diff^2."""
+    return np.sum(diff * diff, axis=2)
+
+
+def _highpass(image, sigma):
+    """image - G_sigma(image), channel by channel."""
+    low = np.stack([cv2.GaussianBlur(image[..., c], (0, 0), sigma, borderType=cv2.BORDER_REFLECT_101)
+                    for c in range(image.shape[2])], axis=-1)
+    return image - low
+
+
+def _highpass_noise_gain(sigma):
+    """Share of white-noise energy that `_highpass` keeps."""
+    size = 2 * int(math.ceil(4 * sigma)) + 1
+    impulse = np.zeros((size, size))
+    impulse[size // 2, size // 2] = 1.0
+    out = _highpass(impulse[..., None], sigma)
+    return float(np.sum(out * out))
+
+
+def _noise_floor(energy, lum, bins):
+    """Per-pixel noise energy of a windowed difference energy.
+
+    ``energy`` is the pixelwise minimum of the two difference energies.  In
+    every opaque pixel ``I_P - I_F`` is noise only, and in every pixel with no
+    foreground within ``r_F`` ``I_P - I_B`` is; so that minimum is
+    noise-only almost everywhere except at textured mixed pixels, and its
+    median is a robust noise floor.  With ``bins > 1`` the median is taken
+    per luminance bin (quantiles of ``lum``) and interpolated, which follows
+    signal-dependent (shot) noise and the lower noise of clipped darks.
     """
-    return float(np.median(np.minimum(e_bg, e_fg)))
+    if bins <= 1 or energy.size < 64 * bins:
+        return np.full(energy.shape, float(np.median(energy)))
+    edges = np.quantile(lum, np.linspace(0.0, 1.0, bins + 1))
+    index = np.clip(np.searchsorted(edges, lum, side="right") - 1, 0, bins - 1)
+    centres = []
+    levels = []
+    for k in range(bins):
+        sel = index == k
+        if sel.any():
+            centres.append(float(np.median(lum[sel])))
+            levels.append(float(np.median(energy[sel])))
+    centres = np.array(centres)
+    order = np.argsort(centres, kind="stable")
+    return np.interp(lum, centres[order], np.array(levels)[order])
+
+
+def _disk_close(mask, radius):
+    """Binary closing with `disk_footprint` (radius); outside the image counts as set."""
+    footprint = disk_footprint(radius)
+    return _erode(_dilate(mask, footprint), footprint) | mask
+
+
+def _close_gaps(mask, radius, density):
+    """Disk closing that only keeps added pixels surrounded by ``mask``.
+
+    An added pixel survives when the share of ``mask`` pixels in the disk
+    around it exceeds ``density``: gaps inside a region are filled, while
+    the wedges a closing adds where a thin structure leaves a body are not.
+    """
+    closed = _disk_close(mask, radius)
+    if density <= 0:
+        return closed
+    footprint = disk_footprint(radius).astype(np.float64)
+    share = cv2.filter2D(mask.astype(np.float64), cv2.CV_64F, footprint / footprint.sum(),
+                         borderType=cv2.BORDER_REFLECT_101)
+    return mask | (closed & (share > density))
+
+
+def _fill_holes(mask, max_area, blockers):
+    """Add the enclosed holes of ``mask`` (4-connected components of its
+    complement that do not touch the image border) that are at most
+    ``max_area`` pixels and hold no ``blockers`` pixel."""
+    n, labels, stats, _ = cv2.connectedComponentsWithStats((~mask).astype(np.uint8), connectivity=4)
+    ok = stats[:, cv2.CC_STAT_AREA] <= max_area
+    ok[np.unique(np.concatenate([labels[0], labels[-1], labels[:, 0], labels[:, -1]]))] = False
+    ok[np.unique(labels[blockers & ~mask])] = False
+    ok[0] = False
+    return mask | ok[labels]
+
+
+def _grow(seed, allowed, flat):
+    """4-connected components of ``allowed & flat`` that hold a flat seed pixel.
+
+    Growth only continues a seed region's own flat part, so it never jumps
+    from a textured seed across its edge into an adjacent flat area.
+    """
+    region = allowed & flat
+    n, labels = cv2.connectedComponents(region.astype(np.uint8), connectivity=4)
+    hit = np.zeros(n, bool)
+    hit[np.unique(labels[seed & region])] = True
+    hit[0] = False
+    return hit[labels]
 
 
 def _robust_trimap(pinhole, foreground_focused, background_focused, rf, rb, opts):
@@ -462,27 +577,115 @@ def _robust_trimap(pinhole, foreground_focused, background_focused, rf, rb, opts
     B = _channels(background_focused)
     nch = P.shape[2]
     ws = opts.window_sigma
-    # Background visible at the pixel: (1 - alpha)(B - B (x) g).
-    e_bg = cv2.GaussianBlur(np.sum((P - F) ** 2, axis=2), (0, 0), ws, borderType=cv2.BORDER_REFLECT_101)
-    # Foreground within r_F of the pixel: alpha F - (alpha F) (x) h - (alpha - alpha (x) h) B.
-    e_fg = cv2.GaussianBlur(np.sum((P - B) ** 2, axis=2), (0, 0), ws, borderType=cv2.BORDER_REFLECT_101)
+
+    # --- cues (see the module docstring) ---
+    # Background visible at the pixel: I_P - I_F = (1 - alpha)(B - B (x) g).
+    raw_bg = _sq(P - F)
+    # Foreground within r_F: I_P - I_B = alpha F - (alpha F) (x) h - (alpha - alpha (x) h) B,
+    # and its high-pass part: foreground structure at the pixel rather than
+    # the smooth spill of blurred foreground onto the background next to it.
+    d_fg = P - B
+    raw_fg = _sq(d_fg)
+    raw_hf = _sq(_highpass(d_fg, opts.highpass_sigma))
+    lum = _blur(_luminance(P), ws)
+    floor_energy = 2.0 * nch * opts.min_noise_sigma ** 2
     if opts.noise_sigma is None:
-        noise = _estimate_noise_energy(e_bg, e_fg)
+        noise = _noise_floor(np.minimum(_blur(raw_bg, ws), _blur(raw_fg, ws)), lum, opts.noise_bins)
+        noise = np.maximum(noise, floor_energy)
     else:
-        noise = 2.0 * nch * opts.noise_sigma ** 2
-    noise = max(noise, 1e-12)
-    bg_present = e_bg > opts.cue_snr * noise
-    fg_present = e_fg > opts.cue_snr * noise
-    bg_absent = e_bg < opts.absent_snr * noise
-    fg_absent = e_fg < opts.absent_snr * noise
-    fg_seed = fg_present & bg_absent
-    bg_seed = bg_present & fg_absent
-    band = r + opts.band_margin
-    fg_ish = ~fg_absent
-    bg_ish = ~bg_absent
-    bg = bg_seed & (_distance_to(fg_ish) > opts.band_margin)
-    fg_erosion = r if opts.fg_erosion is None else opts.fg_erosion
-    fg = fg_seed & (_distance_to(bg_ish) > band) & (_distance_to(~fg_seed) > fg_erosion)
+        noise = np.full(lum.shape, max(2.0 * nch * opts.noise_sigma ** 2, floor_energy))
+
+    def cue(raw, gain=1.0):
+        # Windowed energy in units of the noise energy.  Each pixel's share is
+        # clipped first, so that very strong texture cannot leak its energy
+        # into the window of a neighbour across an edge.
+        return _blur(np.minimum(raw / (noise * gain), opts.energy_clip), ws)
+
+    b = cue(raw_bg)
+    f = cue(raw_fg)
+    hf = cue(raw_hf, _highpass_noise_gain(opts.highpass_sigma))
+
+    fg_ish = hf >= opts.absent_snr  # some foreground structure at the pixel
+    bg_ish = b >= opts.absent_snr  # some background visible at the pixel
+
+    # --- seeds: one cue clearly present, the other clearly absent ---
+    fg_seed = (f > opts.fg_snr) & (hf > opts.hf_snr) & ~bg_ish
+    if opts.sharp_share > 0:
+        # The structure must be sharper in I_P than in I_B: next to a strongly
+        # textured foreground over a smooth background, the blurred
+        # foreground spills real high frequencies into I_B while I_P stays
+        # smooth.  A windowed vote, so that the strong texture next door
+        # cannot outweigh the pixel's own neighbourhood.
+        sharper = _sq(_highpass(P, opts.sharp_sigma)) > _sq(_highpass(B, opts.sharp_sigma))
+        fg_seed &= _blur(sharper.astype(np.float64), opts.sharp_window) > opts.sharp_share
+    if opts.texture_snr > 0:
+        tex = _blur(np.minimum(_sq(_highpass(P, opts.sharp_sigma)) / (0.5 * noise * _highpass_noise_gain(opts.sharp_sigma)), opts.energy_clip), opts.sharp_window)
+        fg_seed &= tex > opts.texture_snr
+    bg_seed = (b > opts.bg_snr) & ~fg_ish
+    if opts.translucency_sigma > 0 and fg_seed.any():
+        # A translucent layer (alpha ~ 0.9) shows the background only faintly:
+        # average the bg cue over the seeds of a wide window and compare it
+        # with the typical seed.
+        m = fg_seed.astype(np.float64)
+        ts = opts.translucency_sigma
+        num = cv2.GaussianBlur(b * m, (0, 0), ts, borderType=cv2.BORDER_REFLECT_101)
+        den = cv2.GaussianBlur(m, (0, 0), ts, borderType=cv2.BORDER_REFLECT_101)
+        wide = num / np.maximum(den, 1e-12)
+        typical = float(np.median(b[fg_seed]))
+        fg_seed &= wide < (1.0 + opts.translucency_excess) * typical
+
+    # --- regions ---
+    # Texture-less pixels join the seeds they connect to through flat I_P.
+    if opts.grow_fg > 0 or opts.grow_bg > 0:
+        sigma_n = np.sqrt(noise / (2.0 * nch))
+        smooth = np.stack([cv2.GaussianBlur(P[..., c], (0, 0), opts.grow_sigma,
+                                            borderType=cv2.BORDER_REFLECT_101) for c in range(nch)], axis=-1)
+        grad2 = np.zeros(lum.shape)
+        for c in range(nch):
+            gx = cv2.Sobel(smooth[..., c], cv2.CV_64F, 1, 0, ksize=3, borderType=cv2.BORDER_REFLECT_101)
+            gy = cv2.Sobel(smooth[..., c], cv2.CV_64F, 0, 1, ksize=3, borderType=cv2.BORDER_REFLECT_101)
+            grad2 += gx * gx + gy * gy
+        grad = np.sqrt(grad2) / sigma_n
+        free = ~fg_seed & ~bg_seed
+        grown_f = _grow(fg_seed, fg_seed | (free & ~bg_ish), grad < opts.grow_fg) if opts.grow_fg > 0 else fg_seed
+        grown_b = _grow(bg_seed, bg_seed | (free & ~fg_ish), grad < opts.grow_bg) if opts.grow_bg > 0 else bg_seed
+        conflict = grown_f & grown_b
+        fg_seed = fg_seed | (grown_f & free & ~conflict)
+        bg_seed = bg_seed | (grown_b & free & ~conflict)
+    if opts.open_radius >= 1:
+        # Drop thin structures before the closing, lest it fill the wedges
+        # where they leave the body.
+        footprint = disk_footprint(opts.open_radius)
+        fg_seed = _dilate(_erode(fg_seed, footprint), footprint) & fg_seed
+    if opts.fill_mode == "close" and opts.fill_radius >= 1:
+        fg_seed = _close_gaps(fg_seed, opts.fill_radius, opts.fill_density) & ~bg_ish
+        bg_seed = _close_gaps(bg_seed, opts.fill_radius, opts.fill_density) & ~fg_ish & ~fg_seed
+    elif opts.fill_mode == "holes" and opts.fill_radius >= 1:
+        area = math.pi * opts.fill_radius ** 2
+        fg_seed = _fill_holes(fg_seed, area, bg_ish | bg_seed)
+        bg_seed = _fill_holes(bg_seed, area, fg_ish | fg_seed)
+
+    # Definite foreground: strongly eroded, so thin structures stay unknown.
+    fg = fg_seed & (_distance_to(~fg_seed) > opts.fg_erosion)
+    if opts.smooth_erosion > opts.fg_erosion:
+        # Against a smooth background nothing marks where the foreground
+        # ends: the windowed cues run on a few pixels past the edge.
+        fg &= _distance_to(~fg_seed & ~bg_ish) > opts.smooth_erosion
+    # Definite background: away from any foreground structure, and farther
+    # still from stray structure (strands that leave the main body: their
+    # faint continuations are below the noise).
+    bg = bg_seed & (_distance_to(fg_ish) > opts.bg_margin)
+    strand_band = r + 3.0 if opts.strand_band is None else opts.strand_band
+    if strand_band > 0 and fg_ish.any():
+        n, labels = cv2.connectedComponents(fg_ish.astype(np.uint8), connectivity=8)
+        # Stray: not attached to a fg seed, and clearly above the noise somewhere
+        # (single noise pixels just above absent_snr must not punch holes).
+        strong = np.zeros(n, bool)
+        strong[np.unique(labels[hf > opts.strand_snr])] = True
+        strong[np.unique(labels[fg_seed])] = False
+        strong[0] = False
+        stray = strong[labels]
+        bg &= _distance_to(stray) > strand_band
     fg = _drop_small(fg, opts.min_region)
     bg = _drop_small(bg, opts.min_region)
     return _compose(fg, bg), r

@@ -1,0 +1,177 @@
+#include "solver/initial.h"
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+#include <opencv2/imgproc.hpp>
+#include <opencv2/photo.hpp>
+
+#include "core/convolve.h"
+
+namespace dm {
+
+SensorRoles FindRoles(const Rig& rig) {
+  SensorRoles roles;
+  double best_fg_blur = -1.0, best_bg_blur = -1.0;
+  for (int s = 0; s < static_cast<int>(rig.sensors.size()); ++s) {
+    const Sensor& sensor = rig.sensors[s];
+    const bool fg_sharp = sensor.fg_radius < 0.5, bg_sharp = sensor.bg_radius < 0.5;
+    if (fg_sharp && bg_sharp && roles.pinhole < 0) roles.pinhole = s;
+    if (fg_sharp && !bg_sharp && sensor.bg_radius > best_bg_blur) {
+      roles.foreground_focused = s;
+      best_bg_blur = sensor.bg_radius;
+    }
+    if (!fg_sharp && bg_sharp && sensor.fg_radius > best_fg_blur) {
+      roles.background_focused = s;
+      best_fg_blur = sensor.fg_radius;
+    }
+  }
+  return roles;
+}
+
+namespace {
+
+// Fills the pixels where `known` is 0 from those where it is 1 (OpenCV Telea
+// inpainting per channel); all pixels keep their value where known.
+void Paint(std::vector<float>* image, int H, int W, int C, const std::vector<uint8_t>& known) {
+  const bool any_known = std::find(known.begin(), known.end(), 1) != known.end();
+  if (!any_known) return;
+  cv::Mat mask(H, W, CV_8U);
+  for (int i = 0; i < H * W; ++i) mask.data[i] = known[i] ? 0 : 255;
+  if (cv::countNonZero(mask) == 0) return;
+  // Inpainting cost grows with the hole's area: paint at a reduced size and
+  // blend the result in, which keeps large unknown regions cheap.
+  const int factor = std::max(1, std::min(H, W) / 120);
+  for (int c = 0; c < C; ++c) {
+    cv::Mat channel(H, W, CV_32F);
+    for (int i = 0; i < H * W; ++i) channel.at<float>(i) = (*image)[static_cast<size_t>(i) * C + c];
+    cv::Mat small_channel, small_mask, painted;
+    if (factor > 1) {
+      cv::resize(channel, small_channel, cv::Size(W / factor, H / factor), 0, 0, cv::INTER_AREA);
+      cv::resize(mask, small_mask, small_channel.size(), 0, 0, cv::INTER_NEAREST);
+      cv::inpaint(small_channel, small_mask, painted, 3, cv::INPAINT_TELEA);
+      cv::resize(painted, painted, cv::Size(W, H), 0, 0, cv::INTER_LINEAR);
+    } else {
+      cv::inpaint(channel, mask, painted, 3, cv::INPAINT_TELEA);
+    }
+    for (int i = 0; i < H * W; ++i)
+      if (!known[i]) (*image)[static_cast<size_t>(i) * C + c] = std::clamp(painted.at<float>(i), 0.0f, 1.0f);
+  }
+}
+
+// alpha from I = alpha F + (1 - alpha) B, least squares over channels.
+float PinholeAlpha(const float* I, const float* F, const float* B, int C) {
+  double num = 0, den = 1e-6;
+  for (int c = 0; c < C; ++c) {
+    const double d = F[c] - B[c];
+    num += (I[c] - B[c]) * d;
+    den += d * d;
+  }
+  return static_cast<float>(std::clamp(num / den, 0.0, 1.0));
+}
+
+}  // namespace
+
+Unknowns InitialUnknowns(const MattingInput& in, const SolveOptions& options) {
+  const int H = in.height, W = in.width, C = in.channels;
+  const size_t n = static_cast<size_t>(H) * W;
+  Unknowns u;
+  u.layout = UnknownLayout{H, W, C};
+  u.values.assign(u.layout.size(), 0.0f);
+  u.free.assign(u.layout.size(), 0);
+  const SensorRoles roles = FindRoles(in.rig);
+  const float* pinhole = in.images[roles.pinhole >= 0 ? roles.pinhole : 0];
+  const float* bg_sensor = roles.background_focused >= 0 ? in.images[roles.background_focused] : pinhole;
+
+  double max_radius = 0.0;
+  for (const Sensor& s : in.rig.sensors) max_radius = std::max({max_radius, s.fg_radius, s.bg_radius});
+  // Foreground pixels whose background can reach the data: within the blur of a non-foreground pixel.
+  cv::Mat not_fg(H, W, CV_8U);
+  for (size_t i = 0; i < n; ++i) not_fg.data[i] = in.trimap[i] == kTrimapForeground ? 0 : 255;
+  cv::Mat near_open;
+  const int grow = static_cast<int>(std::ceil(max_radius)) + 1;
+  cv::dilate(not_fg, near_open, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * grow + 1, 2 * grow + 1)));
+
+  std::vector<uint8_t> fg_known(n), bg_known(n);
+  float* alpha = u.alpha();
+  float* F = u.fg();
+  float* B = u.bg();
+  for (size_t i = 0; i < n; ++i) {
+    const uint8_t t = in.trimap[i];
+    const bool unknown = t != kTrimapForeground && t != kTrimapBackground;
+    fg_known[i] = t == kTrimapForeground;
+    bg_known[i] = t == kTrimapBackground;
+    alpha[i] = fg_known[i] ? 1.0f : 0.0f;
+    for (int c = 0; c < C; ++c) {
+      const float p = std::clamp(pinhole[i * C + c], 0.0f, 1.0f);
+      F[i * C + c] = p;
+      B[i * C + c] = bg_known[i] ? p : std::clamp(bg_sensor[i * C + c], 0.0f, 1.0f);
+    }
+    u.free[u.layout.alpha(i)] = unknown;
+    for (int c = 0; c < C; ++c) {
+      u.free[u.layout.fg(i, c)] = unknown;
+      u.free[u.layout.bg(i, c)] = unknown || (fg_known[i] && near_open.data[i]);
+    }
+  }
+
+  if (options.initial == InitialEstimate::kNoise) {
+    std::mt19937 rng(static_cast<unsigned>(options.seed));
+    std::uniform_real_distribution<float> uniform(0.0f, 1.0f);
+    for (size_t k = 0; k < u.values.size(); ++k)
+      if (u.free[k]) u.values[k] = uniform(rng);
+    return u;
+  }
+
+  // F0: known foreground painted outward.  B0: behind known foreground, the
+  // background painted inward; in the unknown region the background-focused
+  // sensor, whose background is sharp, corrected below.
+  std::vector<float> F0(F, F + n * C);
+  Paint(&F0, H, W, C, fg_known);
+  std::vector<uint8_t> not_fg_known(n);
+  for (size_t i = 0; i < n; ++i) not_fg_known[i] = !fg_known[i];
+  std::vector<float> B_painted(B, B + n * C);
+  Paint(&B_painted, H, W, C, not_fg_known);
+  std::copy(F0.begin(), F0.end(), F);
+  for (size_t i = 0; i < n; ++i)
+    if (fg_known[i]) {
+      for (int c = 0; c < C; ++c) {
+        F[i * C + c] = std::clamp(pinhole[i * C + c], 0.0f, 1.0f);
+        B[i * C + c] = B_painted[i * C + c];
+      }
+    }
+
+  if (options.initial == InitialEstimate::kNeutral) {
+    // alpha 0.5; B in the unknown region straight from the background-focused sensor.
+    for (size_t i = 0; i < n; ++i)
+      if (u.free[u.layout.alpha(i)]) alpha[i] = 0.5f;
+    return u;
+  }
+  const bool can_correct = roles.background_focused >= 0;
+  const DiskKernel h = DiskKernel::Make(can_correct ? in.rig.sensors[roles.background_focused].fg_radius : 0.0);
+  std::vector<float> packed(n * (C + 1)), blurred(n * (C + 1));
+  for (int round = 0; round < 3; ++round) {
+    for (size_t i = 0; i < n; ++i)
+      if (u.free[u.layout.alpha(i)]) alpha[i] = PinholeAlpha(pinhole + i * C, F + i * C, B + i * C, C);
+    if (!can_correct || round == 2) break;
+    // B = (I_B - (alpha F) (x) h) / (1 - alpha (x) h) where enough background shows.
+    for (size_t i = 0; i < n; ++i) {
+      for (int c = 0; c < C; ++c) packed[i * (C + 1) + c] = alpha[i] * F[i * C + c];
+      packed[i * (C + 1) + C] = alpha[i];
+    }
+    DiskFilter(ConstImageView(packed.data(), H, W, C + 1), h, ImageView{blurred.data(), H, W, C + 1},
+               options.num_threads);
+    for (size_t i = 0; i < n; ++i) {
+      if (fg_known[i] || bg_known[i]) continue;
+      const float open = 1.0f - blurred[i * (C + 1) + C];
+      for (int c = 0; c < C; ++c) {
+        const float estimate = open > 0.25f
+            ? (bg_sensor[i * C + c] - blurred[i * (C + 1) + c]) / open : B_painted[i * C + c];
+        B[i * C + c] = std::clamp(estimate, 0.0f, 1.0f);
+      }
+    }
+  }
+  return u;
+}
+
+}  // namespace dm

@@ -1,0 +1,373 @@
+#include "solver/levenberg_marquardt.h"
+
+#include <Eigen/Dense>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numeric>
+
+#include "core/convolve.h"
+#include "core/model.h"
+#include "core/parallel.h"
+#include "solver/initial.h"
+#include "solver/regularization.h"
+
+namespace dm {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double Dot(const std::vector<float>& a, const std::vector<float>& b, int threads) {
+  double sum = 0.0;
+  const long long n = static_cast<long long>(a.size());
+#pragma omp parallel for num_threads(threads) reduction(+ : sum) schedule(static)
+  for (long long i = 0; i < n; ++i) sum += double(a[i]) * b[i];
+  return sum;
+}
+
+// G = I_B - I_F (x) disk(r_F): what the background-frequency rows match.
+std::vector<float> BackgroundTarget(const MattingInput& in, const SensorRoles& roles, int threads) {
+  if (roles.background_focused < 0 || roles.foreground_focused < 0) return {};
+  const size_t size = static_cast<size_t>(in.height) * in.width * in.channels;
+  std::vector<float> target(size);
+  const DiskKernel h = DiskKernel::Make(in.rig.sensors[roles.background_focused].fg_radius);
+  DiskFilter(ConstImageView(in.images[roles.foreground_focused], in.height, in.width, in.channels), h,
+             ImageView{target.data(), in.height, in.width, in.channels}, threads);
+  for (size_t k = 0; k < size; ++k) target[k] = in.images[roles.background_focused][k] - target[k];
+  return target;
+}
+
+// Everything one level needs: the model, the regularisation rows and workspaces.
+class LevelObjective {
+ public:
+  LevelObjective(const MattingInput& in, const SolveOptions& options, const Unknowns& u)
+      : in_(in), options_(options), layout_(u.layout),
+        threads_(ResolveThreadsForSolver(options.num_threads)),
+        model_(in.rig, in.height, in.width, in.channels, threads_) {
+    roles_ = FindRoles(in.rig);
+    pinhole_ = in.images[roles_.pinhole >= 0 ? roles_.pinhole : 0];
+    if (options.regularization.background_frequency > 0) target_ = BackgroundTarget(in, roles_, threads_);
+    const size_t colour = layout_.pixels() * layout_.channels;
+    residuals_.assign(in.rig.sensors.size(), std::vector<float>(colour));
+    jp_.assign(in.rig.sensors.size(), std::vector<float>(colour));
+  }
+
+  static int ResolveThreadsForSolver(int requested) { return ResolveThreads(requested); }
+  int threads() const { return threads_; }
+
+  void RebuildRegularization(const Unknowns& u) {
+    reg_.Build(u, pinhole_, target_.empty() ? nullptr : target_.data(), options_.regularization, threads_);
+  }
+
+  // Sets the point and returns the total cost; per-term costs into `terms` if given.
+  double Evaluate(const std::vector<float>& values, TermCosts* terms) {
+    const size_t n = layout_.pixels();
+    model_.SetScene(values.data(), values.data() + n, values.data() + n * (1 + layout_.channels));
+    std::vector<const float*> images(in_.images.begin(), in_.images.end());
+    std::vector<float*> res;
+    for (auto& r : residuals_) res.push_back(r.data());
+    model_.Residuals(images.data(), res.data());
+    double total = 0.0;
+    for (size_t s = 0; s < residuals_.size(); ++s) {
+      const double c = 0.5 * Dot(residuals_[s], residuals_[s], threads_);
+      total += c;
+      if (terms) (*terms)["data_" + (in_.rig.sensors[s].name.empty() ? std::to_string(s) : in_.rig.sensors[s].name)] += c;
+    }
+    TermCosts reg_terms;
+    reg_.Residuals(values, &reg_rows_, &reg_terms);
+    for (const auto& [name, c] : reg_terms) {
+      total += c;
+      if (terms) (*terms)[name] += c;
+    }
+    return total;
+  }
+
+  // g = J^T r at the current point.
+  void Gradient(const std::vector<float>& values, std::vector<float>* g) {
+    g->assign(layout_.size(), 0.0f);
+    JacobianTranspose(residuals_, values, reg_rows_, g);
+  }
+
+  // out = J^T J p (data and regularisation rows) at the current point.
+  void NormalTimes(const std::vector<float>& values, const std::vector<float>& p, std::vector<float>* out) {
+    Jacobian(values, p);
+    out->assign(layout_.size(), 0.0f);
+    JacobianTranspose(jp_, values, reg_jp_, out);
+  }
+
+  // |J p|^2 at the current point.
+  double JacobianNormSquared(const std::vector<float>& values, const std::vector<float>& p) {
+    Jacobian(values, p);
+    double sum = Dot(reg_jp_, reg_jp_, threads_);
+    for (auto& v : jp_) sum += Dot(v, v, threads_);
+    return sum;
+  }
+
+  // Block-diagonal of J^T J per pixel, (1 + 2C)^2 entries each, approximating
+  // sum_x h^2[x - i] f(x) by |h|^2 (f (x) h)(i).
+  void BlockDiagonal(const std::vector<float>& values, std::vector<float>* blocks) {
+    const int C = layout_.channels, K = layout_.block_size();
+    const size_t n = layout_.pixels();
+    blocks->assign(n * K * K, 0.0f);
+    const float* alpha = values.data();
+    const float* F = values.data() + n;
+    std::vector<float> packed(n * (C + 1)), filtered(n * (C + 1)), open2(n), open2_filtered(n);
+    for (int s = 0; s < model_.num_sensors(); ++s) {
+      const double w2 = in_.rig.sensors[s].weight * in_.rig.sensors[s].weight;
+      const DiskKernel& h = model_.ForegroundKernel(s);
+      const DiskKernel& g = model_.BackgroundKernel(s);
+      const std::vector<float> hd = h.Dense(), gd = g.Dense();
+      const double hh = std::inner_product(hd.begin(), hd.end(), hd.begin(), 0.0);
+      const double gg = std::inner_product(gd.begin(), gd.end(), gd.begin(), 0.0);
+      double hg = 0.0;  // <h, g>, kernels centred
+      {
+        const int Rh = h.extent, Rg = g.extent, R = std::min(Rh, Rg);
+        for (int dy = -R; dy <= R; ++dy)
+          for (int dx = -R; dx <= R; ++dx)
+            hg += hd[(dy + Rh) * (2 * Rh + 1) + dx + Rh] * gd[(dy + Rg) * (2 * Rg + 1) + dx + Rg];
+      }
+      const float* P = model_.FilteredForeground(s);  // stride C + 1, last = alpha (x) h
+      const float* Bg = model_.FilteredBackground(s);
+      // [Bg_c (x) h, sum_c Bg_c^2 (x) h] and (1 - A)^2 (x) g
+      for (size_t i = 0; i < n; ++i) {
+        double sq = 0.0;
+        for (int c = 0; c < C; ++c) {
+          packed[i * (C + 1) + c] = Bg[i * C + c];
+          sq += double(Bg[i * C + c]) * Bg[i * C + c];
+        }
+        packed[i * (C + 1) + C] = static_cast<float>(sq);
+        const float open = 1.0f - P[i * (C + 1) + C];
+        open2[i] = open * open;
+      }
+      DiskFilter(ConstImageView(packed.data(), in_.height, in_.width, C + 1), h,
+                 ImageView{filtered.data(), in_.height, in_.width, C + 1}, threads_);
+      DiskFilter(ConstImageView(open2.data(), in_.height, in_.width, 1), g,
+                 ImageView{open2_filtered.data(), in_.height, in_.width, 1}, threads_);
+      const long long nn = static_cast<long long>(n);
+#pragma omp parallel for num_threads(threads_) schedule(static)
+      for (long long i = 0; i < nn; ++i) {
+        float* blk = blocks->data() + i * K * K;
+        const double a = alpha[i], open = 1.0 - P[i * (C + 1) + C];
+        double aa = filtered[i * (C + 1) + C];
+        for (int c = 0; c < C; ++c) {
+          const double f = F[i * C + c], m1 = filtered[i * (C + 1) + c];
+          aa += f * f - 2.0 * f * m1;
+          blk[0 * K + (1 + c)] += static_cast<float>(w2 * hh * a * (f - m1));
+          blk[(1 + c) * K + (1 + c)] += static_cast<float>(w2 * hh * a * a);
+          const double ab = w2 * hg * (f - Bg[i * C + c]) * open;
+          blk[0 * K + (1 + C + c)] += static_cast<float>(ab);
+          blk[(1 + c) * K + (1 + C + c)] += static_cast<float>(w2 * hg * a * open);
+          blk[(1 + C + c) * K + (1 + C + c)] += static_cast<float>(w2 * gg * open2_filtered[i]);
+        }
+        blk[0] += static_cast<float>(w2 * hh * std::max(aa, 0.0));
+      }
+    }
+    // symmetrise (upper triangle was filled) and add the regularisation diagonal
+    std::vector<float> reg_diag(layout_.size(), 0.0f);
+    reg_.AddDiagonal(values, &reg_diag);
+    for (size_t i = 0; i < n; ++i) {
+      float* blk = blocks->data() + i * K * K;
+      for (int r = 0; r < K; ++r)
+        for (int c = r + 1; c < K; ++c) blk[c * K + r] = blk[r * K + c];
+      for (int k = 0; k < K; ++k) blk[k * K + k] += reg_diag[layout_.block_var(i, k)];
+    }
+  }
+
+ private:
+  void Jacobian(const std::vector<float>& values, const std::vector<float>& p) {
+    const size_t n = layout_.pixels();
+    std::vector<float*> out;
+    for (auto& v : jp_) out.push_back(v.data());
+    model_.JacobianTimes(p.data(), p.data() + n, p.data() + n * (1 + layout_.channels), out.data());
+    reg_.JacobianTimes(values, p, &reg_jp_);
+  }
+
+  void JacobianTranspose(const std::vector<std::vector<float>>& data_rows, const std::vector<float>& values,
+                         const std::vector<float>& reg_rows, std::vector<float>* g) {
+    const size_t n = layout_.pixels();
+    std::vector<const float*> ptr;
+    for (auto& v : data_rows) ptr.push_back(v.data());
+    model_.JacobianTransposeTimes(ptr.data(), g->data(), g->data() + n, g->data() + n * (1 + layout_.channels));
+    reg_.AddJacobianTransposeTimes(values, reg_rows, g);
+  }
+
+  const MattingInput& in_;
+  const SolveOptions& options_;
+  UnknownLayout layout_;
+  int threads_;
+  CompositeModel model_;
+  SensorRoles roles_;
+  const float* pinhole_ = nullptr;
+  std::vector<float> target_;
+  Regularization reg_;
+  std::vector<std::vector<float>> residuals_, jp_;
+  std::vector<float> reg_rows_, reg_jp_;
+};
+
+// Inverts each pixel's block restricted to the active variables (identity elsewhere).
+void InvertBlocks(const UnknownLayout& L, const std::vector<uint8_t>& active, double mu,
+                  std::vector<float>* blocks, int threads) {
+  const int K = L.block_size();
+  const long long n = static_cast<long long>(L.pixels());
+#pragma omp parallel for num_threads(threads) schedule(static)
+  for (long long i = 0; i < n; ++i) {
+    float* blk = blocks->data() + i * K * K;
+    Eigen::MatrixXd m(K, K);
+    bool any = false;
+    for (int r = 0; r < K; ++r) {
+      const bool ar = active[L.block_var(i, r)];
+      any = any || ar;
+      for (int c = 0; c < K; ++c) {
+        const bool ac = active[L.block_var(i, c)];
+        m(r, c) = (ar && ac) ? blk[r * K + c] : (r == c ? 1.0 : 0.0);
+      }
+    }
+    if (!any) {
+      for (int k = 0; k < K * K; ++k) blk[k] = 0.0f;
+      continue;
+    }
+    for (int k = 0; k < K; ++k) m(k, k) += mu * std::max(m(k, k), 1e-6) + 1e-9;
+    Eigen::LDLT<Eigen::MatrixXd> ldlt(m);
+    Eigen::MatrixXd inv = ldlt.solve(Eigen::MatrixXd::Identity(K, K));
+    for (int r = 0; r < K; ++r)
+      for (int c = 0; c < K; ++c) {
+        const bool keep = active[L.block_var(i, r)] && active[L.block_var(i, c)];
+        blk[r * K + c] = keep && std::isfinite(inv(r, c)) ? static_cast<float>(inv(r, c)) : 0.0f;
+      }
+  }
+}
+
+void ApplyBlocks(const UnknownLayout& L, const std::vector<float>& inv, const std::vector<float>& r,
+                 std::vector<float>* z, int threads) {
+  const int K = L.block_size();
+  const long long n = static_cast<long long>(L.pixels());
+  z->assign(r.size(), 0.0f);
+#pragma omp parallel for num_threads(threads) schedule(static)
+  for (long long i = 0; i < n; ++i) {
+    const float* blk = inv.data() + i * K * K;
+    float rv[64];
+    for (int k = 0; k < K; ++k) rv[k] = r[L.block_var(i, k)];
+    for (int a = 0; a < K; ++a) {
+      float sum = 0.0f;
+      for (int b = 0; b < K; ++b) sum += blk[a * K + b] * rv[b];
+      (*z)[L.block_var(i, a)] = sum;
+    }
+  }
+}
+
+}  // namespace
+
+TermCosts EvaluateTerms(const MattingInput& input, const SolveOptions& options, const Unknowns& u) {
+  LevelObjective objective(input, options, u);
+  objective.RebuildRegularization(u);
+  TermCosts terms;
+  objective.Evaluate(u.values, &terms);
+  return terms;
+}
+
+void MinimizeLevel(const MattingInput& input, const SolveOptions& options, Unknowns* u,
+                   SolveSummary* summary) {
+  LevelObjective objective(input, options, *u);
+  const int threads = objective.threads();
+  const UnknownLayout& L = u->layout;
+  const size_t size = L.size();
+  objective.RebuildRegularization(*u);
+  double cost = objective.Evaluate(u->values, nullptr);
+  summary->cost_history.push_back(cost);
+  double mu = options.initial_damping, nu = 2.0;
+  std::vector<float> g, blocks, x, r, z, p, q, trial(size), diag(size);
+  std::vector<uint8_t> active(size);
+  summary->termination = "max_iterations";
+  int accepted_since_rebuild = 0;
+  for (int iteration = 0; iteration < options.max_iterations; ++iteration) {
+    ++summary->iterations;
+    objective.Gradient(u->values, &g);
+    double projected_norm = 0.0;
+    for (size_t k = 0; k < size; ++k) {
+      const float v = u->values[k];
+      active[k] = u->free[k] && !((v <= 0.0f && g[k] > 0) || (v >= 1.0f && g[k] < 0));
+      if (!active[k]) g[k] = 0.0f;
+      projected_norm = std::max(projected_norm, double(std::abs(g[k])));
+    }
+    if (projected_norm < 1e-10) {
+      summary->termination = "gradient_tolerance";
+      break;
+    }
+    objective.BlockDiagonal(u->values, &blocks);
+    const int K = L.block_size();
+    for (size_t i = 0; i < L.pixels(); ++i)
+      for (int k = 0; k < K; ++k) diag[L.block_var(i, k)] = std::max(blocks[(i * K + k) * K + k], 1e-6f);
+    InvertBlocks(L, active, mu, &blocks, threads);
+
+    // PCG on (J^T J + mu D) x = -g over the active variables.
+    x.assign(size, 0.0f);
+    r.resize(size);
+    for (size_t k = 0; k < size; ++k) r[k] = -g[k];
+    ApplyBlocks(L, blocks, r, &z, threads);
+    p = z;
+    double rz = Dot(r, z, threads);
+    const double r0 = std::sqrt(Dot(r, r, threads));
+    for (int k = 0; k < options.max_cg_iterations; ++k) {
+      ++summary->cg_iterations;
+      objective.NormalTimes(u->values, p, &q);
+      for (size_t j = 0; j < size; ++j) q[j] = active[j] ? q[j] + static_cast<float>(mu) * diag[j] * p[j] : 0.0f;
+      const double pq = Dot(p, q, threads);
+      if (!(pq > 0)) break;
+      const double step = rz / pq;
+      for (size_t j = 0; j < size; ++j) {
+        x[j] += static_cast<float>(step) * p[j];
+        r[j] -= static_cast<float>(step) * q[j];
+      }
+      if (std::sqrt(Dot(r, r, threads)) < options.cg_tolerance * r0) break;
+      ApplyBlocks(L, blocks, r, &z, threads);
+      const double rz_next = Dot(r, z, threads);
+      const double beta = rz_next / rz;
+      rz = rz_next;
+      for (size_t j = 0; j < size; ++j) p[j] = z[j] + static_cast<float>(beta) * p[j];
+    }
+
+    // Projected trial point and the model's predicted decrease.
+    double largest_change = 0.0;
+    for (size_t k = 0; k < size; ++k) {
+      trial[k] = active[k] ? std::clamp(u->values[k] + x[k], 0.0f, 1.0f) : u->values[k];
+      largest_change = std::max(largest_change, double(std::abs(trial[k] - u->values[k])));
+    }
+    for (size_t k = 0; k < size; ++k) x[k] = trial[k] - u->values[k];
+    const double predicted = -(Dot(g, x, threads) + 0.5 * objective.JacobianNormSquared(u->values, x));
+    if (largest_change < options.step_tolerance) {
+      summary->termination = "step_tolerance";
+      break;
+    }
+    const double trial_cost = objective.Evaluate(trial, nullptr);
+    const double actual = cost - trial_cost;
+    if (actual > 0 && std::isfinite(trial_cost)) {
+      const double rho = predicted > 0 ? actual / predicted : 1.0;
+      u->values.swap(trial);
+      const double relative = actual / std::max(cost, 1e-300);
+      cost = trial_cost;
+      summary->cost_history.push_back(cost);
+      mu *= std::max(1.0 / 3.0, 1.0 - std::pow(2.0 * rho - 1.0, 3));
+      nu = 2.0;
+      if (++accepted_since_rebuild >= 5) {  // F coherence depends on |grad alpha|
+        objective.RebuildRegularization(*u);
+        cost = objective.Evaluate(u->values, nullptr);
+        accepted_since_rebuild = 0;
+      }
+      if (relative < options.function_tolerance) {
+        summary->termination = "function_tolerance";
+        break;
+      }
+    } else {
+      objective.Evaluate(u->values, nullptr);  // back to the current point
+      mu *= nu;
+      nu *= 2.0;
+      if (mu > 1e10) {
+        summary->termination = "no_progress";
+        break;
+      }
+    }
+  }
+}
+
+}  // namespace dm

@@ -1,0 +1,21 @@
+// Matrix-free projected Levenberg-Marquardt on the data and regularisation rows.
+#pragma once
+
+#include "solver/problem.h"
+#include "solver/unknowns.h"
+
+namespace dm {
+
+// Improves `u` (free entries only, kept in [0, 1]) for one resolution level.
+// Each step solves (J^T J + mu D) p = -J^T r by conjugate gradients
+// preconditioned with the 7x7 (1 + 2C) block of every pixel, using only the
+// model's products J v and J^T w; variables at a bound whose gradient pushes
+// outward are held for that step.  Adds to `summary` (iterations, history,
+// term costs, termination).
+void MinimizeLevel(const MattingInput& input, const SolveOptions& options, Unknowns* u,
+                   SolveSummary* summary);
+
+// Cost of every term at `u` (data rows per sensor + regularisation terms).
+TermCosts EvaluateTerms(const MattingInput& input, const SolveOptions& options, const Unknowns& u);
+
+}  // namespace dm

@@ -1,0 +1,28 @@
+#include "solver/options.h"
+
+#include <cmath>
+
+#include "core/check.h"
+
+namespace dm {
+
+void SolveOptions::Check() const {
+  auto finite_nonneg = [](double v) { return std::isfinite(v) && v >= 0; };
+  DM_CHECK(finite_nonneg(pinhole_weight), "pinhole_weight must be >= 0");
+  const RegularizationWeights& r = regularization;
+  for (double w : {r.alpha_coherence, r.foreground_coherence, r.background_coherence,
+                   r.discrimination, r.background_frequency})
+    DM_CHECK(finite_nonneg(w), "regularisation weights must be finite and >= 0");
+  DM_CHECK(std::isfinite(r.edge_scale) && r.edge_scale > 0, "edge_scale must be > 0");
+  DM_CHECK(finite_nonneg(r.alpha_edge), "alpha_edge must be >= 0");
+  DM_CHECK(max_iterations >= 0 && max_iterations <= 100000, "max_iterations out of range");
+  DM_CHECK(max_cg_iterations >= 1 && max_cg_iterations <= 10000, "max_cg_iterations out of range");
+  DM_CHECK(std::isfinite(cg_tolerance) && cg_tolerance > 0 && cg_tolerance < 1, "cg_tolerance must be in (0, 1)");
+  DM_CHECK(finite_nonneg(function_tolerance), "function_tolerance must be >= 0");
+  DM_CHECK(finite_nonneg(step_tolerance), "step_tolerance must be >= 0");
+  DM_CHECK(std::isfinite(initial_damping) && initial_damping > 0, "initial_damping must be > 0");
+  DM_CHECK(levels >= 1 && levels <= 8, "levels must be in [1, 8]");
+  DM_CHECK(min_level_size >= 8, "min_level_size must be >= 8");
+}
+
+}  // namespace dm

@@ -1,0 +1,62 @@
+// Options and results of the matting solver.
+#pragma once
+
+#include <map>
+#include <string>
+#include <vector>
+
+namespace dm {
+
+// Weights of the regularisation rows (paper §7.2 and beyond).  Each row is
+// multiplied by its weight, so its squared share of the cost scales with the
+// weight squared; the data rows carry weight 1 (pinhole: pinhole_weight).
+// 0 turns a term off.
+struct RegularizationWeights {
+  double alpha_coherence = 0.001;      // d alpha / dx, dy (relaxed at pinhole edges)
+  double foreground_coherence = 0.001; // d F / dx, dy (x10 where |grad alpha| is large)
+  double background_coherence = 0.001; // d B / dx, dy
+  double discrimination = 0.001;       // alpha - alpha^2
+  double background_frequency = 0.0;   // d B - d G, G = I_B - I_F (x) disk(r_F)
+  double edge_scale = 0.05;            // |grad I_P| at which alpha coherence is halved
+  double alpha_edge = 0.1;             // |grad alpha| above which F coherence is x10
+};
+
+enum class InitialEstimate {
+  kNeutral,   // F painted outward, B from the background-focused sensor, alpha = 1/2
+  kEstimate,  // paper §3: as kNeutral, then alpha from the pinhole compositing equation and
+              // B corrected for the blurred foreground (3 rounds)
+  kNoise,     // alpha, F and B in the unknown region seeded with uniform noise (Fig. 11)
+};
+
+struct SolveOptions {
+  double pinhole_weight = 1.0;         // beta_P: residual weight of the pinhole rows (paper: 1/4)
+  RegularizationWeights regularization;
+  InitialEstimate initial = InitialEstimate::kNeutral;  // measured best: BENCHMARKS.md
+  int seed = 0;                        // for InitialEstimate::kNoise
+  int max_iterations = 60;             // outer Levenberg-Marquardt iterations per level
+  int max_cg_iterations = 40;          // inner preconditioned CG iterations
+  double cg_tolerance = 1e-2;          // relative residual at which CG stops
+  double function_tolerance = 1e-3;    // stop when an accepted step lowers the cost by less (0.1%)
+  double step_tolerance = 1e-6;        // stop when the largest change of a variable is below
+  double initial_damping = 1e-3;       // LM damping, relative to the block diagonal
+  int levels = 2;                      // coarse-to-fine levels (1 = the full size only)
+  int min_level_size = 48;             // no level smaller than this (pixels, shorter side)
+  int num_threads = 0;                 // <= 0: all cores
+
+  // Throws std::invalid_argument for out-of-range values.
+  void Check() const;
+};
+
+// Cost of every term (1/2 sum of squared rows) at one point.
+using TermCosts = std::map<std::string, double>;
+
+struct SolveSummary {
+  int iterations = 0;                   // accepted + rejected LM steps, all levels
+  int cg_iterations = 0;                // total inner iterations
+  std::string termination;              // why the last level stopped
+  TermCosts initial_costs, final_costs; // at the start and end of the finest level
+  std::map<std::string, double> seconds;  // per stage
+  std::vector<double> cost_history;     // total cost after each accepted step (finest level)
+};
+
+}  // namespace dm

@@ -1,0 +1,57 @@
+// The matting problem of paper §7 and the entry point that solves it.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "core/camera.h"
+#include "solver/options.h"
+
+namespace dm {
+
+// Trimap codes (any other value of a user trimap means unknown).
+constexpr uint8_t kTrimapBackground = 0;
+constexpr uint8_t kTrimapForeground = 255;
+constexpr uint8_t kTrimapUnknown = 128;
+
+// What is measured: one image per sensor of `rig` (H x W x C, linear,
+// interleaved, in the rig's order) and a trimap (H x W).  The pointers must
+// stay valid during the solve.
+struct MattingInput {
+  Rig rig;                          // the rig's weights are used as given
+  int height = 0, width = 0, channels = 3;
+  std::vector<const float*> images;
+  const uint8_t* trimap = nullptr;
+  // Optional starting point for the free entries (e.g. the previous video
+  // frame's matte): H x W alpha and H x W x C F and B, used at the finest
+  // level instead of the estimate.  All null or all set.
+  const float* initial_alpha = nullptr;
+  const float* initial_fg = nullptr;
+  const float* initial_bg = nullptr;
+
+  // Throws std::invalid_argument for a bad rig, sizes, non-finite pixel
+  // values, or a trimap without unknown pixels.
+  void Check() const;
+};
+
+struct MattingResult {
+  std::vector<float> alpha;  // H x W
+  std::vector<float> fg;     // H x W x C, straight (not premultiplied) colour
+  std::vector<float> bg;     // H x W x C
+  SolveSummary summary;
+};
+
+// Minimises the data rows of every sensor plus the regularisation rows over
+// alpha, F and B (bounds [0, 1]) in the unknown region and what the data
+// needs around it; known pixels stay fixed.  Coarse-to-fine, matrix-free
+// Levenberg-Marquardt with block-Jacobi preconditioned CG.
+MattingResult SolveMatte(const MattingInput& input, const SolveOptions& options);
+
+// The three-sensor convenience: images = pinhole, foreground-focused,
+// background-focused; rig = Rig::ThreeSensor(rf, rb, options.pinhole_weight).
+MattingInput ThreeSensorInput(const float* pinhole, const float* foreground_focused,
+                              const float* background_focused, const uint8_t* trimap, int height,
+                              int width, int channels, double rf, double rb,
+                              const SolveOptions& options);
+
+}  // namespace dm

@@ -1,0 +1,53 @@
+// Regularisation rows (paper §7.2): each a weighted linear or quadratic
+// function of one or two unknowns, so their Jacobians are explicit and sparse.
+#pragma once
+
+#include <array>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "solver/options.h"
+#include "solver/unknowns.h"
+
+namespace dm {
+
+class Regularization {
+ public:
+  // Rows for the free entries of `u`.  `pinhole` (H x W x C) relaxes alpha
+  // coherence at its edges; `background_target` (H x W x C, may be null) is G
+  // of the background-frequency rows.  Rows whose weight depends on alpha
+  // (F coherence) take it from `u` now; call Build again to refresh them.
+  void Build(const Unknowns& u, const float* pinhole, const float* background_target,
+             const RegularizationWeights& weights, int num_threads);
+
+  // Writes every row's residual at `values` into `rows`; returns 1/2 |rows|^2
+  // per term in `costs` (added to existing entries).
+  void Residuals(const std::vector<float>& values, std::vector<float>* rows, TermCosts* costs) const;
+  // rows_out = J p.
+  void JacobianTimes(const std::vector<float>& values, const std::vector<float>& p,
+                     std::vector<float>* rows_out) const;
+  // g += J^T rows.
+  void AddJacobianTransposeTimes(const std::vector<float>& values, const std::vector<float>& rows,
+                                 std::vector<float>* g) const;
+  // diag += diagonal of J^T J (per entry of u).
+  void AddDiagonal(const std::vector<float>& values, std::vector<float>* diag) const;
+
+  size_t num_rows() const { return pairs_.size() + singles_.size(); }
+
+ private:
+  enum Term { kAlphaCoherence, kForegroundCoherence, kBackgroundCoherence, kBackgroundFrequency,
+              kDiscrimination, kNumTerms };
+  static const char* TermName(int term);
+
+  // r = w (u[b] - u[a] - target)
+  struct PairRow { unsigned a, b; float weight, target; unsigned char term; };
+  // r = w (u[a] - u[a]^2)
+  struct SingleRow { unsigned a; float weight; };
+
+  std::vector<PairRow> pairs_;
+  std::vector<SingleRow> singles_;
+  int threads_ = 1;
+};
+
+}  // namespace dm

@@ -1,0 +1,196 @@
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include <opencv2/imgproc.hpp>
+
+#include "core/check.h"
+#include "solver/initial.h"
+#include "solver/levenberg_marquardt.h"
+#include "solver/problem.h"
+
+namespace dm {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double Seconds(Clock::time_point since) {
+  return std::chrono::duration<double>(Clock::now() - since).count();
+}
+
+// One level of the pyramid, owning its images.
+struct Level {
+  MattingInput input;
+  std::vector<std::vector<float>> images;
+  std::vector<uint8_t> trimap;
+
+  void Bind() {
+    input.images.clear();
+    for (auto& image : images) input.images.push_back(image.data());
+    input.trimap = trimap.data();
+  }
+};
+
+cv::Mat Wrap(const float* data, int H, int W, int C) {
+  return cv::Mat(H, W, CV_32FC(C), const_cast<float*>(data));
+}
+
+// Half size: images averaged, a trimap pixel known only if all its sources agree.
+Level Downsample(const MattingInput& in) {
+  Level out;
+  const int H = in.height / 2, W = in.width / 2, C = in.channels;
+  out.input = in;
+  out.input.height = H;
+  out.input.width = W;
+  for (Sensor& s : out.input.rig.sensors) {
+    s.fg_radius /= 2;
+    s.bg_radius /= 2;
+  }
+  for (const float* image : in.images) {
+    std::vector<float> small(static_cast<size_t>(H) * W * C);
+    cv::Mat dst(H, W, CV_32FC(C), small.data());
+    cv::resize(Wrap(image, in.height, in.width, C)(cv::Rect(0, 0, 2 * W, 2 * H)), dst, cv::Size(W, H), 0, 0,
+               cv::INTER_AREA);
+    out.images.push_back(std::move(small));
+  }
+  out.trimap.resize(static_cast<size_t>(H) * W);
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      const uint8_t a = in.trimap[(2 * y) * in.width + 2 * x];
+      bool same = a == kTrimapForeground || a == kTrimapBackground;
+      for (int k = 1; k < 4 && same; ++k) same = in.trimap[(2 * y + k / 2) * in.width + 2 * x + k % 2] == a;
+      out.trimap[static_cast<size_t>(y) * W + x] = same ? a : kTrimapUnknown;
+    }
+  out.Bind();
+  return out;
+}
+
+// Resizes one plane of u (offset, channels) to the fine layout.
+void ResizePlane(const float* src, int h, int w, int C, float* dst, int H, int W) {
+  cv::Mat out(H, W, CV_32FC(C), dst);
+  cv::resize(Wrap(src, h, w, C), out, cv::Size(W, H), 0, 0, cv::INTER_LINEAR);
+}
+
+// fine = estimate + up(coarse - down(estimate)) on the free entries: the coarse
+// solution's low frequencies with the fine estimate's detail.
+void Prolong(const Unknowns& coarse, Unknowns* fine) {
+  const UnknownLayout& cl = coarse.layout;
+  const UnknownLayout& fl = fine->layout;
+  const int C = fl.channels;
+  struct Plane { size_t coarse_offset, fine_offset; int channels; };
+  const Plane planes[3] = {{0, 0, 1}, {cl.pixels(), fl.pixels(), C},
+                           {cl.pixels() * (1 + C), fl.pixels() * (1 + C), C}};
+  for (const Plane& plane : planes) {
+    const int ch = plane.channels;
+    const float* est = fine->values.data() + plane.fine_offset;
+    std::vector<float> down(cl.pixels() * ch), diff(cl.pixels() * ch), up(fl.pixels() * ch);
+    cv::Mat down_mat(cl.height, cl.width, CV_32FC(ch), down.data());
+    cv::resize(Wrap(est, fl.height, fl.width, ch)(cv::Rect(0, 0, 2 * cl.width, 2 * cl.height)), down_mat,
+               cv::Size(cl.width, cl.height), 0, 0, cv::INTER_AREA);
+    for (size_t k = 0; k < diff.size(); ++k) diff[k] = coarse.values[plane.coarse_offset + k] - down[k];
+    ResizePlane(diff.data(), cl.height, cl.width, ch, up.data(), fl.height, fl.width);
+    for (size_t k = 0; k < up.size(); ++k) {
+      const size_t idx = plane.fine_offset + k;
+      if (fine->free[idx]) fine->values[idx] = std::clamp(fine->values[idx] + up[k], 0.0f, 1.0f);
+    }
+  }
+}
+
+}  // namespace
+
+void MattingInput::Check() const {
+  rig.Check();
+  DM_CHECK(height > 0 && width > 0, "image size must be positive");
+  DM_CHECK(channels >= 1 && channels <= 16, "channel count must be in [1, 16]");
+  DM_CHECK(images.size() == rig.sensors.size(), "one image per sensor is needed (" << rig.sensors.size()
+                                                   << "), got " << images.size());
+  DM_CHECK(trimap != nullptr, "a trimap is needed");
+  DM_CHECK((initial_alpha == nullptr) == (initial_fg == nullptr) && (initial_fg == nullptr) == (initial_bg == nullptr),
+           "a starting point needs alpha, F and B together");
+  const size_t n = static_cast<size_t>(height) * width;
+  for (const float* image : images) {
+    DM_CHECK(image != nullptr, "image data must not be null");
+    for (size_t k = 0; k < n * channels; ++k) DM_CHECK(std::isfinite(image[k]), "images hold non-finite values");
+  }
+  size_t unknown = 0;
+  for (size_t i = 0; i < n; ++i) unknown += trimap[i] != kTrimapForeground && trimap[i] != kTrimapBackground;
+  DM_CHECK(unknown > 0, "the trimap has no unknown pixels");
+  DM_CHECK(rig.sensors.size() >= 2 || unknown < n, "one sensor and no known pixel: nothing to solve from");
+}
+
+MattingInput ThreeSensorInput(const float* pinhole, const float* foreground_focused,
+                              const float* background_focused, const uint8_t* trimap, int height,
+                              int width, int channels, double rf, double rb, const SolveOptions& options) {
+  MattingInput in;
+  in.rig = Rig::ThreeSensor(rf, rb, options.pinhole_weight);
+  in.height = height;
+  in.width = width;
+  in.channels = channels;
+  in.images = {pinhole, foreground_focused, background_focused};
+  in.trimap = trimap;
+  return in;
+}
+
+MattingResult SolveMatte(const MattingInput& input, const SolveOptions& options) {
+  options.Check();
+  input.Check();
+  const auto start = Clock::now();
+  MattingResult result;
+  SolveSummary& summary = result.summary;
+
+  // The pyramid: level 0 is the input; each further level halves the size.
+  std::vector<Level> coarse;
+  const MattingInput* finer = &input;
+  const int levels = input.initial_alpha ? 1 : options.levels;  // a given start replaces the pyramid
+  for (int k = 1; k < levels; ++k) {
+    if (std::min(finer->height, finer->width) / 2 < options.min_level_size) break;
+    Level level = Downsample(*finer);
+    size_t unknown = 0;
+    for (uint8_t t : level.trimap) unknown += t != kTrimapForeground && t != kTrimapBackground;
+    if (unknown == 0) break;
+    coarse.push_back(std::move(level));
+    coarse.back().Bind();
+    finer = &coarse.back().input;
+  }
+
+  Unknowns solution;
+  for (int k = static_cast<int>(coarse.size()); k >= 0; --k) {
+    const MattingInput& level = k == 0 ? input : coarse[k - 1].input;
+    auto t0 = Clock::now();
+    Unknowns u = InitialUnknowns(level, options);
+    if (k == 0 && input.initial_alpha) {
+      const size_t n = u.layout.pixels(), C = u.layout.channels;
+      for (size_t i = 0; i < n; ++i) {
+        if (u.free[u.layout.alpha(i)]) u.values[u.layout.alpha(i)] = std::clamp(input.initial_alpha[i], 0.0f, 1.0f);
+        for (size_t c = 0; c < C; ++c) {
+          if (u.free[u.layout.fg(i, c)]) u.values[u.layout.fg(i, c)] = std::clamp(input.initial_fg[i * C + c], 0.0f, 1.0f);
+          if (u.free[u.layout.bg(i, c)]) u.values[u.layout.bg(i, c)] = std::clamp(input.initial_bg[i * C + c], 0.0f, 1.0f);
+        }
+      }
+    } else if (k < static_cast<int>(coarse.size())) {
+      Prolong(solution, &u);
+    }
+    summary.seconds["initial_level" + std::to_string(k)] = Seconds(t0);
+    t0 = Clock::now();
+    SolveSummary level_summary;
+    if (k == 0) summary.initial_costs = EvaluateTerms(level, options, u);
+    MinimizeLevel(level, options, &u, &level_summary);
+    summary.seconds["solve_level" + std::to_string(k)] = Seconds(t0);
+    summary.iterations += level_summary.iterations;
+    summary.cg_iterations += level_summary.cg_iterations;
+    summary.termination = level_summary.termination;
+    if (k == 0) {
+      summary.cost_history = level_summary.cost_history;
+      summary.final_costs = EvaluateTerms(level, options, u);
+    }
+    solution = std::move(u);
+  }
+  const size_t n = solution.layout.pixels(), C = input.channels;
+  result.alpha.assign(solution.alpha(), solution.alpha() + n);
+  result.fg.assign(solution.fg(), solution.fg() + n * C);
+  result.bg.assign(solution.bg(), solution.bg() + n * C);
+  summary.seconds["total"] = Seconds(start);
+  return result;
+}
+
+}  // namespace dm

@@ -1,0 +1,134 @@
+"""The matting solver (paper §7) backed by the C++ core.
+
+``solve`` finds alpha, F and B given the three sensor images, the two blur
+radii and a trimap.  Options are the C++ ``SolveOptions`` struct (plain fields
+with defaults, see cpp/solver/options.h); pass keyword overrides as a dict.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import _core
+
+__all__ = ["solve", "SolveOptions", "SolveResult", "make_options", "as_trimap"]
+
+SolveOptions = _core.SolveOptions
+RegularizationWeights = _core.RegularizationWeights
+InitialEstimate = _core.InitialEstimate
+
+_REGULARIZATION_FIELDS = ("alpha_coherence", "foreground_coherence", "background_coherence",
+                          "discrimination", "background_frequency", "edge_scale", "alpha_edge")
+
+
+@dataclass
+class SolveResult:
+    """alpha (H, W), foreground and background (H, W, C), straight colour,
+    plus how the solve went: iterations, why it stopped, costs per term at
+    start and end, seconds per stage."""
+
+    alpha: np.ndarray
+    foreground: np.ndarray
+    background: np.ndarray
+    iterations: int
+    cg_iterations: int
+    termination: str
+    initial_costs: dict
+    final_costs: dict
+    seconds: dict
+    cost_history: list = field(default_factory=list)
+
+    def report(self):
+        """A JSON-friendly summary (no arrays)."""
+        return {"iterations": self.iterations, "cg_iterations": self.cg_iterations,
+                "termination": self.termination, "initial_costs": self.initial_costs,
+                "final_costs": self.final_costs, "seconds": self.seconds}
+
+
+def make_options(options=None):
+    """A SolveOptions from None, a SolveOptions, or a dict of field overrides
+    (regularisation weights may be given at the top level or under
+    ``"regularization"``; ``initial`` as "neutral", "estimate" or "noise")."""
+    if isinstance(options, SolveOptions):
+        return options
+    out = SolveOptions()
+    if options is None:
+        return out
+    if not isinstance(options, dict):
+        raise ValueError("options must be None, a dict or a SolveOptions")
+    options = dict(options)
+    reg = options.pop("regularization", {}) or {}
+    if isinstance(reg, RegularizationWeights):
+        out.regularization = reg
+        reg = {}
+    weights = out.regularization
+    for key in list(options):
+        if key in _REGULARIZATION_FIELDS:
+            reg[key] = options.pop(key)
+    for key, value in reg.items():
+        if key not in _REGULARIZATION_FIELDS:
+            raise ValueError(f"unknown regularisation weight {key!r}")
+        setattr(weights, key, float(value))
+    out.regularization = weights
+    for key, value in options.items():
+        if key == "initial":
+            value = {"neutral": InitialEstimate.neutral, "estimate": InitialEstimate.estimate,
+                     "noise": InitialEstimate.noise}.get(value, value)
+            if not isinstance(value, InitialEstimate):
+                raise ValueError("initial must be 'neutral', 'estimate' or 'noise'")
+        elif not hasattr(out, key):
+            raise ValueError(f"unknown solver option {key!r}")
+        setattr(out, key, value)
+    out.check()
+    return out
+
+
+def as_trimap(trimap):
+    """uint8 0/128/255 from a user trimap: 0 = background, 255 = foreground,
+    anything else unknown (floats in [0, 1] are read as value * 255)."""
+    t = np.asarray(trimap)
+    if t.ndim == 3:
+        t = t[..., 0]
+    if t.ndim != 2:
+        raise ValueError("trimap must be H x W")
+    if np.issubdtype(t.dtype, np.floating):
+        if not np.all(np.isfinite(t)):
+            raise ValueError("trimap holds non-finite values")
+        t = np.rint(t * 255.0 if t.max() <= 1.0 else t)
+    t = t.astype(np.int64)
+    out = np.full(t.shape, 128, np.uint8)
+    out[t == 0] = 0
+    out[t == 255] = 255
+    return out
+
+
+def solve(pinhole, foreground, background, trimap, rf, rb, options=None, *, initial=None):
+    """Solve for alpha, F and B (paper §7) from the three sensor images.
+
+    Parameters
+    ----------
+    pinhole, foreground, background : (H, W, C) float32, linear
+        The pinhole, foreground-focused and background-focused images.
+    trimap : (H, W)
+        0 = background, 255 = foreground, anything else unknown.
+    rf, rb : float
+        Blur (px) of the foreground plane in the background-focused image and
+        of the background plane in the foreground-focused image.
+    options : None, dict or SolveOptions
+    initial : None or (alpha, foreground, background)
+        A starting point for the free pixels (e.g. the previous video frame);
+        replaces the §3 estimate and the coarse levels.
+
+    Returns
+    -------
+    SolveResult
+    """
+    out = _core.solve(pinhole, foreground, background, as_trimap(trimap), float(rf), float(rb),
+                      make_options(options), initial)
+    s = out["summary"]
+    return SolveResult(alpha=out["alpha"], foreground=out["foreground"], background=out["background"],
+                       iterations=s["iterations"], cg_iterations=s["cg_iterations"],
+                       termination=s["termination"], initial_costs=dict(s["initial_costs"]),
+                       final_costs=dict(s["final_costs"]), seconds=dict(s["seconds"]),
+                       cost_history=list(s["cost_history"]))
