@@ -82,6 +82,7 @@ void RegisterSolver(py::module_& m) {
       .def_readwrite("alpha_edge", &RegularizationWeights::alpha_edge);
   py::enum_<InitialEstimate>(m, "InitialEstimate")
       .value("neutral", InitialEstimate::kNeutral)
+      .value("defocus", InitialEstimate::kDefocus)
       .value("estimate", InitialEstimate::kEstimate)
       .value("noise", InitialEstimate::kNoise);
   py::class_<SolveOptions>(m, "SolveOptions")
@@ -96,6 +97,7 @@ void RegisterSolver(py::module_& m) {
       .def_readwrite("function_tolerance", &SolveOptions::function_tolerance)
       .def_readwrite("step_tolerance", &SolveOptions::step_tolerance)
       .def_readwrite("initial_damping", &SolveOptions::initial_damping)
+      .def_readwrite("damping_floor", &SolveOptions::damping_floor)
       .def_readwrite("levels", &SolveOptions::levels)
       .def_readwrite("min_level_size", &SolveOptions::min_level_size)
       .def_readwrite("num_threads", &SolveOptions::num_threads)

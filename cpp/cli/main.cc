@@ -2,7 +2,10 @@
 //
 // A table of sub-commands; each RunX only parses its options and calls a
 // tested library function.  Bad input: a one-line message, exit code 2.
+#include <unistd.h>
+
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <exception>
 #include <stdexcept>
@@ -32,6 +35,13 @@ void PrintUsage() {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // OpenMP threads should sleep between parallel regions (spinning threads
+  // slow everything down on a loaded machine).  libgomp reads the policy when
+  // it loads, so set it and start again once; an explicit setting wins.
+  if (std::getenv("OMP_WAIT_POLICY") == nullptr) {
+    setenv("OMP_WAIT_POLICY", "PASSIVE", 1);
+    execv("/proc/self/exe", argv);  // on failure just go on with the default
+  }
   if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h")) {
     PrintUsage();
     return argc < 2 ? 2 : 0;

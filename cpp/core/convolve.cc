@@ -127,8 +127,6 @@ void DiskFilterAdjoint(ConstImageView in, const DiskKernel& kernel, ImageView ou
   FilterParallel(in, kernel, /*zero_border=*/true, /*margin=*/R,
                  ImageView{ext_storage.data(), EH, EW, C}, num_threads);
   // Fold: every extended pixel goes to the input pixel its clamped index names.
-  const int threads = std::min(ResolveThreads(num_threads), H);
-#pragma omp parallel for num_threads(threads) schedule(static)
   for (int y = 0; y < H; ++y) {
     const int row_begin = y == 0 ? 0 : y + R;
     const int row_end = y == H - 1 ? EH : y + R + 1;

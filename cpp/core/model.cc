@@ -12,6 +12,10 @@ namespace {
 
 double KernelKey(double r) { return r < 0.5 ? 0.0 : r; }
 
+// Element-wise loops are memory-bound and short: below a few million values a
+// parallel region costs more than it saves (and far more on a loaded machine).
+bool ParallelWorth(size_t pixels, size_t channels) { return pixels * (channels + 1) >= (size_t{1} << 22); }
+
 }  // namespace
 
 int CompositeModel::FindOrAdd(std::vector<Blur>* blurs, double radius) {
@@ -41,7 +45,7 @@ void CompositeModel::SetScene(const float* alpha, const float* fg, const float* 
   bg_.assign(bg, bg + n * C);
   std::vector<float>& packed = packed_;
   packed.resize(n * P);
-#pragma omp parallel for num_threads(threads_) schedule(static)
+#pragma omp parallel for num_threads(threads_) schedule(static) if (ParallelWorth(n, C))
   for (long long i = 0; i < static_cast<long long>(n); ++i) {
     for (size_t c = 0; c < C; ++c) packed[i * P + c] = alpha[i] * fg[i * C + c];
     packed[i * P + C] = alpha[i];
@@ -64,7 +68,7 @@ void CompositeModel::Composite(int sensor, float* out) const {
   const size_t n = pixels(), C = channels_, P = C + 1;
   const float* ph = fg_blurs_[fg_index_[sensor]].filtered.data();
   const float* bgf = bg_blurs_[bg_index_[sensor]].filtered.data();
-#pragma omp parallel for num_threads(threads_) schedule(static)
+#pragma omp parallel for num_threads(threads_) schedule(static) if (ParallelWorth(n, C))
   for (long long i = 0; i < static_cast<long long>(n); ++i) {
     const float coverage = ph[i * P + C];
     for (size_t c = 0; c < C; ++c)
@@ -83,7 +87,7 @@ double CompositeModel::Residuals(const float* const* images, float* const* resid
     const float* image = images[s];
     float* res = residuals ? residuals[s] : nullptr;
     double sum = 0.0;
-#pragma omp parallel for num_threads(threads_) schedule(static) reduction(+ : sum)
+#pragma omp parallel for num_threads(threads_) schedule(static) if (ParallelWorth(n, C)) reduction(+ : sum)
     for (long long i = 0; i < static_cast<long long>(n); ++i) {
       const float coverage = ph[i * P + C];
       for (size_t c = 0; c < C; ++c) {
@@ -104,7 +108,7 @@ void CompositeModel::JacobianTimes(const float* d_alpha, const float* d_fg, cons
   // d(alpha F) and d(alpha), packed, then filtered once per distinct kernel.
   std::vector<float>& packed = packed_;
   packed.resize(n * P);
-#pragma omp parallel for num_threads(threads_) schedule(static)
+#pragma omp parallel for num_threads(threads_) schedule(static) if (ParallelWorth(n, C))
   for (long long i = 0; i < static_cast<long long>(n); ++i) {
     for (size_t c = 0; c < C; ++c)
       packed[i * P + c] = d_alpha[i] * fg_[i * C + c] + alpha_[i] * d_fg[i * C + c];
@@ -131,7 +135,7 @@ void CompositeModel::JacobianTimes(const float* d_alpha, const float* d_fg, cons
     const float* dps = dp[fg_index_[s]].data();
     const float* dbs = db[bg_index_[s]].data();
     float* o = out[s];
-#pragma omp parallel for num_threads(threads_) schedule(static)
+#pragma omp parallel for num_threads(threads_) schedule(static) if (ParallelWorth(n, C))
     for (long long i = 0; i < static_cast<long long>(n); ++i) {
       const float coverage = ph[i * P + C], d_coverage = dps[i * P + C];
       for (size_t c = 0; c < C; ++c)
@@ -160,7 +164,7 @@ void CompositeModel::JacobianTransposeTimes(const float* const* y, float* g_alph
     float* ah = acc_h[fg_index_[s]].data();
     float* ag = acc_g[bg_index_[s]].data();
     const float* ys = y[s];
-#pragma omp parallel for num_threads(threads_) schedule(static)
+#pragma omp parallel for num_threads(threads_) schedule(static) if (ParallelWorth(n, C))
     for (long long i = 0; i < static_cast<long long>(n); ++i) {
       const float open = 1.0f - ph[i * P + C];
       float dot = 0.0f;
@@ -181,7 +185,7 @@ void CompositeModel::JacobianTransposeTimes(const float* const* y, float* g_alph
   for (size_t k = 0; k < fg_blurs_.size(); ++k) {
     DiskFilterAdjoint(ConstImageView(acc_h[k].data(), height_, width_, P), fg_blurs_[k].kernel,
                       ImageView{t.data(), height_, width_, static_cast<int>(P)}, threads_);
-#pragma omp parallel for num_threads(threads_) schedule(static)
+#pragma omp parallel for num_threads(threads_) schedule(static) if (ParallelWorth(n, C))
     for (long long i = 0; i < static_cast<long long>(n); ++i) {
       float ga = -t[i * P + C];
       for (size_t c = 0; c < C; ++c) {
@@ -196,7 +200,7 @@ void CompositeModel::JacobianTransposeTimes(const float* const* y, float* g_alph
   for (size_t k = 0; k < bg_blurs_.size(); ++k) {
     DiskFilterAdjoint(ConstImageView(acc_g[k].data(), height_, width_, C), bg_blurs_[k].kernel,
                       ImageView{tb.data(), height_, width_, channels_}, threads_);
-#pragma omp parallel for num_threads(threads_) schedule(static)
+#pragma omp parallel for num_threads(threads_) schedule(static) if (ParallelWorth(n, C))
     for (long long i = 0; i < static_cast<long long>(n * C); ++i) g_bg[i] += tb[i];
   }
 }

@@ -147,6 +147,38 @@ Unknowns InitialUnknowns(const MattingInput& in, const SolveOptions& options) {
       if (u.free[u.layout.alpha(i)]) alpha[i] = 0.5f;
     return u;
   }
+  if (options.initial == InitialEstimate::kDefocus && roles.foreground_focused >= 0 &&
+      roles.background_focused >= 0 && roles.pinhole >= 0) {
+    // I_P - I_F = (1 - alpha)(B - B (x) g), and the background-focused sensor
+    // shows B - B (x) g as D = I_B - I_B (x) g: per pixel, least squares over
+    // channels in a small window, trusted as far as D has texture.
+    const DiskKernel g = DiskKernel::Make(in.rig.sensors[roles.foreground_focused].bg_radius);
+    std::vector<float> blurred_b(n * C);
+    DiskFilter(ConstImageView(bg_sensor, H, W, C), g, ImageView{blurred_b.data(), H, W, C}, options.num_threads);
+    const float* fg_sensor = in.images[roles.foreground_focused];
+    cv::Mat num(H, W, CV_32F), den(H, W, CV_32F);
+    for (size_t i = 0; i < n; ++i) {
+      double a = 0, b = 0;
+      for (int c = 0; c < C; ++c) {
+        const double d = bg_sensor[i * C + c] - blurred_b[i * C + c];
+        a += (pinhole[i * C + c] - fg_sensor[i * C + c]) * d;
+        b += d * d;
+      }
+      num.at<float>(static_cast<int>(i)) = static_cast<float>(a);
+      den.at<float>(static_cast<int>(i)) = static_cast<float>(b);
+    }
+    cv::GaussianBlur(num, num, cv::Size(0, 0), 1.0);
+    cv::GaussianBlur(den, den, cv::Size(0, 0), 1.0);
+    const double texture = 1e-3 * C;  // |D|^2 at which the estimate gets half the say
+    for (size_t i = 0; i < n; ++i) {
+      if (!u.free[u.layout.alpha(i)]) continue;
+      const double d2 = den.at<float>(static_cast<int>(i));
+      const double open = std::clamp(num.at<float>(static_cast<int>(i)) / (d2 + 1e-12), 0.0, 1.0);
+      const double trust = d2 / (d2 + texture);
+      alpha[i] = static_cast<float>(trust * (1.0 - open) + (1.0 - trust) * 0.5);
+    }
+    return u;
+  }
   const bool can_correct = roles.background_focused >= 0;
   const DiskKernel h = DiskKernel::Make(can_correct ? in.rig.sensors[roles.background_focused].fg_radius : 0.0);
   std::vector<float> packed(n * (C + 1)), blurred(n * (C + 1));

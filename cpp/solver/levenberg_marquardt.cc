@@ -21,7 +21,7 @@ using Clock = std::chrono::steady_clock;
 double Dot(const std::vector<float>& a, const std::vector<float>& b, int threads) {
   double sum = 0.0;
   const long long n = static_cast<long long>(a.size());
-#pragma omp parallel for num_threads(threads) reduction(+ : sum) schedule(static)
+  (void)threads;  // memory-bound and short: a parallel region costs more than it saves
   for (long long i = 0; i < n; ++i) sum += double(a[i]) * b[i];
   return sum;
 }
@@ -145,7 +145,6 @@ class LevelObjective {
       DiskFilter(ConstImageView(open2.data(), in_.height, in_.width, 1), g,
                  ImageView{open2_filtered.data(), in_.height, in_.width, 1}, threads_);
       const long long nn = static_cast<long long>(n);
-#pragma omp parallel for num_threads(threads_) schedule(static)
       for (long long i = 0; i < nn; ++i) {
         float* blk = blocks->data() + i * K * K;
         const double a = alpha[i], open = 1.0 - P[i * (C + 1) + C];
@@ -207,7 +206,7 @@ class LevelObjective {
 
 // Inverts each pixel's block restricted to the active variables (identity elsewhere).
 void InvertBlocks(const UnknownLayout& L, const std::vector<uint8_t>& active, double mu,
-                  std::vector<float>* blocks, int threads) {
+                  const std::vector<float>& diag, std::vector<float>* blocks, int threads) {
   const int K = L.block_size();
   const long long n = static_cast<long long>(L.pixels());
 #pragma omp parallel for num_threads(threads) schedule(static)
@@ -227,7 +226,8 @@ void InvertBlocks(const UnknownLayout& L, const std::vector<uint8_t>& active, do
       for (int k = 0; k < K * K; ++k) blk[k] = 0.0f;
       continue;
     }
-    for (int k = 0; k < K; ++k) m(k, k) += mu * std::max(m(k, k), 1e-6) + 1e-9;
+    for (int k = 0; k < K; ++k)
+      if (active[L.block_var(i, k)]) m(k, k) += mu * diag[L.block_var(i, k)] + 1e-9;
     Eigen::LDLT<Eigen::MatrixXd> ldlt(m);
     Eigen::MatrixXd inv = ldlt.solve(Eigen::MatrixXd::Identity(K, K));
     for (int r = 0; r < K; ++r)
@@ -243,7 +243,7 @@ void ApplyBlocks(const UnknownLayout& L, const std::vector<float>& inv, const st
   const int K = L.block_size();
   const long long n = static_cast<long long>(L.pixels());
   z->assign(r.size(), 0.0f);
-#pragma omp parallel for num_threads(threads) schedule(static)
+  (void)threads;
   for (long long i = 0; i < n; ++i) {
     const float* blk = inv.data() + i * K * K;
     float rv[64];
@@ -279,7 +279,7 @@ void MinimizeLevel(const MattingInput& input, const SolveOptions& options, Unkno
   std::vector<float> g, blocks, x, r, z, p, q, trial(size), diag(size);
   std::vector<uint8_t> active(size);
   summary->termination = "max_iterations";
-  int accepted_since_rebuild = 0;
+  int accepted_since_rebuild = 0, small_steps = 0;
   for (int iteration = 0; iteration < options.max_iterations; ++iteration) {
     ++summary->iterations;
     objective.Gradient(u->values, &g);
@@ -296,9 +296,27 @@ void MinimizeLevel(const MattingInput& input, const SolveOptions& options, Unkno
     }
     objective.BlockDiagonal(u->values, &blocks);
     const int K = L.block_size();
-    for (size_t i = 0; i < L.pixels(); ++i)
-      for (int k = 0; k < K; ++k) diag[L.block_var(i, k)] = std::max(blocks[(i * K + k) * K + k], 1e-6f);
-    InvertBlocks(L, active, mu, &blocks, threads);
+    // D: the block diagonal, floored per kind of variable (alpha, F, B) at a
+    // share of its mean so that unobserved entries (F where alpha = 0) do not jump.
+    {
+      double mean[3] = {0, 0, 0};
+      size_t count[3] = {0, 0, 0};
+      for (size_t i = 0; i < L.pixels(); ++i)
+        for (int k = 0; k < K; ++k) {
+          const int kind = k == 0 ? 0 : k <= L.channels ? 1 : 2;
+          if (!active[L.block_var(i, k)]) continue;
+          mean[kind] += blocks[(i * K + k) * K + k];
+          ++count[kind];
+        }
+      for (int kind = 0; kind < 3; ++kind) mean[kind] = count[kind] ? mean[kind] / count[kind] : 1.0;
+      for (size_t i = 0; i < L.pixels(); ++i)
+        for (int k = 0; k < K; ++k) {
+          const int kind = k == 0 ? 0 : k <= L.channels ? 1 : 2;
+          const float floor = static_cast<float>(std::max(options.damping_floor * mean[kind], 1e-9));
+          diag[L.block_var(i, k)] = std::max(blocks[(i * K + k) * K + k], floor);
+        }
+    }
+    InvertBlocks(L, active, mu, diag, &blocks, threads);
 
     // PCG on (J^T J + mu D) x = -g over the active variables.
     x.assign(size, 0.0f);
@@ -354,7 +372,9 @@ void MinimizeLevel(const MattingInput& input, const SolveOptions& options, Unkno
         cost = objective.Evaluate(u->values, nullptr);
         accepted_since_rebuild = 0;
       }
-      if (relative < options.function_tolerance) {
+      // Converged when three accepted steps in a row each lower the cost by less than the tolerance.
+      small_steps = relative < options.function_tolerance ? small_steps + 1 : 0;
+      if (small_steps >= 3) {
         summary->termination = "function_tolerance";
         break;
       }

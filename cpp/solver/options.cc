@@ -21,6 +21,7 @@ void SolveOptions::Check() const {
   DM_CHECK(finite_nonneg(function_tolerance), "function_tolerance must be >= 0");
   DM_CHECK(finite_nonneg(step_tolerance), "step_tolerance must be >= 0");
   DM_CHECK(std::isfinite(initial_damping) && initial_damping > 0, "initial_damping must be > 0");
+  DM_CHECK(std::isfinite(damping_floor) && damping_floor >= 0, "damping_floor must be >= 0");
   DM_CHECK(levels >= 1 && levels <= 8, "levels must be in [1, 8]");
   DM_CHECK(min_level_size >= 8, "min_level_size must be >= 8");
 }

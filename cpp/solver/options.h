@@ -23,6 +23,7 @@ struct RegularizationWeights {
 
 enum class InitialEstimate {
   kNeutral,   // F painted outward, B from the background-focused sensor, alpha = 1/2
+  kDefocus,   // as kNeutral, alpha from I_P - I_F = (1 - alpha)(B - B (x) g) where B has texture
   kEstimate,  // paper §3: as kNeutral, then alpha from the pinhole compositing equation and
               // B corrected for the blurred foreground (3 rounds)
   kNoise,     // alpha, F and B in the unknown region seeded with uniform noise (Fig. 11)
@@ -36,9 +37,10 @@ struct SolveOptions {
   int max_iterations = 60;             // outer Levenberg-Marquardt iterations per level
   int max_cg_iterations = 40;          // inner preconditioned CG iterations
   double cg_tolerance = 1e-2;          // relative residual at which CG stops
-  double function_tolerance = 1e-3;    // stop when an accepted step lowers the cost by less (0.1%)
+  double function_tolerance = 1e-3;    // stop when 3 accepted steps in a row lower the cost by less (0.1%)
   double step_tolerance = 1e-6;        // stop when the largest change of a variable is below
   double initial_damping = 1e-3;       // LM damping, relative to the block diagonal
+  double damping_floor = 0.0;          // D >= this share of the mean diagonal of alpha / F / B
   int levels = 2;                      // coarse-to-fine levels (1 = the full size only)
   int min_level_size = 48;             // no level smaller than this (pixels, shorter side)
   int num_threads = 0;                 // <= 0: all cores

@@ -80,7 +80,6 @@ void Regularization::JacobianTimes(const std::vector<float>& v, const std::vecto
                                    std::vector<float>* out) const {
   out->resize(num_rows());
   const long long np = static_cast<long long>(pairs_.size());
-#pragma omp parallel for num_threads(threads_) schedule(static)
   for (long long k = 0; k < np; ++k) {
     const PairRow& r = pairs_[k];
     (*out)[k] = r.weight * (p[r.b] - p[r.a]);

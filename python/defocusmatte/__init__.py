@@ -7,6 +7,13 @@ import without the compiled extension.
 from __future__ import annotations
 
 import importlib
+import os
+
+# The core's OpenMP threads sleep between parallel regions instead of spinning:
+# on a loaded machine spinning threads steal the cores that do the work
+# (measured 2.5-4x slower solves; BENCHMARKS.md).  Must be set before the
+# extension loads libgomp; an explicit user setting wins.
+os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
 
 __version__ = "0.1.0"
 

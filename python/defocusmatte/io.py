@@ -36,3 +36,9 @@ def read_rgb(path, *, encoding="auto"):
 def read_grey(path, *, encoding="linear"):
     """Reads one channel (the first) as (H, W); for mattes and trimaps."""
     return np.ascontiguousarray(read_image(path, encoding=encoding)[..., 0])
+
+
+def _srgb_to_linear(v):
+    """sRGB decoding on [0, 1] (for display values such as trimaps in previews)."""
+    v = np.clip(np.asarray(v, np.float32), 0.0, 1.0)
+    return np.where(v <= 0.04045, v / 12.92, ((v + 0.055) / 1.055) ** 2.4).astype(np.float32)

@@ -49,7 +49,7 @@ class SolveResult:
 def make_options(options=None):
     """A SolveOptions from None, a SolveOptions, or a dict of field overrides
     (regularisation weights may be given at the top level or under
-    ``"regularization"``; ``initial`` as "neutral", "estimate" or "noise")."""
+    ``"regularization"``; ``initial`` as "neutral", "defocus", "estimate" or "noise")."""
     if isinstance(options, SolveOptions):
         return options
     out = SolveOptions()
@@ -73,10 +73,11 @@ def make_options(options=None):
     out.regularization = weights
     for key, value in options.items():
         if key == "initial":
-            value = {"neutral": InitialEstimate.neutral, "estimate": InitialEstimate.estimate,
+            value = {"neutral": InitialEstimate.neutral, "defocus": InitialEstimate.defocus,
+                     "estimate": InitialEstimate.estimate,
                      "noise": InitialEstimate.noise}.get(value, value)
             if not isinstance(value, InitialEstimate):
-                raise ValueError("initial must be 'neutral', 'estimate' or 'noise'")
+                raise ValueError("initial must be 'neutral', 'defocus', 'estimate' or 'noise'")
         elif not hasattr(out, key):
             raise ValueError(f"unknown solver option {key!r}")
         setattr(out, key, value)

@@ -17,19 +17,23 @@ Two automatic methods (`trimap_from_defocus`):
     background (NOTES Section 2).
 
 ``"robust"`` (the default)
-    Uses the pinhole image as well.  From the filter model (NOTES Section 1),
-    ``I_P - I_F = (1 - alpha) (B - B (x) g)`` vanishes wherever the pixel is
+    Uses the pinhole image as well.  By the filter model (NOTES Section 1)
+    ``I_P - I_F = (1 - alpha)(B - B (x) g)`` vanishes wherever the pixel is
     opaque, and ``I_P - I_B`` vanishes wherever no foreground lies within
-    ``r_F`` of the pixel.  Locally averaged energies of the two differences,
-    measured against the sensor noise, give a background cue and a
-    foreground cue that are exactly zero (up to noise) in the pure regions,
-    so a pixel is only called known when one cue is clearly present and the
-    other clearly absent, confirmed by the gradient-energy ratio of ``I_F``
-    and ``I_B``.  Low-texture pixels stay unknown.  The seeds are then
-    shrunk conservatively: every transition between foreground-ish and
-    background-ish evidence gets an unknown band of about the larger PSF
-    radius plus a margin, and definite foreground is eroded strongly so that
-    thin structures (strands, fur, twigs) end up unknown.
+    ``r_F`` of the pixel.  Windowed energies of the two differences (and of
+    the high-pass part of ``I_P - I_B``, which is foreground structure at
+    the pixel rather than blurred spill), in units of the estimated sensor
+    noise, are a background cue and a foreground cue that are zero up to
+    noise in the pure regions.  A pixel becomes a seed only when one cue is
+    clearly present and the other clearly absent; foreground seeds must
+    also be sharper in ``I_P`` than in ``I_B`` and show no faint background
+    over a wide window (translucency).  Texture-less pixels stay unknown
+    unless they continue a seed region's own flat area or fill a small gap.
+    The seeds are then shrunk: definite foreground is eroded (more strongly
+    against regions that show neither cue), so thin structures - strands,
+    fur, twigs - stay unknown, and definite background keeps a margin from
+    any foreground structure and a wider band around stray strands.  Tuned
+    with ``benchmarks/trimap_study.py``.
 
 `refine_trimap` derives a second, tighter trimap from the alpha of a first
 solve (the second pass of an iterative trimap, paper Section 8.3).
@@ -43,6 +47,7 @@ import cv2
 import numpy as np
 
 __all__ = [
+    "disk_footprint",
     "BACKGROUND",
     "UNKNOWN",
     "FOREGROUND",
@@ -70,46 +75,42 @@ class TrimapOptions:
     """
 
     method: str = "robust"  # "robust" (default) or "paper" (literal Eqs. 8-12)
-    border: float | None = None  # image border forced unknown; None: max(rf, rb) for "paper", 0 for "robust"
+    border: float | None = None  # border strip forced unknown; None: max(rf, rb) for "paper", 0 for "robust"
     # --- "paper" method (Section 6) ---
     fg_threshold: float = 0.6  # Eq. 8: share of D where |grad I_F| > |grad I_B|
     bg_threshold: float = 0.4  # Eq. 9: share of D where |grad I_F| < |grad I_B|
-    bg_texture_gain: float = 1.0  # Eq. 9 tests |grad I_F| < gain |grad I_B|; > 1 lowers the bar for background texture
+    bg_texture_gain: float = 1.0  # Eq. 9 tests |grad I_F| < gain |grad I_B|; > 1: lower bar for bg texture
     # --- "robust" method: cues ---
     noise_sigma: float | None = None  # per-sensor noise, linear units; None: estimated from the images
     noise_bins: int = 8  # luminance bins of the estimated (signal-dependent) noise; 1: one global level
     min_noise_sigma: float = 2e-4  # floor of the noise level (noise-free synthetic data)
     window_sigma: float = 2.0  # Gaussian window of the local energies
-    energy_clip: float = 10.0  # each pixel's energy is clipped at this x noise before windowing (limits leakage)
-    highpass_sigma: float = 2.0  # I - G(I) at this scale removes the blurred spill of nearby foreground
-    fg_snr: float = 2.0  # foreground cue |I_P - I_B|^2 present above this
+    energy_clip: float = 10.0  # clip each pixel's energy at this x noise before windowing (limits leakage)
+    highpass_sigma: float = 2.0  # scale of I - G(I), which removes the smooth spill of nearby fg
+    fg_snr: float = 1.7  # foreground cue |I_P - I_B|^2 present above this
     hf_snr: float = 1.5  # ... and its high-pass part (structure at the pixel, not spill) above this
-    sharp_share: float = 0.6  # fg seeds: share of the window where I_P has more high-pass energy than I_B (0: off)
+    sharp_share: float = 0.6  # fg seeds: window share where I_P has more high-pass energy than I_B (0: off)
     sharp_sigma: float = 1.0  # high-pass scale of that vote
     sharp_window: float = 2.0  # Gaussian window of that vote
-    texture_snr: float = 0.0  # fg seeds need this much high-pass energy in I_P itself (0: off)
-    bg_snr: float = 4.0  # background cue |I_P - I_F|^2 present above this
+    bg_snr: float = 3.0  # background cue |I_P - I_F|^2 present above this
     absent_snr: float = 1.5  # a cue is absent below this
-    translucency_sigma: float = 6.0  # wide window testing fg seeds for faint background (0: off)
-    translucency_excess: float = 0.08  # fg seeds whose wide mean bg cue exceeds the typical one by this share are dropped
+    translucency_sigma: float = 14.0  # wide window testing fg seeds for faint background (0: off)
+    translucency_excess: float = 0.08  # drop fg seeds whose wide mean bg cue exceeds the median by this share
     # --- "robust" method: regions ---
-    open_radius: float = 0.0  # open the fg seeds with this disk first (drops thin structures before the filling); 0: off
-    fill_mode: str = "close"  # fill small texture-less gaps in the seeds: "close" (disk closing), "holes" (enclosed holes only)
-    fill_radius: float = 9.0  # disk of the closing / holes up to the area of this disk; 0: off
-    fill_density: float = 0.6  # "close": a filled pixel needs more than this share of seeds within fill_radius
+    fill_radius: float = 9.0  # close the seeds with this disk (fills small texture-less gaps); 0: off
     grow_sigma: float = 2.0  # smoothing of I_P before the flatness test of region growing
-    grow_fg: float = 1.5  # fg seeds grow through cue-less pixels whose gradient is below this x noise (0: off)
-    grow_bg: float = 8.0  # the same for background seeds (safer: they cannot cross foreground structure)
-    fg_erosion: float = 3.0  # definite fg lies farther than this from anything that is not a fg seed
-    smooth_erosion: float = 6.0  # ... and farther than this from non-seed pixels that show no background either
-    bg_margin: float = 2.0  # definite bg lies farther than this from any foreground structure
-    strand_band: float | None = None  # definite bg lies farther than this from stray fg structure (strands); None: max(rf, rb) + 3
-    strand_snr: float = 2.5  # ... where stray structure is fg-ish pixels not attached to a fg seed that reach this somewhere
-    min_region: int = 64  # known components smaller than this many pixels become unknown
+    grow_fg: float = 1.5  # fg seeds grow through flat pixels (gradient < this x noise), no bg cue; 0: off
+    grow_bg: float = 5.0  # the same for bg seeds through pixels with no fg structure (safer)
+    fg_erosion: float = 3.0  # definite fg lies farther than this from any non-seed pixel
+    smooth_erosion: float = 7.0  # ... and farther than this from non-seed pixels with no bg cue
+    bg_margin: float = 2.0  # definite bg lies farther than this from any fg structure
+    strand_band: float | None = None  # ... and this from stray fg structure; None: max(rf, rb) + 3
+    strand_snr: float = 2.5  # stray: fg-ish components off the fg seeds that reach this
+    min_region: int = 64  # known components smaller than this (pixels) become unknown
     # --- refine_trimap ---
     refine_low: float = 0.02  # alpha below this is background-ish
     refine_high: float = 0.98  # alpha above this is foreground-ish
-    refine_margin: float = 4.0  # known pixels lie farther than this from any pixel that is not background- / foreground-ish
+    refine_margin: float = 4.0  # known pixels lie farther than this from any pixel not of their class
 
     def check(self) -> None:
         """Raise ValueError for an unusable combination of options."""
@@ -123,14 +124,16 @@ class TrimapOptions:
             raise ValueError("noise_sigma must be non-negative")
         if self.noise_bins < 1:
             raise ValueError("noise_bins must be >= 1")
-        for name in ("window_sigma", "energy_clip", "highpass_sigma", "sharp_sigma", "sharp_window", "grow_sigma", "absent_snr", "min_noise_sigma"):
+        for name in ("window_sigma", "energy_clip", "highpass_sigma", "sharp_sigma", "sharp_window",
+                     "grow_sigma", "absent_snr", "min_noise_sigma"):
             if not getattr(self, name) > 0:
                 raise ValueError(f"{name} must be positive")
         for name in ("fg_snr", "hf_snr", "bg_snr", "strand_snr"):
             if getattr(self, name) < self.absent_snr:
                 raise ValueError(f"{name} must be >= absent_snr")
-        for name in ("border", "open_radius", "sharp_share", "translucency_sigma", "translucency_excess", "fill_radius", "grow_fg",
-                     "grow_bg", "fg_erosion", "smooth_erosion", "bg_margin", "strand_band", "refine_margin"):
+        for name in ("border", "sharp_share", "translucency_sigma", "translucency_excess", "fill_radius",
+                     "grow_fg", "grow_bg", "fg_erosion", "smooth_erosion", "bg_margin", "strand_band",
+                     "refine_margin"):
             value = getattr(self, name)
             if value is not None and not value >= 0:
                 raise ValueError(f"{name} must be non-negative")
@@ -202,7 +205,8 @@ def _distance_to(mask):
     """Euclidean distance of every pixel to the nearest set pixel of ``mask`` (inf if none)."""
     if not mask.any():
         return np.full(mask.shape, np.inf)
-    return cv2.distanceTransform((~mask).astype(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_PRECISE).astype(np.float64)
+    dist = cv2.distanceTransform((~mask).astype(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
+    return dist.astype(np.float64)
 
 
 def _compose(fg, bg):
@@ -233,6 +237,9 @@ def _check_images(pinhole, foreground_focused, background_focused):
         raise ValueError(f"expected H x W or H x W x 3 images, got shape {shape}")
     if shape[0] < 3 or shape[1] < 3:
         raise ValueError(f"images of shape {shape} are too small for a trimap")
+    for image in (pinhole, foreground_focused, background_focused):
+        if not np.all(np.isfinite(image)):
+            raise ValueError("images hold NaN or infinite values")
 
 
 def _check_radii(rf, rb):
@@ -269,6 +276,201 @@ def _paper_trimap(foreground_focused, background_focused, rf, rb, opts):
 
 
 # ----------------------------------------------------------------------------
+# the robust method
+
+
+def _drop_small(mask, min_size):
+    """Remove 8-connected components with fewer than ``min_size`` pixels."""
+    if min_size <= 1 or not mask.any():
+        return mask
+    n, labels, stats, _ = cv2.connectedComponentsWithStats(mask.astype(np.uint8), connectivity=8)
+    keep = stats[:, cv2.CC_STAT_AREA] >= min_size
+    keep[0] = False
+    return keep[labels]
+
+
+def _blur(image, sigma):
+    """Gaussian blur of an H x W array (reflect-101 border)."""
+    return cv2.GaussianBlur(image, (0, 0), sigma, borderType=cv2.BORDER_REFLECT_101)
+
+
+def _sq(diff):
+    """Per-pixel sum over channels of diff^2."""
+    return np.sum(diff * diff, axis=2)
+
+
+def _highpass(image, sigma):
+    """image - G_sigma(image), channel by channel."""
+    low = np.stack([_blur(image[..., c], sigma) for c in range(image.shape[2])], axis=-1)
+    return image - low
+
+
+def _highpass_noise_gain(sigma):
+    """Share of white-noise energy that `_highpass` keeps."""
+    size = 2 * int(math.ceil(4 * sigma)) + 1
+    impulse = np.zeros((size, size))
+    impulse[size // 2, size // 2] = 1.0
+    out = _highpass(impulse[..., None], sigma)
+    return float(np.sum(out * out))
+
+
+def _noise_floor(energy, lum, bins):
+    """Per-pixel noise energy of a windowed difference energy.
+
+    ``energy`` is the pixelwise minimum of the two difference energies.  In
+    every opaque pixel ``I_P - I_F`` is noise only, and in every pixel with no
+    foreground within ``r_F`` ``I_P - I_B`` is; so that minimum is
+    noise-only almost everywhere except at textured mixed pixels, and its
+    median is a robust noise floor.  With ``bins > 1`` the median is taken
+    per luminance bin (quantiles of ``lum``) and interpolated, which follows
+    signal-dependent (shot) noise and the lower noise of clipped darks.
+    """
+    if bins <= 1 or energy.size < 64 * bins:
+        return np.full(energy.shape, float(np.median(energy)))
+    edges = np.quantile(lum, np.linspace(0.0, 1.0, bins + 1))
+    index = np.clip(np.searchsorted(edges, lum, side="right") - 1, 0, bins - 1)
+    centres = []
+    levels = []
+    for k in range(bins):
+        sel = index == k
+        if sel.any():
+            centres.append(float(np.median(lum[sel])))
+            levels.append(float(np.median(energy[sel])))
+    centres = np.array(centres)
+    order = np.argsort(centres, kind="stable")
+    return np.interp(lum, centres[order], np.array(levels)[order])
+
+
+def _disk_close(mask, radius):
+    """Binary closing with `disk_footprint` (radius); outside the image counts as set."""
+    footprint = disk_footprint(radius)
+    return _erode(_dilate(mask, footprint), footprint) | mask
+
+
+def _grow(seed, allowed, flat):
+    """4-connected components of ``allowed & flat`` that hold a flat seed pixel.
+
+    Growth only continues a seed region's own flat part, so it never jumps
+    from a textured seed across its edge into an adjacent flat area.
+    """
+    region = allowed & flat
+    n, labels = cv2.connectedComponents(region.astype(np.uint8), connectivity=4)
+    hit = np.zeros(n, bool)
+    hit[np.unique(labels[seed & region])] = True
+    hit[0] = False
+    return hit[labels]
+
+
+def _robust_trimap(pinhole, foreground_focused, background_focused, rf, rb, opts):
+    r = max(rf, rb)
+    P = _channels(pinhole)
+    F = _channels(foreground_focused)
+    B = _channels(background_focused)
+    nch = P.shape[2]
+    ws = opts.window_sigma
+
+    # --- cues (see the module docstring) ---
+    # Background visible at the pixel: I_P - I_F = (1 - alpha)(B - B (x) g).
+    raw_bg = _sq(P - F)
+    # Foreground within r_F: I_P - I_B = alpha F - (alpha F) (x) h - (alpha - alpha (x) h) B,
+    # and its high-pass part: foreground structure at the pixel rather than
+    # the smooth spill of blurred foreground onto the background next to it.
+    d_fg = P - B
+    raw_fg = _sq(d_fg)
+    raw_hf = _sq(_highpass(d_fg, opts.highpass_sigma))
+    lum = _blur(_luminance(P), ws)
+    floor_energy = 2.0 * nch * opts.min_noise_sigma ** 2
+    if opts.noise_sigma is None:
+        noise = _noise_floor(np.minimum(_blur(raw_bg, ws), _blur(raw_fg, ws)), lum, opts.noise_bins)
+        noise = np.maximum(noise, floor_energy)
+    else:
+        noise = np.full(lum.shape, max(2.0 * nch * opts.noise_sigma ** 2, floor_energy))
+
+    def cue(raw, gain=1.0):
+        # Windowed energy in units of the noise energy.  Each pixel's share is
+        # clipped first, so that very strong texture cannot leak its energy
+        # into the window of a neighbour across an edge.
+        return _blur(np.minimum(raw / (noise * gain), opts.energy_clip), ws)
+
+    b = cue(raw_bg)
+    f = cue(raw_fg)
+    hf = cue(raw_hf, _highpass_noise_gain(opts.highpass_sigma))
+
+    fg_ish = hf >= opts.absent_snr  # some foreground structure at the pixel
+    bg_ish = b >= opts.absent_snr  # some background visible at the pixel
+
+    # --- seeds: one cue clearly present, the other clearly absent ---
+    fg_seed = (f > opts.fg_snr) & (hf > opts.hf_snr) & ~bg_ish
+    if opts.sharp_share > 0:
+        # The structure must be sharper in I_P than in I_B: next to a strongly
+        # textured foreground over a smooth background, the blurred
+        # foreground spills real high frequencies into I_B while I_P stays
+        # smooth.  A windowed vote, so that the strong texture next door
+        # cannot outweigh the pixel's own neighbourhood.
+        sharper = _sq(_highpass(P, opts.sharp_sigma)) > _sq(_highpass(B, opts.sharp_sigma))
+        fg_seed &= _blur(sharper.astype(np.float64), opts.sharp_window) > opts.sharp_share
+    bg_seed = (b > opts.bg_snr) & ~fg_ish
+    if opts.translucency_sigma > 0 and fg_seed.any():
+        # A translucent layer (alpha ~ 0.9) shows the background only faintly:
+        # average the bg cue over the seeds of a wide window and compare it
+        # with the typical seed.
+        m = fg_seed.astype(np.float64)
+        ts = opts.translucency_sigma
+        wide = _blur(b * m, ts) / np.maximum(_blur(m, ts), 1e-12)
+        # (Noise-free data: the noise floor is min_noise_sigma and the typical
+        # seed has b ~ 0; compare with half a noise unit then.)
+        typical = max(float(np.median(b[fg_seed])), 0.5)
+        fg_seed &= wide < (1.0 + opts.translucency_excess) * typical
+
+    # --- regions ---
+    # Texture-less pixels join the seeds they connect to through flat I_P.
+    if opts.grow_fg > 0 or opts.grow_bg > 0:
+        sigma_n = np.sqrt(noise / (2.0 * nch))
+        grad2 = np.zeros(lum.shape)
+        for c in range(nch):
+            smooth = _blur(P[..., c], opts.grow_sigma)
+            gx = cv2.Sobel(smooth, cv2.CV_64F, 1, 0, ksize=3, borderType=cv2.BORDER_REFLECT_101)
+            gy = cv2.Sobel(smooth, cv2.CV_64F, 0, 1, ksize=3, borderType=cv2.BORDER_REFLECT_101)
+            grad2 += gx * gx + gy * gy
+        grad = np.sqrt(grad2) / sigma_n
+        free = ~fg_seed & ~bg_seed
+        grown_f = _grow(fg_seed, fg_seed | (free & ~bg_ish), grad < opts.grow_fg)
+        grown_b = _grow(bg_seed, bg_seed | (free & ~fg_ish), grad < opts.grow_bg)
+        conflict = grown_f & grown_b
+        fg_seed = fg_seed | (grown_f & free & ~conflict)
+        bg_seed = bg_seed | (grown_b & free & ~conflict)
+    if opts.fill_radius >= 1:
+        # Close small texture-less gaps, never over contrary evidence.
+        fg_seed = _disk_close(fg_seed, opts.fill_radius) & ~bg_ish
+        bg_seed = _disk_close(bg_seed, opts.fill_radius) & ~fg_ish & ~fg_seed
+
+    # Definite foreground: strongly eroded, so thin structures stay unknown.
+    fg = fg_seed & (_distance_to(~fg_seed) > opts.fg_erosion)
+    if opts.smooth_erosion > opts.fg_erosion:
+        # Against a smooth background nothing marks where the foreground
+        # ends: the windowed cues run on a few pixels past the edge.
+        fg &= _distance_to(~fg_seed & ~bg_ish) > opts.smooth_erosion
+    # Definite background: away from any foreground structure, and farther
+    # still from stray structure (strands that leave the main body: their
+    # faint continuations are below the noise).
+    bg = bg_seed & (_distance_to(fg_ish) > opts.bg_margin)
+    strand_band = r + 3.0 if opts.strand_band is None else opts.strand_band
+    if strand_band > 0 and fg_ish.any():
+        n, labels = cv2.connectedComponents(fg_ish.astype(np.uint8), connectivity=8)
+        # Stray: not attached to a fg seed, and clearly above the noise somewhere
+        # (single noise pixels just above absent_snr must not punch holes).
+        strong = np.zeros(n, bool)
+        strong[np.unique(labels[hf > opts.strand_snr])] = True
+        strong[np.unique(labels[fg_seed])] = False
+        strong[0] = False
+        stray = strong[labels]
+        bg &= _distance_to(stray) > strand_band
+    fg = _drop_small(fg, opts.min_region)
+    bg = _drop_small(bg, opts.min_region)
+    return _compose(fg, bg), r
+
+
+# ----------------------------------------------------------------------------
 # public API
 
 
@@ -294,8 +496,9 @@ def trimap_from_defocus(pinhole, foreground_focused, background_focused, rf, rb,
     -------
     numpy.ndarray
         ``uint8`` H x W trimap: 0 background, 128 unknown, 255 foreground.
-        With ``options.border`` the pixels within ``max(rf, rb)`` of the
-        image border are unknown.
+        A strip of ``options.border`` pixels along the image border is
+        unknown (by default ``max(rf, rb)`` for ``"paper"``, none for
+        ``"robust"``).
 
     Raises
     ------
@@ -338,11 +541,12 @@ def refine_trimap(alpha, options=None, radius=None):
     alpha : array_like
         H x W alpha matte in [0, 1].
     options : TrimapOptions, optional
-        Uses ``refine_low``, ``refine_high``, ``refine_margin``, ``min_region``
-        and ``border``.
+        Uses ``refine_low``, ``refine_high``, ``refine_margin``,
+        ``min_region`` and ``border``.
     radius : float, optional
-        The larger PSF radius; with ``options.border`` the pixels within it of
-        the image border are unknown.  ``None`` or 0 keeps the border.
+        The larger PSF radius.  Unless ``options.border`` says otherwise, a
+        strip of this width along the image border is unknown (the first
+        solve is least reliable there); ``None``: no strip.
 
     Returns
     -------
@@ -363,10 +567,8 @@ def refine_trimap(alpha, options=None, radius=None):
     fg = _distance_to(~high) > margin
     bg = _drop_small(bg, opts.min_region)
     fg = _drop_small(fg, opts.min_region)
-    tri = _compose(fg, bg)
-    if opts.border and radius:
-        tri = _border_unknown(tri, float(radius))
-    return tri
+    border = opts.border if opts.border is not None else (radius or 0.0)
+    return _border_unknown(_compose(fg, bg), float(border))
 
 
 def read_trimap(array):
@@ -457,235 +659,3 @@ def validate_trimap(trimap, shape=None):
     if unknown.all():
         raise ValueError("trimap has no known pixels")
     return t
-
-
-def _drop_small(mask, min_size):
-    """Remove 8-connected components with fewer than ``min_size`` pixels."""
-    if min_size <= 1 or not mask.any():
-        return mask
-    n, labels, stats, _ = cv2.connectedComponentsWithStats(mask.astype(np.uint8), connectivity=8)
-    keep = stats[:, cv2.CC_STAT_AREA] >= min_size
-    keep[0] = False
-    return keep[labels]
-
-
-def _blur(image, sigma):
-    """Gaussian blur of an H x W array (reflect-101 border)."""
-    return cv2.GaussianBlur(image, (0, 0), sigma, borderType=cv2.BORDER_REFLECT_101)
-
-
-def _sq(diff):
-    """Per-pixel sum over channels of diff^2."""
-    return np.sum(diff * diff, axis=2)
-
-
-def _highpass(image, sigma):
-    """image - G_sigma(image), channel by channel."""
-    low = np.stack([cv2.GaussianBlur(image[..., c], (0, 0), sigma, borderType=cv2.BORDER_REFLECT_101)
-                    for c in range(image.shape[2])], axis=-1)
-    return image - low
-
-
-def _highpass_noise_gain(sigma):
-    """Share of white-noise energy that `_highpass` keeps."""
-    size = 2 * int(math.ceil(4 * sigma)) + 1
-    impulse = np.zeros((size, size))
-    impulse[size // 2, size // 2] = 1.0
-    out = _highpass(impulse[..., None], sigma)
-    return float(np.sum(out * out))
-
-
-def _noise_floor(energy, lum, bins):
-    """Per-pixel noise energy of a windowed difference energy.
-
-    ``energy`` is the pixelwise minimum of the two difference energies.  In
-    every opaque pixel ``I_P - I_F`` is noise only, and in every pixel with no
-    foreground within ``r_F`` ``I_P - I_B`` is; so that minimum is
-    noise-only almost everywhere except at textured mixed pixels, and its
-    median is a robust noise floor.  With ``bins > 1`` the median is taken
-    per luminance bin (quantiles of ``lum``) and interpolated, which follows
-    signal-dependent (shot) noise and the lower noise of clipped darks.
-    """
-    if bins <= 1 or energy.size < 64 * bins:
-        return np.full(energy.shape, float(np.median(energy)))
-    edges = np.quantile(lum, np.linspace(0.0, 1.0, bins + 1))
-    index = np.clip(np.searchsorted(edges, lum, side="right") - 1, 0, bins - 1)
-    centres = []
-    levels = []
-    for k in range(bins):
-        sel = index == k
-        if sel.any():
-            centres.append(float(np.median(lum[sel])))
-            levels.append(float(np.median(energy[sel])))
-    centres = np.array(centres)
-    order = np.argsort(centres, kind="stable")
-    return np.interp(lum, centres[order], np.array(levels)[order])
-
-
-def _disk_close(mask, radius):
-    """Binary closing with `disk_footprint` (radius); outside the image counts as set."""
-    footprint = disk_footprint(radius)
-    return _erode(_dilate(mask, footprint), footprint) | mask
-
-
-def _close_gaps(mask, radius, density):
-    """Disk closing that only keeps added pixels surrounded by ``mask``.
-
-    An added pixel survives when the share of ``mask`` pixels in the disk
-    around it exceeds ``density``: gaps inside a region are filled, while
-    the wedges a closing adds where a thin structure leaves a body are not.
-    """
-    closed = _disk_close(mask, radius)
-    if density <= 0:
-        return closed
-    footprint = disk_footprint(radius).astype(np.float64)
-    share = cv2.filter2D(mask.astype(np.float64), cv2.CV_64F, footprint / footprint.sum(),
-                         borderType=cv2.BORDER_REFLECT_101)
-    return mask | (closed & (share > density))
-
-
-def _fill_holes(mask, max_area, blockers):
-    """Add the enclosed holes of ``mask`` (4-connected components of its
-    complement that do not touch the image border) that are at most
-    ``max_area`` pixels and hold no ``blockers`` pixel."""
-    n, labels, stats, _ = cv2.connectedComponentsWithStats((~mask).astype(np.uint8), connectivity=4)
-    ok = stats[:, cv2.CC_STAT_AREA] <= max_area
-    ok[np.unique(np.concatenate([labels[0], labels[-1], labels[:, 0], labels[:, -1]]))] = False
-    ok[np.unique(labels[blockers & ~mask])] = False
-    ok[0] = False
-    return mask | ok[labels]
-
-
-def _grow(seed, allowed, flat):
-    """4-connected components of ``allowed & flat`` that hold a flat seed pixel.
-
-    Growth only continues a seed region's own flat part, so it never jumps
-    from a textured seed across its edge into an adjacent flat area.
-    """
-    region = allowed & flat
-    n, labels = cv2.connectedComponents(region.astype(np.uint8), connectivity=4)
-    hit = np.zeros(n, bool)
-    hit[np.unique(labels[seed & region])] = True
-    hit[0] = False
-    return hit[labels]
-
-
-def _robust_trimap(pinhole, foreground_focused, background_focused, rf, rb, opts):
-    r = max(rf, rb)
-    P = _channels(pinhole)
-    F = _channels(foreground_focused)
-    B = _channels(background_focused)
-    nch = P.shape[2]
-    ws = opts.window_sigma
-
-    # --- cues (see the module docstring) ---
-    # Background visible at the pixel: I_P - I_F = (1 - alpha)(B - B (x) g).
-    raw_bg = _sq(P - F)
-    # Foreground within r_F: I_P - I_B = alpha F - (alpha F) (x) h - (alpha - alpha (x) h) B,
-    # and its high-pass part: foreground structure at the pixel rather than
-    # the smooth spill of blurred foreground onto the background next to it.
-    d_fg = P - B
-    raw_fg = _sq(d_fg)
-    raw_hf = _sq(_highpass(d_fg, opts.highpass_sigma))
-    lum = _blur(_luminance(P), ws)
-    floor_energy = 2.0 * nch * opts.min_noise_sigma ** 2
-    if opts.noise_sigma is None:
-        noise = _noise_floor(np.minimum(_blur(raw_bg, ws), _blur(raw_fg, ws)), lum, opts.noise_bins)
-        noise = np.maximum(noise, floor_energy)
-    else:
-        noise = np.full(lum.shape, max(2.0 * nch * opts.noise_sigma ** 2, floor_energy))
-
-    def cue(raw, gain=1.0):
-        # Windowed energy in units of the noise energy.  Each pixel's share is
-        # clipped first, so that very strong texture cannot leak its energy
-        # into the window of a neighbour across an edge.
-        return _blur(np.minimum(raw / (noise * gain), opts.energy_clip), ws)
-
-    b = cue(raw_bg)
-    f = cue(raw_fg)
-    hf = cue(raw_hf, _highpass_noise_gain(opts.highpass_sigma))
-
-    fg_ish = hf >= opts.absent_snr  # some foreground structure at the pixel
-    bg_ish = b >= opts.absent_snr  # some background visible at the pixel
-
-    # --- seeds: one cue clearly present, the other clearly absent ---
-    fg_seed = (f > opts.fg_snr) & (hf > opts.hf_snr) & ~bg_ish
-    if opts.sharp_share > 0:
-        # The structure must be sharper in I_P than in I_B: next to a strongly
-        # textured foreground over a smooth background, the blurred
-        # foreground spills real high frequencies into I_B while I_P stays
-        # smooth.  A windowed vote, so that the strong texture next door
-        # cannot outweigh the pixel's own neighbourhood.
-        sharper = _sq(_highpass(P, opts.sharp_sigma)) > _sq(_highpass(B, opts.sharp_sigma))
-        fg_seed &= _blur(sharper.astype(np.float64), opts.sharp_window) > opts.sharp_share
-    if opts.texture_snr > 0:
-        tex = _blur(np.minimum(_sq(_highpass(P, opts.sharp_sigma)) / (0.5 * noise * _highpass_noise_gain(opts.sharp_sigma)), opts.energy_clip), opts.sharp_window)
-        fg_seed &= tex > opts.texture_snr
-    bg_seed = (b > opts.bg_snr) & ~fg_ish
-    if opts.translucency_sigma > 0 and fg_seed.any():
-        # A translucent layer (alpha ~ 0.9) shows the background only faintly:
-        # average the bg cue over the seeds of a wide window and compare it
-        # with the typical seed.
-        m = fg_seed.astype(np.float64)
-        ts = opts.translucency_sigma
-        num = cv2.GaussianBlur(b * m, (0, 0), ts, borderType=cv2.BORDER_REFLECT_101)
-        den = cv2.GaussianBlur(m, (0, 0), ts, borderType=cv2.BORDER_REFLECT_101)
-        wide = num / np.maximum(den, 1e-12)
-        typical = float(np.median(b[fg_seed]))
-        fg_seed &= wide < (1.0 + opts.translucency_excess) * typical
-
-    # --- regions ---
-    # Texture-less pixels join the seeds they connect to through flat I_P.
-    if opts.grow_fg > 0 or opts.grow_bg > 0:
-        sigma_n = np.sqrt(noise / (2.0 * nch))
-        smooth = np.stack([cv2.GaussianBlur(P[..., c], (0, 0), opts.grow_sigma,
-                                            borderType=cv2.BORDER_REFLECT_101) for c in range(nch)], axis=-1)
-        grad2 = np.zeros(lum.shape)
-        for c in range(nch):
-            gx = cv2.Sobel(smooth[..., c], cv2.CV_64F, 1, 0, ksize=3, borderType=cv2.BORDER_REFLECT_101)
-            gy = cv2.Sobel(smooth[..., c], cv2.CV_64F, 0, 1, ksize=3, borderType=cv2.BORDER_REFLECT_101)
-            grad2 += gx * gx + gy * gy
-        grad = np.sqrt(grad2) / sigma_n
-        free = ~fg_seed & ~bg_seed
-        grown_f = _grow(fg_seed, fg_seed | (free & ~bg_ish), grad < opts.grow_fg) if opts.grow_fg > 0 else fg_seed
-        grown_b = _grow(bg_seed, bg_seed | (free & ~fg_ish), grad < opts.grow_bg) if opts.grow_bg > 0 else bg_seed
-        conflict = grown_f & grown_b
-        fg_seed = fg_seed | (grown_f & free & ~conflict)
-        bg_seed = bg_seed | (grown_b & free & ~conflict)
-    if opts.open_radius >= 1:
-        # Drop thin structures before the closing, lest it fill the wedges
-        # where they leave the body.
-        footprint = disk_footprint(opts.open_radius)
-        fg_seed = _dilate(_erode(fg_seed, footprint), footprint) & fg_seed
-    if opts.fill_mode == "close" and opts.fill_radius >= 1:
-        fg_seed = _close_gaps(fg_seed, opts.fill_radius, opts.fill_density) & ~bg_ish
-        bg_seed = _close_gaps(bg_seed, opts.fill_radius, opts.fill_density) & ~fg_ish & ~fg_seed
-    elif opts.fill_mode == "holes" and opts.fill_radius >= 1:
-        area = math.pi * opts.fill_radius ** 2
-        fg_seed = _fill_holes(fg_seed, area, bg_ish | bg_seed)
-        bg_seed = _fill_holes(bg_seed, area, fg_ish | fg_seed)
-
-    # Definite foreground: strongly eroded, so thin structures stay unknown.
-    fg = fg_seed & (_distance_to(~fg_seed) > opts.fg_erosion)
-    if opts.smooth_erosion > opts.fg_erosion:
-        # Against a smooth background nothing marks where the foreground
-        # ends: the windowed cues run on a few pixels past the edge.
-        fg &= _distance_to(~fg_seed & ~bg_ish) > opts.smooth_erosion
-    # Definite background: away from any foreground structure, and farther
-    # still from stray structure (strands that leave the main body: their
-    # faint continuations are below the noise).
-    bg = bg_seed & (_distance_to(fg_ish) > opts.bg_margin)
-    strand_band = r + 3.0 if opts.strand_band is None else opts.strand_band
-    if strand_band > 0 and fg_ish.any():
-        n, labels = cv2.connectedComponents(fg_ish.astype(np.uint8), connectivity=8)
-        # Stray: not attached to a fg seed, and clearly above the noise somewhere
-        # (single noise pixels just above absent_snr must not punch holes).
-        strong = np.zeros(n, bool)
-        strong[np.unique(labels[hf > opts.strand_snr])] = True
-        strong[np.unique(labels[fg_seed])] = False
-        strong[0] = False
-        stray = strong[labels]
-        bg &= _distance_to(stray) > strand_band
-    fg = _drop_small(fg, opts.min_region)
-    bg = _drop_small(bg, opts.min_region)
-    return _compose(fg, bg), r

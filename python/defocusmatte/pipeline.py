@@ -1,0 +1,187 @@
+"""Unassisted matting end to end: trimap from defocus, solve, post-process.
+
+`pull` is the one-call API behind ``defocusmatte pull``; both call the same
+functions.  Inputs are checked here, before the C++ core sees them.
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import post as post_module
+from . import solver, trimap as trimap_module
+from .model import camera_radii
+
+__all__ = ["PullOptions", "PullResult", "pull", "check_sensor_images", "radii_from_camera",
+           "CAMERA_KEYS"]
+
+CAMERA_KEYS = ("focal_mm", "pixel_um", "fg_depth_m", "bg_depth_m", "lens_fnumber")
+
+
+@dataclass
+class PullOptions:
+    """Options of `pull`; each stage has its own options object."""
+
+    trimap: trimap_module.TrimapOptions = field(default_factory=trimap_module.TrimapOptions)
+    solve: object = None            # None, a dict of SolveOptions fields, or a SolveOptions
+    post: post_module.PostOptions = field(default_factory=post_module.PostOptions)
+    post_process: bool = True       # False: the raw solve (CLI --no-post)
+    second_pass: bool = False       # re-derive the trimap from a first solve and solve again
+    progress: object = None         # callable(stage_name) called as each stage starts
+
+
+@dataclass
+class PullResult:
+    """The matte and how it was made.  alpha (H, W) and straight colours
+    (H, W, 3) in linear [0, 1]; trimap uint8 0/128/255; raw_alpha is the
+    solver's alpha before post-processing."""
+
+    alpha: np.ndarray
+    foreground: np.ndarray
+    background: np.ndarray
+    trimap: np.ndarray
+    raw_alpha: np.ndarray
+    rf: float
+    rb: float
+    seconds: dict
+    solve: solver.SolveResult
+    trimap_source: str
+
+    def report(self):
+        """A JSON-friendly report: radii, size, seconds per stage, the solve."""
+        height, width = self.alpha.shape
+        unknown = float(np.mean((self.trimap != 0) & (self.trimap != 255)))
+        return {"rf_px": self.rf, "rb_px": self.rb, "width": width, "height": height,
+                "trimap": {"source": self.trimap_source, "unknown_share": unknown},
+                "seconds": self.seconds, "iterations": self.solve.iterations,
+                "cg_iterations": self.solve.cg_iterations, "termination": self.solve.termination,
+                "initial_costs": self.solve.initial_costs, "final_costs": self.solve.final_costs}
+
+
+def check_sensor_images(pinhole, foreground, background):
+    """float32 (H, W, 3) copies of the three sensor images, or ValueError."""
+    out = []
+    for name, image in (("pinhole", pinhole), ("foreground", foreground), ("background", background)):
+        a = np.asarray(image)
+        if not np.issubdtype(a.dtype, np.floating):
+            raise ValueError(f"{name} image must hold floating-point linear values, got {a.dtype}")
+        if a.ndim != 3 or a.shape[2] != 3:
+            raise ValueError(f"{name} image must be H x W x 3, got shape {a.shape}")
+        if min(a.shape[:2]) < 8:
+            raise ValueError(f"{name} image is too small ({a.shape[1]}x{a.shape[0]})")
+        if not np.all(np.isfinite(a)):
+            raise ValueError(f"{name} image holds non-finite values")
+        out.append(np.ascontiguousarray(a, dtype=np.float32))
+    if not (out[0].shape == out[1].shape == out[2].shape):
+        raise ValueError("the three images differ in size: "
+                         + ", ".join(f"{a.shape[1]}x{a.shape[0]}" for a in out))
+    return out
+
+
+def radii_from_camera(camera):
+    """(r_F, r_B) from a CAMERA.json mapping; ValueError naming what is wrong."""
+    if not isinstance(camera, dict):
+        raise ValueError("camera must be a mapping with keys " + ", ".join(CAMERA_KEYS))
+    missing = [k for k in CAMERA_KEYS if k not in camera]
+    if missing:
+        raise ValueError("camera file is missing " + ", ".join(missing))
+    values = {}
+    for k in CAMERA_KEYS:
+        try:
+            values[k] = float(camera[k])
+        except (TypeError, ValueError):
+            raise ValueError(f"camera value {k} must be a number, got {camera[k]!r}") from None
+    if values["bg_depth_m"] <= values["fg_depth_m"]:
+        raise ValueError(f"background depth ({values['bg_depth_m']} m) must be behind the "
+                         f"foreground ({values['fg_depth_m']} m)")
+    return camera_radii(values)
+
+
+def _check_radii(rf, rb, shape):
+    limit = min(shape[:2]) / 4.0
+    for name, r in (("rf", rf), ("rb", rb)):
+        if r is None or not np.isfinite(r) or r <= 0:
+            raise ValueError(f"{name} must be a positive number of pixels, got {r}")
+        if r > limit:
+            raise ValueError(f"{name} = {r:g} px is larger than a quarter of the image ({limit:g} px)")
+
+
+def pull(pinhole, foreground, background, *, rf=None, rb=None, camera=None, trimap=None,
+         options=None):
+    """Pull a matte from the three sensor images with no user input.
+
+    Parameters
+    ----------
+    pinhole, foreground, background : (H, W, 3) float arrays, linear [0, 1]
+        The pinhole, foreground-focused and background-focused images.
+    rf, rb : float, optional
+        Blur radii (px); r_F blurs the foreground plane in the
+        background-focused image, r_B the background plane in the
+        foreground-focused image.  Give them or `camera`.
+    camera : dict, optional
+        CAMERA.json contents (focal_mm, pixel_um, fg_depth_m, bg_depth_m,
+        lens_fnumber); the radii follow from Eq. 2.
+    trimap : (H, W) array, optional
+        A user trimap (0 = background, 255 = foreground, else unknown);
+        replaces the automatic trimap from defocus.
+    options : PullOptions, optional
+
+    Returns
+    -------
+    PullResult
+    """
+    opts = options or PullOptions()
+    notify = opts.progress or (lambda stage: None)
+    images = check_sensor_images(pinhole, foreground, background)
+    if camera is not None:
+        if rf is not None or rb is not None:
+            raise ValueError("give either rf/rb or camera, not both")
+        rf, rb = radii_from_camera(camera)
+    elif rf is None or rb is None:
+        raise ValueError("the blur radii are needed: give rf and rb, or a camera")
+    rf, rb = float(rf), float(rb)
+    _check_radii(rf, rb, images[0].shape)
+    seconds = {}
+
+    t0 = time.perf_counter()
+    notify("trimap")
+    if trimap is not None:
+        tri = trimap_module.read_trimap(trimap)
+        source = "user"
+    else:
+        tri = trimap_module.trimap_from_defocus(*images, rf, rb, opts.trimap)
+        source = "defocus"
+    trimap_module.validate_trimap(tri, images[0].shape[:2])
+    seconds["trimap"] = time.perf_counter() - t0
+
+    t0 = time.perf_counter()
+    notify("solve")
+    result = solver.solve(*images, tri, rf, rb, opts.solve)
+    seconds["solve"] = time.perf_counter() - t0
+    if opts.second_pass and trimap is None:
+        t0 = time.perf_counter()
+        notify("second pass")
+        refined = trimap_module.refine_trimap(result.alpha, opts.trimap, max(rf, rb))
+        # the refinement may only shrink what was called known, never invent new known pixels
+        refined = np.where((tri == 0) | (tri == 255), tri, refined).astype(np.uint8)
+        try:
+            trimap_module.validate_trimap(refined, images[0].shape[:2])
+            result = solver.solve(*images, refined, rf, rb, opts.solve,
+                                  initial=(result.alpha, result.foreground, result.background))
+            tri = refined
+        except ValueError:
+            pass  # nothing left unknown: keep the first solve
+        seconds["second_pass"] = time.perf_counter() - t0
+
+    t0 = time.perf_counter()
+    alpha = result.alpha
+    if opts.post_process:
+        notify("post-process")
+        alpha = post_module.post_process(result.alpha, tri, opts.post, radius=max(rf, rb))
+    seconds["post"] = time.perf_counter() - t0
+    seconds["total"] = sum(seconds.values())
+    return PullResult(alpha=np.asarray(alpha, np.float32), foreground=result.foreground,
+                      background=result.background, trimap=tri, raw_alpha=result.alpha, rf=rf,
+                      rb=rb, seconds=seconds, solve=result, trimap_source=source)

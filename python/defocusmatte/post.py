@@ -1,0 +1,234 @@
+"""Post-processing of a pulled matte (paper Section 8.3).
+
+The paper corrects small amounts of noise by
+
+1. modulating the matte towards black within 3 pixels of Omega_B,
+2. removing disconnected components -- tiny, bright alpha regions that do
+   not touch the region enclosing Omega_F,
+3. filling holes well within objects: the region 12 pixels inside the
+   ``alpha < 0.1`` isocurve becomes opaque,
+
+and, because defocus is unreliable at the image edge, crops results by the
+larger PSF radius.  `post_process` runs these steps in that order; each can
+be switched off in `PostOptions`.  Cropping never changes the shape of the
+result: with ``PostOptions.crop`` the border strip is overwritten (see
+`post_process`), and `crop_box` gives the box for callers that want to cut
+it away.
+
+Trimaps follow `defocusmatte.trimap`: ``uint8`` with 0 = background,
+255 = foreground, 128 = unknown.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+
+__all__ = ["PostOptions", "post_process", "crop_box"]
+
+
+@dataclass
+class PostOptions:
+    """Switches and parameters of `post_process`.  Lengths are in pixels."""
+
+    clamp_known: bool = True  # alpha = 0 on Omega_B and 1 on Omega_F
+    bg_ramp: bool = True  # modulate alpha towards 0 near Omega_B
+    bg_ramp_width: float = 3.0  # ... by a smoothstep of the distance to Omega_B, reaching 1 at this distance
+    remove_specks: bool = True  # remove bright components not touching the region enclosing Omega_F
+    speck_level: float = 0.5  # "bright": alpha above this
+    speck_max_area: int | None = 400  # only components up to this many pixels are removed; None: any size
+    speck_fringe: float = 2.0  # the faint fringe within this distance of a removed speck goes too
+    fill_holes: bool = True  # alpha = 1 deep inside objects
+    hole_level: float = 0.1  # objects are bounded by the alpha < hole_level isocurve
+    hole_depth: float = 12.0  # ... and filled farther than this inside it
+    crop: bool = False  # overwrite the border strip of width ceil(radius) (needs radius)
+
+    def check(self) -> None:
+        """Raise ValueError for unusable values."""
+        if not self.bg_ramp_width >= 0:
+            raise ValueError("bg_ramp_width must be non-negative")
+        if not 0.0 <= self.speck_level < 1.0:
+            raise ValueError("speck_level must lie in [0, 1)")
+        if self.speck_max_area is not None and self.speck_max_area < 0:
+            raise ValueError("speck_max_area must be non-negative or None")
+        if not self.speck_fringe >= 0:
+            raise ValueError("speck_fringe must be non-negative")
+        if not 0.0 < self.hole_level <= 1.0:
+            raise ValueError("hole_level must lie in (0, 1]")
+        if not self.hole_depth >= 0:
+            raise ValueError("hole_depth must be non-negative")
+
+
+def crop_box(shape, radius):
+    """The part of a frame that is ``ceil(radius)`` pixels away from its border.
+
+    Parameters
+    ----------
+    shape : tuple of int
+        ``(H, W, ...)`` of the frame.
+    radius : float
+        The larger PSF radius in pixels.
+
+    Returns
+    -------
+    tuple of int
+        ``(y0, y1, x0, x1)`` such that ``image[y0:y1, x0:x1]`` is the
+        reliable part; empty (``y0 == y1`` or ``x0 == x1``) when the frame is
+        too small.
+    """
+    h, w = int(shape[0]), int(shape[1])
+    m = max(int(math.ceil(float(radius))), 0)
+    y0, x0 = min(m, h // 2), min(m, w // 2)
+    return y0, max(h - m, y0), x0, max(w - m, x0)
+
+
+def post_process(alpha, trimap, options=None, radius=None):
+    """Clean up a matte as in the paper's Section 8.3.
+
+    Parameters
+    ----------
+    alpha : array_like
+        H x W matte; values are clipped to [0, 1].
+    trimap : array_like or None
+        H x W ``uint8`` trimap (0 / 128 / 255).  ``None`` means all unknown:
+        no ramp, no clamping, and the largest bright component stands in
+        for the region enclosing Omega_F.
+    options : PostOptions, optional
+        Which steps to run; defaults to ``PostOptions()``.
+    radius : float, optional
+        The larger PSF radius, needed by ``options.crop``.
+
+    Returns
+    -------
+    numpy.ndarray
+        A new ``float32`` H x W matte in [0, 1]; the input is not modified.
+
+    Raises
+    ------
+    ValueError
+        For non-finite alpha, mismatched shapes, bad options, or
+        ``options.crop`` without a radius.
+
+    Notes
+    -----
+    The steps, in order:
+
+    * *clamp_known*: alpha = 0 on Omega_B, 1 on Omega_F.
+    * *bg_ramp*: alpha is multiplied by ``smoothstep(d / bg_ramp_width)``,
+      ``d`` the Euclidean distance to the nearest Omega_B pixel (0 on
+      Omega_B itself, 1 from ``bg_ramp_width`` on).
+    * *remove_specks*: components (8-connected) of ``alpha > speck_level``
+      that do not touch the region enclosing Omega_F -- the components of
+      ``(alpha > speck_level) | Omega_F`` that hold an Omega_F pixel -- and
+      have at most ``speck_max_area`` pixels are set to 0, together with the
+      pixels within ``speck_fringe`` of them that belong to no kept bright
+      component.  Without Omega_F the largest component is kept.
+    * *fill_holes*: alpha = 1 where the distance to the nearest
+      ``alpha < hole_level`` pixel exceeds ``hole_depth`` (pixels outside the
+      frame do not count as such).
+    * *crop*: the strip within ``ceil(radius)`` of the border takes the
+      trimap's value where the trimap is known (0 or 1) and, where it is
+      unknown, the value of the nearest pixel inside `crop_box`.
+    """
+    opts = PostOptions() if options is None else options
+    opts.check()
+    a = np.array(alpha, dtype=np.float32)  # a copy: never touch the input
+    if a.ndim != 2:
+        raise ValueError(f"alpha must be H x W, got shape {a.shape}")
+    if not np.all(np.isfinite(a)):
+        raise ValueError("alpha holds NaN or infinite values")
+    np.clip(a, 0.0, 1.0, out=a)
+    if trimap is None:
+        t = np.full(a.shape, 128, np.uint8)
+    else:
+        t = np.asarray(trimap)
+        if t.shape != a.shape:
+            raise ValueError(f"trimap has shape {t.shape} but alpha has {a.shape}")
+    omega_b = t == 0
+    omega_f = t == 255
+    if opts.crop and radius is None:
+        raise ValueError("options.crop needs the PSF radius")
+
+    if opts.clamp_known:
+        a[omega_b] = 0.0
+        a[omega_f] = 1.0
+    if opts.bg_ramp and omega_b.any():
+        a *= _bg_ramp(omega_b, opts.bg_ramp_width)
+    if opts.remove_specks:
+        a = _remove_specks(a, omega_f, opts)
+    if opts.fill_holes:
+        a = _fill_holes(a, opts.hole_level, opts.hole_depth)
+    if opts.crop:
+        a = _crop_border(a, t, radius)
+    return a
+
+
+def _distance_to(mask):
+    """Euclidean distance to the nearest set pixel of ``mask`` (inf if none)."""
+    if not mask.any():
+        return np.full(mask.shape, np.inf, np.float32)
+    return cv2.distanceTransform((~mask).astype(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
+
+
+def _bg_ramp(omega_b, width):
+    if width <= 0:
+        return (~omega_b).astype(np.float32)
+    x = np.clip(_distance_to(omega_b) / np.float32(width), 0.0, 1.0)
+    return (x * x * (3.0 - 2.0 * x)).astype(np.float32)
+
+
+def _remove_specks(a, omega_f, opts):
+    bright = a > opts.speck_level
+    if not bright.any():
+        return a
+    n, labels, stats, _ = cv2.connectedComponentsWithStats(bright.astype(np.uint8), connectivity=8)
+    keep = np.zeros(n, bool)
+    keep[0] = True  # the background label
+    if omega_f.any():
+        # The region enclosing Omega_F: bright pixels connected to Omega_F
+        # (through bright or Omega_F pixels).
+        m, region = cv2.connectedComponents((bright | omega_f).astype(np.uint8), connectivity=8)
+        anchored = np.zeros(m, bool)
+        anchored[np.unique(region[omega_f])] = True
+        anchored[0] = False
+        keep[np.unique(labels[bright & anchored[region]])] = True
+    else:
+        keep[1 + int(np.argmax(stats[1:, cv2.CC_STAT_AREA]))] = True
+    if opts.speck_max_area is not None:
+        keep |= stats[:, cv2.CC_STAT_AREA] > opts.speck_max_area
+    drop = ~keep[labels]
+    if not drop.any():
+        return a
+    if opts.speck_fringe > 0:
+        kept_bright = bright & ~drop
+        drop = (_distance_to(drop) <= opts.speck_fringe) & ~kept_bright
+    out = a.copy()
+    out[drop] = 0.0
+    return out
+
+
+def _fill_holes(a, level, depth):
+    low = a < level
+    if not low.any():
+        return np.ones_like(a)
+    deep = _distance_to(low) > depth
+    out = a.copy()
+    out[deep] = 1.0
+    return out
+
+
+def _crop_border(a, t, radius):
+    y0, y1, x0, x1 = crop_box(a.shape, radius)
+    if (y0, y1, x0, x1) == (0, a.shape[0], 0, a.shape[1]):
+        return a
+    out = a.copy()
+    if y1 > y0 and x1 > x0:
+        inner = a[y0:y1, x0:x1]
+        out = cv2.copyMakeBorder(inner, y0, a.shape[0] - y1, x0, a.shape[1] - x1, cv2.BORDER_REPLICATE)
+    strip = np.ones(a.shape, bool)
+    strip[y0:y1, x0:x1] = False
+    out[strip & (t == 0)] = 0.0
+    out[strip & (t == 255)] = 1.0
+    return out

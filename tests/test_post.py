@@ -1,0 +1,204 @@
+"""Tests of defocusmatte.post (the paper's Section 8.3) on hand-built mattes."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy import ndimage
+
+from defocusmatte.post import PostOptions, crop_box, post_process
+
+H, W = 80, 100
+
+
+def only(step, **extra):
+    """Options with every step off except ``step``."""
+    flags = dict(clamp_known=False, bg_ramp=False, remove_specks=False, fill_holes=False, crop=False)
+    flags[step] = True
+    flags.update(extra)
+    return PostOptions(**flags)
+
+
+ALL_OFF = PostOptions(clamp_known=False, bg_ramp=False, remove_specks=False, fill_holes=False, crop=False)
+
+
+def square_scene():
+    """An opaque 40 x 40 square with a 3-px soft edge, its trimap, and the pieces' positions."""
+    alpha = np.zeros((H, W), np.float32)
+    alpha[20:60, 30:70] = 1.0
+    alpha = ndimage.uniform_filter(alpha, 3).astype(np.float32)
+    tri = np.full((H, W), 128, np.uint8)
+    tri[28:52, 38:62] = 255  # Omega_F well inside
+    outside = ndimage.distance_transform_edt(alpha == 0) > 4
+    tri[outside] = 0  # Omega_B well outside
+    return alpha, tri
+
+
+def test_all_steps_off_returns_an_equal_copy():
+    alpha, tri = square_scene()
+    rng = np.random.default_rng(1)
+    alpha = np.clip(alpha + rng.uniform(0, 0.2, alpha.shape), 0, 1).astype(np.float32)
+    before = alpha.copy()
+    out = post_process(alpha, tri, ALL_OFF)
+    np.testing.assert_array_equal(out, alpha)
+    assert out is not alpha
+    np.testing.assert_array_equal(alpha, before)
+
+
+def test_defaults_keep_range_and_never_mutate_the_input():
+    alpha, tri = square_scene()
+    alpha = alpha * 1.3 - 0.1  # out of range on purpose
+    before = alpha.copy()
+    out = post_process(alpha, tri)
+    np.testing.assert_array_equal(alpha, before)
+    assert out.dtype == np.float32 and out.shape == alpha.shape
+    assert out.min() >= 0.0 and out.max() <= 1.0
+
+
+def test_clamp_known():
+    alpha = np.full((H, W), 0.5, np.float32)
+    tri = np.full((H, W), 128, np.uint8)
+    tri[:10] = 0
+    tri[-10:] = 255
+    out = post_process(alpha, tri, only("clamp_known"))
+    assert np.all(out[:10] == 0.0) and np.all(out[-10:] == 1.0) and np.all(out[10:-10] == 0.5)
+    np.testing.assert_array_equal(post_process(alpha, tri, ALL_OFF), alpha)
+
+
+def test_values_within_3_px_of_background_are_pulled_to_zero():
+    alpha = np.full((H, W), 0.8, np.float32)
+    tri = np.full((H, W), 128, np.uint8)
+    tri[:, :20] = 0  # Omega_B: columns 0..19
+    out = post_process(alpha, tri, only("bg_ramp"))
+    row = out[40]
+    assert np.all(row[:20] == 0.0)  # on Omega_B
+    ramp = row[20:23]  # 1, 2, 3 px from Omega_B
+    assert np.all(np.diff(ramp) > 0) and ramp[0] < 0.3 * 0.8 and row[22] <= 0.8
+    assert np.all(row[23:] == pytest.approx(0.8))  # from 3 px on: unchanged
+    np.testing.assert_allclose(out, out[:1].repeat(H, 0))  # a function of the distance only
+    # The ramp width is an option.
+    wide = post_process(alpha, tri, only("bg_ramp", bg_ramp_width=6.0))[40]
+    assert wide[24] < 0.8 and wide[26] == pytest.approx(0.8)
+    np.testing.assert_array_equal(post_process(alpha, tri, ALL_OFF), alpha)
+
+
+def test_no_background_means_no_ramp():
+    alpha = np.full((H, W), 0.7, np.float32)
+    tri = np.full((H, W), 128, np.uint8)
+    np.testing.assert_array_equal(post_process(alpha, tri, only("bg_ramp")), alpha)
+
+
+def test_speck_far_from_foreground_is_removed_and_speck_touching_it_is_kept():
+    alpha, tri = square_scene()
+    alpha[5:9, 5:9] = 0.9  # far from the square
+    alpha[4:10, 4:10] = np.maximum(alpha[4:10, 4:10], 0.3)  # with a faint fringe
+    alpha[38:42, 70:74] = 0.9  # a bump on the square's right edge: touches it
+    tri[4:10, 4:10] = 128
+    tri[36:44, 68:76] = 128
+    out = post_process(alpha, tri, only("remove_specks"))
+    assert np.all(out[4:10, 4:10] == 0.0)  # speck and fringe gone
+    np.testing.assert_array_equal(out[38:42, 70:74], alpha[38:42, 70:74])  # kept
+    np.testing.assert_array_equal(out[20:60, 30:70], alpha[20:60, 30:70])  # the object untouched
+    np.testing.assert_array_equal(post_process(alpha, tri, ALL_OFF), alpha)
+
+
+def test_speck_size_limit_and_faint_specks():
+    alpha, tri = square_scene()
+    alpha[2:14, 2:14] = 0.9  # 144 pixels
+    alpha[60:64, 2:6] = 0.3  # faint: not "bright"
+    tri[:16, :16] = 128
+    tri[58:66, :8] = 128
+    small_limit = post_process(alpha, tri, only("remove_specks", speck_max_area=100))
+    assert np.all(small_limit[2:14, 2:14] == 0.9)
+    no_limit = post_process(alpha, tri, only("remove_specks", speck_max_area=None))
+    assert np.all(no_limit[2:14, 2:14] == 0.0)
+    assert np.all(no_limit[60:64, 2:6] == 0.3)
+
+
+def test_without_foreground_the_largest_component_is_kept():
+    alpha, _ = square_scene()
+    alpha[5:9, 5:9] = 0.9
+    out = post_process(alpha, None, only("remove_specks"))
+    assert np.all(out[5:9, 5:9] == 0.0)
+    assert out[40, 50] == 1.0
+
+
+def test_hole_deep_inside_is_filled_and_hole_near_the_edge_is_kept():
+    alpha = np.zeros((H, W), np.float32)
+    alpha[10:70, 10:90] = 1.0  # a 60 x 80 object
+    alpha[38:42, 48:52] = 0.5  # a shallow hole deep inside (>= 28 px from the alpha < 0.1 curve)
+    alpha[12:16, 40:44] = 0.5  # a shallow hole 2 px inside the edge
+    tri = np.full((H, W), 128, np.uint8)
+    out = post_process(alpha, tri, only("fill_holes"))
+    assert np.all(out[38:42, 48:52] == 1.0)
+    np.testing.assert_array_equal(out[12:16, 40:44], alpha[12:16, 40:44])
+    np.testing.assert_array_equal(out[alpha < 0.1], 0.0)
+    # A hole below the isocurve level is part of the boundary: its
+    # surroundings within hole_depth are not touched.
+    deep = alpha.copy()
+    deep[36:44, 46:54] = 0.0
+    out = post_process(deep, tri, only("fill_holes"))
+    assert np.all(out[36:44, 46:54] == 0.0)
+    np.testing.assert_array_equal(post_process(alpha, tri, ALL_OFF), alpha)
+
+
+def test_fill_depth_is_an_option():
+    alpha = np.zeros((H, W), np.float32)
+    alpha[10:70, 10:90] = 1.0
+    alpha[18:22, 48:52] = 0.5  # 8..11 px inside
+    tri = np.full((H, W), 128, np.uint8)
+    assert np.all(post_process(alpha, tri, only("fill_holes"))[18:22, 48:52] == 0.5)
+    assert np.all(post_process(alpha, tri, only("fill_holes", hole_depth=6.0))[18:22, 48:52] == 1.0)
+
+
+def test_crop_sets_the_border_strip():
+    rng = np.random.default_rng(0)
+    alpha = rng.uniform(0.2, 0.8, (H, W)).astype(np.float32)
+    tri = np.full((H, W), 128, np.uint8)
+    tri[:, :30] = 0
+    tri[:, -30:] = 255
+    out = post_process(alpha, tri, only("crop"), radius=6.7)
+    y0, y1, x0, x1 = crop_box(alpha.shape, 6.7)
+    assert (y0, y1, x0, x1) == (7, H - 7, 7, W - 7)
+    np.testing.assert_array_equal(out[y0:y1, x0:x1], alpha[y0:y1, x0:x1])
+    assert np.all(out[:, :7] == 0.0) and np.all(out[:, -7:] == 1.0)
+    # Where the trimap is unknown the strip repeats the nearest inside value.
+    np.testing.assert_array_equal(out[:7, 50], np.full(7, alpha[7, 50]))
+    np.testing.assert_array_equal(out[-7:, 40], np.full(7, alpha[H - 8, 40]))
+    with pytest.raises(ValueError, match="radius"):
+        post_process(alpha, tri, only("crop"))
+    np.testing.assert_array_equal(post_process(alpha, tri, ALL_OFF, radius=6.7), alpha)
+
+
+def test_crop_box_of_a_tiny_frame_is_empty():
+    y0, y1, x0, x1 = crop_box((10, 12), 6.0)
+    assert y1 == y0 and x1 == x0
+    assert crop_box((10, 12, 3), 0.0) == (0, 10, 0, 12)
+
+
+def test_bad_input():
+    alpha, tri = square_scene()
+    with pytest.raises(ValueError, match="shape"):
+        post_process(alpha, tri[:-1])
+    with pytest.raises(ValueError):
+        post_process(alpha[..., None], tri)
+    bad = alpha.copy()
+    bad[0, 0] = np.nan
+    with pytest.raises(ValueError, match="NaN"):
+        post_process(bad, tri)
+    with pytest.raises(ValueError):
+        post_process(alpha, tri, PostOptions(hole_level=0.0))
+
+
+def test_default_pipeline_cleans_a_noisy_matte():
+    alpha, tri = square_scene()
+    rng = np.random.default_rng(2)
+    noisy = alpha.copy()
+    noisy[tri == 128] += rng.uniform(0.0, 0.15, np.count_nonzero(tri == 128)).astype(np.float32)
+    noisy[6:9, 6:9] = 1.0  # a speck
+    noisy[35:45, 45:55] = 0.6  # a shallow hole inside Omega_F's region
+    tri[6:9, 6:9] = 128
+    tri[35:45, 45:55] = 128
+    out = post_process(np.clip(noisy, 0, 1), tri)
+    assert np.all(out[6:9, 6:9] == 0.0)
+    assert np.all(out[35:45, 45:55] == 1.0)
+    assert np.abs(out - alpha).sum() < np.abs(np.clip(noisy, 0, 1) - alpha).sum()

@@ -1,0 +1,376 @@
+"""Tests of defocusmatte.trimap on small scenes made by the filter model.
+
+The scenes are built here (noise-textured disc over a noise background, with
+and without thin anti-aliased strands) and rendered with
+`defocusmatte.reference.composite`, so the tests depend on nothing else.
+"""
+from __future__ import annotations
+
+import functools
+import math
+
+import numpy as np
+import pytest
+from scipy import ndimage
+
+from defocusmatte import reference
+from defocusmatte.trimap import (
+    BACKGROUND,
+    FOREGROUND,
+    UNKNOWN,
+    TrimapOptions,
+    read_trimap,
+    refine_trimap,
+    trimap_from_defocus,
+    validate_trimap,
+)
+
+SIZE = 128
+CENTRE = (SIZE / 2, SIZE / 2)
+DISC_RADIUS = 0.28 * SIZE
+STRAND_ANGLES = (0.3, 1.4, 2.6, 4.0, 5.2)
+
+
+# ----------------------------------------------------------------------------
+# scenes
+
+
+def _supersampled(shape, inside, ss=4):
+    """Coverage of each pixel by the set ``inside(y, x)``, from ss x ss samples."""
+    o = (np.arange(ss) + 0.5) / ss - 0.5
+    y = np.arange(shape[0])[:, None, None, None] + o[None, None, :, None]
+    x = np.arange(shape[1])[None, :, None, None] + o[None, None, None, :]
+    return inside(y, x).mean(axis=(2, 3))
+
+
+def disc_alpha(shape, centre, radius):
+    return _supersampled(shape, lambda y, x: (y - centre[0]) ** 2 + (x - centre[1]) ** 2 <= radius ** 2)
+
+
+def strand_alpha(shape, p0, p1, width, peak):
+    p0 = np.asarray(p0, float)
+    d = np.asarray(p1, float) - p0
+    length = float(np.hypot(*d))
+    d /= length
+
+    def inside(y, x):
+        t = np.clip((y - p0[0]) * d[0] + (x - p0[1]) * d[1], 0.0, length)
+        return np.hypot(y - (p0[0] + t * d[0]), x - (p0[1] + t * d[1])) <= width / 2
+
+    return peak * _supersampled(shape, inside)
+
+
+def scene_alpha(strands, width=1.5, peak=0.9):
+    shape = (SIZE, SIZE)
+    alpha = disc_alpha(shape, CENTRE, DISC_RADIUS)
+    if strands:
+        cy, cx = CENTRE
+        for ang in STRAND_ANGLES:
+            p0 = (cy + 0.2 * SIZE * math.sin(ang), cx + 0.2 * SIZE * math.cos(ang))
+            p1 = (cy + 0.46 * SIZE * math.sin(ang + 0.15), cx + 0.46 * SIZE * math.cos(ang + 0.15))
+            alpha = np.maximum(alpha, strand_alpha(shape, p0, p1, width, peak))
+    return alpha
+
+
+def render(alpha, fg, bg, r, rng, noise):
+    images = reference.composite(alpha, fg, bg, reference.three_sensor_rig(r, r))
+    return [np.clip(i + rng.normal(0.0, noise, i.shape), 0.0, 1.0).astype(np.float32) for i in images]
+
+
+@functools.lru_cache(maxsize=None)
+def noise_scene(r, strands, noise=0.005, seed=0):
+    """Noise-textured disc (and strands) over a noise background."""
+    rng = np.random.default_rng(seed)
+    alpha = scene_alpha(strands)
+    fg = rng.uniform(0.2, 0.9, (SIZE, SIZE, 3))
+    bg = rng.uniform(0.05, 0.6, (SIZE, SIZE, 3))
+    return alpha, render(alpha, fg, bg, r, rng, noise)
+
+
+@functools.lru_cache(maxsize=None)
+def smooth_background_scene(r, seed=0):
+    """Textured disc with opaque 2-px strands over a smooth colour ramp."""
+    rng = np.random.default_rng(seed)
+    alpha = scene_alpha(True, width=2.0, peak=1.0)
+    fg = rng.uniform(0.2, 0.9, (SIZE, SIZE, 3))
+    yy, xx = np.mgrid[0:SIZE, 0:SIZE] / SIZE
+    bg = np.stack([0.1 + 0.2 * xx, 0.15 + 0.1 * yy, 0.3 + 0.0 * xx], axis=-1)
+    return alpha, render(alpha, fg, bg, r, rng, 0.005)
+
+
+def known_wrong(tri, alpha):
+    """Share of known pixels the ground truth contradicts (fg: alpha < 0.95; bg: alpha > 0.05)."""
+    fg = tri == FOREGROUND
+    bg = tri == BACKGROUND
+    wrong = np.count_nonzero(fg & (alpha < 0.95)) + np.count_nonzero(bg & (alpha > 0.05))
+    return wrong / max(np.count_nonzero(fg | bg), 1)
+
+
+def strand_pixels(alpha, min_distance=0.0):
+    """Strand pixels outside the disc, at least min_distance from it."""
+    disc = disc_alpha(alpha.shape, CENTRE, DISC_RADIUS) > 0
+    dist = ndimage.distance_transform_edt(~disc)
+    return (alpha > 0.02) & (dist > min_distance)
+
+
+# ----------------------------------------------------------------------------
+# a plain transcription of Eqs. 8-12 (the paper's Section 6)
+
+
+def paper_transcription(foreground_focused, background_focused, rf, rb):
+    r = max(rf, rb)
+    R = math.floor(r)
+    y, x = np.mgrid[-R:R + 1, -R:R + 1]
+    D = x * x + y * y <= r * r
+
+    def lum(image):
+        return np.asarray(image, np.float64) @ np.array([0.2126, 0.7152, 0.0722])
+
+    def grad(L):
+        return np.hypot(ndimage.sobel(L, axis=1, mode="mirror"), ndimage.sobel(L, axis=0, mode="mirror"))
+
+    def average(mask):  # (...) (x) D with D normalised
+        return ndimage.correlate(mask.astype(np.float64), D / D.sum(), mode="mirror")
+
+    def erode(mask):  # the outside of the image does not erode
+        return ndimage.binary_erosion(mask, D, border_value=1)
+
+    def close(mask):
+        return erode(ndimage.binary_dilation(mask, D, border_value=0))
+
+    g_f = grad(lum(foreground_focused))
+    g_b = grad(lum(background_focused))
+    omega_f1 = erode(close(average(g_f > g_b) > 0.6))  # Eq. 8
+    omega_b1 = erode(close(average(g_f < g_b) > 0.4))  # Eq. 9
+    omega = (~omega_f1 & ~omega_b1) | (omega_f1 & omega_b1)  # Eq. 10
+    omega_f = omega_f1 & ~omega  # Eq. 11
+    omega_b = omega_b1 & ~omega  # Eq. 12
+    tri = np.full(omega.shape, 128, np.uint8)
+    tri[omega_b] = 0
+    tri[omega_f] = 255
+    w = math.ceil(r)  # border pixels within the larger PSF radius are unknown
+    tri[:w] = tri[-w:] = 128
+    tri[:, :w] = tri[:, -w:] = 128
+    return tri
+
+
+# ----------------------------------------------------------------------------
+# trimap_from_defocus
+
+
+@pytest.mark.parametrize("r", [3.0, 6.7])
+def test_robust_noise_disc_has_few_wrong_known_pixels(r):
+    alpha, images = noise_scene(r, False)
+    tri = trimap_from_defocus(*images, r, r)
+    assert tri.dtype == np.uint8 and tri.shape == alpha.shape
+    assert set(np.unique(tri)) <= {BACKGROUND, UNKNOWN, FOREGROUND}
+    assert known_wrong(tri, alpha) < 0.02
+    unknown = np.mean(tri == UNKNOWN)
+    mixed = np.mean((alpha > 0.05) & (alpha < 0.95))
+    assert mixed < unknown < 0.4
+    # A good part of each pure region is known.
+    assert np.count_nonzero(tri == FOREGROUND) > 0.5 * np.count_nonzero(alpha >= 0.95)
+    assert np.count_nonzero(tri == BACKGROUND) > 0.5 * np.count_nonzero(alpha <= 0.05)
+
+
+@pytest.mark.parametrize("r", [3.0, 6.7])
+def test_robust_thin_strands_are_unknown(r):
+    alpha, images = noise_scene(r, True)
+    tri = trimap_from_defocus(*images, r, r)
+    strands = strand_pixels(alpha)
+    assert strands.sum() > 200
+    assert not np.any(tri[strands] == FOREGROUND)
+    assert not np.any(tri[strands] == BACKGROUND)
+    assert known_wrong(tri, alpha) < 0.02
+    assert np.mean(tri == UNKNOWN) < 0.45
+
+
+@pytest.mark.parametrize("r", [3.0, 6.7])
+def test_robust_strands_over_smooth_background_are_not_foreground(r):
+    # Over a smooth background a thin opaque strand looks like textured
+    # foreground to every local cue; only the erosion keeps it unknown.
+    alpha, images = smooth_background_scene(r)
+    tri = trimap_from_defocus(*images, r, r)
+    assert not np.any(tri[strand_pixels(alpha, min_distance=8.0)] == FOREGROUND)
+    assert known_wrong(tri, alpha) < 0.03
+    assert np.count_nonzero(tri == FOREGROUND) > 0.5 * np.count_nonzero(alpha >= 0.95)
+
+
+@pytest.mark.parametrize("r", [3.0, 6.7])
+def test_literal_paper_method_misses_strands(r):
+    alpha, images = noise_scene(r, True)
+    tri = trimap_from_defocus(*images, r, r, TrimapOptions(method="paper"))
+    assert np.any(tri[strand_pixels(alpha)] == BACKGROUND)
+
+
+@pytest.mark.parametrize("r", [3.0, 6.7])
+@pytest.mark.parametrize("strands", [False, True])
+def test_paper_method_equals_transcription_of_eqs_8_to_12(r, strands):
+    _, images = noise_scene(r, strands)
+    tri = trimap_from_defocus(*images, r, r, TrimapOptions(method="paper"))
+    np.testing.assert_array_equal(tri, paper_transcription(images[1], images[2], r, r))
+
+
+def test_paper_method_uses_the_larger_radius():
+    _, images = noise_scene(3.0, False)
+    tri = trimap_from_defocus(*images, 3.0, 5.0, TrimapOptions(method="paper"))
+    np.testing.assert_array_equal(tri, paper_transcription(images[1], images[2], 3.0, 5.0))
+
+
+@pytest.mark.parametrize("r", [3.0, 6.7])
+def test_paper_method_is_right_on_noise_on_noise(r):
+    alpha, images = noise_scene(r, False)
+    tri = trimap_from_defocus(*images, r, r, TrimapOptions(method="paper"))
+    assert known_wrong(tri, alpha) < 0.01
+    assert np.count_nonzero(tri == FOREGROUND) > 0 and np.count_nonzero(tri == BACKGROUND) > 0
+
+
+def test_border_strip():
+    _, images = noise_scene(6.7, False)
+    paper = trimap_from_defocus(*images, 6.7, 6.7, TrimapOptions(method="paper"))
+    assert np.all(paper[:7] == UNKNOWN) and np.all(paper[:, -7:] == UNKNOWN)
+    robust = trimap_from_defocus(*images, 6.7, 6.7, TrimapOptions(border=5))
+    assert np.all(robust[:5] == UNKNOWN) and np.all(robust[-5:] == UNKNOWN)
+    assert np.all(robust[:, :5] == UNKNOWN) and np.all(robust[:, -5:] == UNKNOWN)
+    assert np.any(trimap_from_defocus(*images, 6.7, 6.7)[:5] != UNKNOWN)
+
+
+def test_robust_accepts_a_given_noise_level_and_noise_free_images():
+    alpha, images = noise_scene(3.0, True)
+    tri = trimap_from_defocus(*images, 3.0, 3.0, TrimapOptions(noise_sigma=0.005))
+    assert known_wrong(tri, alpha) < 0.02
+    alpha, images = noise_scene(3.0, True, noise=0.0)
+    tri = trimap_from_defocus(*images, 3.0, 3.0)
+    assert known_wrong(tri, alpha) < 0.02
+    assert np.any(tri == FOREGROUND) and np.any(tri == BACKGROUND)
+
+
+def test_grey_images_work():
+    alpha, images = noise_scene(3.0, False)
+    grey = [i.mean(axis=2) for i in images]
+    tri = trimap_from_defocus(*grey, 3.0, 3.0)
+    assert tri.shape == alpha.shape
+    assert known_wrong(tri, alpha) < 0.02
+
+
+def test_inputs_are_not_modified():
+    _, images = noise_scene(3.0, False)
+    copies = [i.copy() for i in images]
+    trimap_from_defocus(*images, 3.0, 3.0)
+    trimap_from_defocus(*images, 3.0, 3.0, TrimapOptions(method="paper"))
+    for i, c in zip(images, copies):
+        np.testing.assert_array_equal(i, c)
+
+
+def test_bad_inputs_raise_value_error():
+    _, images = noise_scene(3.0, False)
+    p, f, b = images
+    with pytest.raises(ValueError, match="same shape"):
+        trimap_from_defocus(p, f, b[:-1], 3.0, 3.0)
+    with pytest.raises(ValueError, match="radii"):
+        trimap_from_defocus(p, f, b, -1.0, 3.0)
+    with pytest.raises(ValueError, match="radii"):
+        trimap_from_defocus(p, f, b, 3.0, float("nan"))
+    with pytest.raises(ValueError, match="method"):
+        trimap_from_defocus(p, f, b, 3.0, 3.0, TrimapOptions(method="magic"))
+    with pytest.raises(ValueError, match="NaN"):
+        bad = p.copy()
+        bad[3, 3, 0] = np.nan
+        trimap_from_defocus(bad, f, b, 3.0, 3.0)
+    with pytest.raises(ValueError):
+        trimap_from_defocus(p[..., :2], f[..., :2], b[..., :2], 3.0, 3.0)
+    with pytest.raises(ValueError):
+        TrimapOptions(fg_erosion=-1.0).check()
+
+
+# ----------------------------------------------------------------------------
+# refine_trimap
+
+
+def test_refine_trimap_marks_fractional_alpha_and_its_neighbourhood_unknown():
+    alpha = disc_alpha((96, 96), (48, 48), 25)
+    alpha = ndimage.gaussian_filter(alpha, 1.5)  # a soft edge
+    alpha[10, 10] = 0.5  # an isolated fractional pixel in the background
+    opts = TrimapOptions(refine_margin=4.0)
+    tri = refine_trimap(alpha, opts)
+    fractional = (alpha >= opts.refine_low) & (alpha <= opts.refine_high)
+    assert np.all(tri[fractional] == UNKNOWN)
+    near = ndimage.distance_transform_edt(~fractional) <= opts.refine_margin
+    assert np.all(tri[near] == UNKNOWN)
+    assert np.all(tri[ndimage.distance_transform_edt(alpha > opts.refine_high) > 5] == FOREGROUND)
+    assert np.all(tri[ndimage.distance_transform_edt(alpha < opts.refine_low) > 5] == BACKGROUND)
+    assert tri[48, 48] == FOREGROUND and tri[90, 90] == BACKGROUND
+
+
+def test_refine_trimap_margin_and_small_regions():
+    alpha = np.zeros((80, 80))
+    alpha[20:60, 20:60] = 1.0
+    alpha[2:10, 68:76] = 1.0  # 64 opaque pixels: too few left known after a margin of 1
+    wide = refine_trimap(alpha, TrimapOptions(refine_margin=10.0))
+    narrow = refine_trimap(alpha, TrimapOptions(refine_margin=1.0))
+    assert np.count_nonzero(wide == UNKNOWN) > np.count_nonzero(narrow == UNKNOWN)
+    assert wide[40, 40] == FOREGROUND and wide[40, 25] == UNKNOWN and wide[40, 14] == UNKNOWN
+    assert narrow[40, 25] == FOREGROUND and narrow[40, 14] == BACKGROUND
+    assert np.all(narrow[2:10, 68:76] == UNKNOWN)
+    kept = refine_trimap(alpha, TrimapOptions(refine_margin=1.0, min_region=1))
+    assert kept[5, 71] == FOREGROUND
+    # With the PSF radius a border strip of that width is unknown.
+    strip = refine_trimap(alpha, TrimapOptions(refine_margin=1.0), radius=6.7)
+    assert np.all(strip[:7] == UNKNOWN) and np.all(strip[:, -7:] == UNKNOWN) and strip[10, 10] == BACKGROUND
+    assert np.all(refine_trimap(alpha, TrimapOptions(border=2.0), radius=6.7)[2:7, 10] == BACKGROUND)
+
+
+def test_refine_trimap_after_a_first_trimap_is_tighter():
+    alpha, images = noise_scene(6.7, True)
+    first = trimap_from_defocus(*images, 6.7, 6.7)
+    second = refine_trimap(alpha)  # as if the first solve had been exact
+    assert np.count_nonzero(second == UNKNOWN) < np.count_nonzero(first == UNKNOWN)
+    assert known_wrong(second, alpha) == 0.0
+    with pytest.raises(ValueError):
+        refine_trimap(alpha[..., None])
+
+
+# ----------------------------------------------------------------------------
+# read_trimap / validate_trimap
+
+
+def test_read_trimap_uint8_anything_but_0_and_255_is_unknown():
+    raw = np.array([[0, 1, 127, 128], [129, 200, 254, 255]], np.uint8)
+    out = read_trimap(raw)
+    assert out.dtype == np.uint8
+    np.testing.assert_array_equal(out, [[0, 128, 128, 128], [128, 128, 128, 255]])
+
+
+def test_read_trimap_other_types():
+    np.testing.assert_array_equal(read_trimap(np.array([[0, 300, 65535]], np.uint16)), [[0, 128, 255]])
+    np.testing.assert_array_equal(read_trimap(np.array([[0.0, 0.5, 1.0]])), [[0, 128, 255]])
+    np.testing.assert_array_equal(read_trimap(np.array([[0.0, 128.0, 255.0]], np.float32)), [[0, 128, 255]])
+    np.testing.assert_array_equal(read_trimap(np.array([[False, True]])), [[0, 255]])
+    rgb = np.zeros((2, 2, 3), np.uint8)
+    rgb[0, 0] = 255
+    rgb[1, 1] = 100
+    np.testing.assert_array_equal(read_trimap(rgb), [[255, 0], [0, 128]])
+    with pytest.raises(ValueError):
+        read_trimap(np.zeros(5, np.uint8))
+    with pytest.raises(ValueError, match="NaN"):
+        read_trimap(np.array([[0.0, np.nan]]))
+
+
+def test_validate_trimap():
+    good = np.array([[0, 128], [255, 128]], np.uint8)
+    assert validate_trimap(good) is good
+    assert validate_trimap(good.astype(np.int32)).dtype == np.uint8
+    validate_trimap(good, shape=(2, 2, 3))
+    with pytest.raises(ValueError, match="trimap has no unknown pixels"):
+        validate_trimap(np.array([[0, 255]], np.uint8))
+    with pytest.raises(ValueError, match="trimap has no known pixels"):
+        validate_trimap(np.full((3, 3), 128, np.uint8))
+    with pytest.raises(ValueError, match="0, 128 or 255"):
+        validate_trimap(np.array([[0, 100, 128]], np.uint8))
+    with pytest.raises(ValueError, match="2-D"):
+        validate_trimap(np.zeros((2, 2, 3), np.uint8))
+    with pytest.raises(ValueError, match="shape"):
+        validate_trimap(good, shape=(3, 2))
+    # An automatic trimap of a real scene is valid.
+    _, images = noise_scene(3.0, False)
+    validate_trimap(trimap_from_defocus(*images, 3.0, 3.0), shape=images[0].shape)
