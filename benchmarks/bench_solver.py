@@ -70,7 +70,7 @@ def part_bars(quick):
         stats = _measure(images, trimap, rf, rb, scene.alpha)
         results[(width, height, r)] = stats
         rows.append([f"{width}×{height}", f"{rf:.2f} / {rb:.2f}", f"{100 * share:.0f}%", grow,
-                     stats["iterations"], stats["termination"], stats["wall_s"],
+                     stats["iterations"], stats["termination"], stats["wall_s"], stats["cpu_s"],
                      stats["peak_rss_mb"], stats["peak_rss_mb"] - stats["rss_before_mb"],
                      stats["band"], stats["sad"]])
     # the 320x240 bar case once more on one thread: how much do the two cores buy?
@@ -95,7 +95,7 @@ def part_bars(quick):
            "own process; 'solve part' = peak minus the peak before the solve started "
            f"(interpreter, imports, inputs: {before:.0f} MB here).\n",
            table(["size", "r_F / r_B (px)", "unknown", "grow (px)", "iterations", "stopped by",
-                  "seconds", "peak RSS (MB)", "solve part (MB)", "band error", "SAD"], rows), ""]
+                  "seconds", "CPU s", "peak RSS (MB)", "solve part (MB)", "band error", "SAD"], rows), ""]
     bar = results.get((320, 240, 6.7))
     if bar is not None:
         out.append(f"- Bar: 320×240, r = 6.7 in ≤ {BAR_320_S:g} s: {bar['wall_s']:.1f} s → "
@@ -103,7 +103,10 @@ def part_bars(quick):
                    f"{100 * bar['unknown_share']:.0f}% unknown).")
         if one_thread is not None:
             out.append(f"- Same solve on one thread: {one_thread['wall_s']:.1f} s "
-                       f"({one_thread['wall_s'] / bar['wall_s']:.2f}× the all-core time).")
+                       f"({one_thread['wall_s'] / bar['wall_s']:.2f}× the all-core time; CPU "
+                       f"{one_thread['cpu_s']:.1f} s against {bar['cpu_s']:.1f} s). Wall time far "
+                       "above CPU time / cores means the threads waited (another process held "
+                       "a core).")
     big = results.get((640, 480, 6.7))
     if big is not None:
         met = big["wall_s"] <= BAR_640_S and big["peak_rss_mb"] <= BAR_640_MB
@@ -131,7 +134,7 @@ def part_time_to_quality(quick):
         log(f"solver: time-to-quality max_iterations={iterations}")
         stats = _measure(images, trimap, rf, rb, scene.alpha, {"max_iterations": iterations})
         rows.append([iterations, stats["iterations"], stats["termination"], stats["wall_s"],
-                     stats["band"], stats["sad"]])
+                     stats["cpu_s"], stats["band"], stats["sad"]])
         points.append((stats["wall_s"], stats["sad"], iterations))
     common.PLOTS_DIR.mkdir(parents=True, exist_ok=True)
     name = "solver_time_to_quality.png"
@@ -153,7 +156,8 @@ def part_time_to_quality(quick):
         f"Hair {width}×{height}, r = 6.7, own data, the trimap above ({100 * share:.0f}% unknown); "
         "`max_iterations` (per coarse-to-fine level) capped, everything else default. "
         "'iterations' counts accepted and rejected LM steps over all levels.\n",
-        table(["max_iterations", "iterations", "stopped by", "seconds", "band error", "SAD"], rows),
+        table(["max_iterations", "iterations", "stopped by", "seconds", "CPU s", "band error", "SAD"],
+              rows),
         "",
         f"![SAD against seconds](benchmarks/plots/{name})",
         ""])

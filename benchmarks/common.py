@@ -228,7 +228,8 @@ def run_solve_worker(images, trimap, rf, rb, options=None, *, mode="solve", time
 
     Returns a dict: ``alpha`` (H x W float32), ``wall_s`` (the solve call, timed
     in the worker), ``seconds`` (the solver's own stage times), ``iterations``,
-    ``termination``, ``cost_history``, ``rss_before_mb`` (peak RSS of the worker
+    ``termination``, ``cost_history``, ``cpu_s`` (CPU seconds of all the
+    worker's threads during the call), ``rss_before_mb`` (peak RSS of the worker
     once its inputs are loaded), ``peak_rss_mb`` (ru_maxrss of the finished
     worker, from wait4), ``trimap`` for pulls; or raises RuntimeError with the
     worker's stderr tail.
@@ -290,20 +291,23 @@ def _worker_main(work):
         from defocusmatte import solver
     rss_before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
     start = time.perf_counter()
+    cpu_start = time.process_time()
     if spec["mode"] == "pull":
         result = pipeline.pull(*images, rf=rf, rb=rb, trimap=trimap, options=spec["options"] or None)
         wall = time.perf_counter() - start
+        cpu = time.process_time() - cpu_start
         solve = result.solve
         arrays = {"alpha": result.alpha, "trimap": result.trimap}
         seconds = {**{f"pull_{k}": v for k, v in dict(result.seconds).items()}}
     else:
         solve = solver.solve(*images, trimap, rf, rb, options=spec["options"])
         wall = time.perf_counter() - start
+        cpu = time.process_time() - cpu_start
         arrays = {"alpha": solve.alpha}
         seconds = {}
     seconds.update(solve.seconds)
     np.savez(work / "result.npz", **{k: np.asarray(v) for k, v in arrays.items()})
-    stats = {"wall_s": wall, "seconds": {k: float(v) for k, v in seconds.items()},
+    stats = {"wall_s": wall, "cpu_s": cpu, "seconds": {k: float(v) for k, v in seconds.items()},
              "iterations": int(solve.iterations), "cg_iterations": int(solve.cg_iterations),
              "termination": str(solve.termination),
              "cost_history": [float(c) for c in solve.cost_history],

@@ -32,11 +32,11 @@ enum class InitialEstimate {
 struct SolveOptions {
   double pinhole_weight = 1.0;         // beta_P: residual weight of the pinhole rows (paper: 1/4)
   RegularizationWeights regularization;
-  InitialEstimate initial = InitialEstimate::kNeutral;  // measured best: BENCHMARKS.md
+  InitialEstimate initial = InitialEstimate::kDefocus;  // measured best: BENCHMARKS.md
   int seed = 0;                        // for InitialEstimate::kNoise
   int max_iterations = 60;             // outer Levenberg-Marquardt iterations per level
-  int max_cg_iterations = 40;          // inner preconditioned CG iterations
-  double cg_tolerance = 1e-2;          // relative residual at which CG stops
+  int max_cg_iterations = 100;         // inner preconditioned CG iterations
+  double cg_tolerance = 1e-3;          // relative residual at which CG stops
   double function_tolerance = 1e-3;    // stop when 3 accepted steps in a row lower the cost by less (0.1%)
   double step_tolerance = 1e-6;        // stop when the largest change of a variable is below
   double initial_damping = 1e-3;       // LM damping, relative to the block diagonal

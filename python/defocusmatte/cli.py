@@ -59,7 +59,10 @@ def _read_images(args):
         path = Path(getattr(args, name))
         if not path.is_file():
             raise UsageError(f"{name} image not found: {path}")
-        images.append(io.read_rgb(path, encoding=enc))
+        image = io.read_image(path, encoding=enc)
+        if image.shape[2] not in (3, 4):
+            raise UsageError(f"{name} image must be RGB, got {image.shape[2]} channel(s): {path}")
+        images.append(np.ascontiguousarray(image[..., :3]))
     return images
 
 
@@ -81,9 +84,9 @@ def _read_trimap(path):
     path = Path(path)
     if not path.is_file():
         raise UsageError(f"trimap not found: {path}")
+    from .solver import as_trimap
     values = io.read_image(path, encoding="linear")[..., 0]
-    scale = 255.0 if values.max() <= 1.0 else 1.0
-    return np.rint(values * scale).astype(np.int64)
+    return as_trimap(np.rint(values * 255.0).astype(np.int64))  # 0 / 255 known, else unknown
 
 
 def run_pull(args):

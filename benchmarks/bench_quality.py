@@ -1,0 +1,200 @@
+"""Section "quality": real ground-truth mattes rendered as defocus scenes.
+
+Scenes from the alpha matting benchmark (``benchmarks/alphamatting.py``): the
+ground-truth alpha and a foreground estimated from the photograph, over a
+textured photograph as background, ray-traced through the thin-lens rig at
+r ~ 6.7 px with mild noise.  Our solver and the single-image peers of
+``benchmarks/peers.py`` (on the pinhole image) are scored with the
+benchmark's four errors.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+import common
+from common import fmt, log, table
+
+RADIUS = 6.7
+#: (label, trimap key) of every method, in table order.
+USER, BAND, AUTO = "user", "band", "auto"
+
+
+def _methods(peer_names, with_pull):
+    methods = [("ours", USER), ("ours", BAND)]
+    for name in peer_names:
+        methods += [(name, USER), (name, BAND)]
+    if with_pull:
+        methods += [("pull", AUTO), ("closed_form", AUTO)]
+    return methods
+
+
+def _pull_available():
+    try:
+        from defocusmatte import pipeline
+
+        return callable(getattr(pipeline, "pull", None)), None
+    except Exception as error:  # noqa: BLE001 - any import failure means "skip"
+        return False, f"{type(error).__name__}: {error}"
+
+
+def _render(scene, camera, rf, rb, seed):
+    from defocusmatte import synth
+
+    try:
+        sensors, renderer = common.render_thin_lens(scene, camera, seed=seed), "thin lens"
+    except ValueError as error:
+        log(f"quality: thin-lens renderer refused ({error}); using the filter model")
+        sensors, renderer = synth.ideal_sensors(scene, rf, rb), "filter model"
+    return common.mild_noise(sensors, seed=seed), renderer
+
+
+def _score(alpha, alpha_gt, trimap, seconds):
+    from defocusmatte import metrics
+
+    row = metrics.all_metrics(alpha, alpha_gt, common.unknown_of(trimap))
+    row["frame_sad"] = metrics.sad(alpha, alpha_gt)
+    row["seconds"] = float(seconds)
+    return row
+
+
+def run(quick=False):
+    import alphamatting
+
+    if not alphamatting.available():
+        return (f"**Skipped:** the alpha matting benchmark data is not at "
+                f"`{alphamatting.DATA_DIR}` (research data, not part of the repository; see "
+                "`benchmarks/alphamatting.py`).\n")
+    import peers
+    from defocusmatte import metrics, synth
+
+    size = (160, 120) if quick else (320, 240)
+    names = alphamatting.SCENES[:3] if quick else alphamatting.SCENES
+    rf, rb, camera = common.camera_radii_for(RADIUS)
+    log("quality: warming up the peers")
+    has_info_flow = peers.warm_up()
+    peer_names = [name for name in peers.PEERS if name != "info_flow" or has_info_flow]
+    with_pull, pull_error = _pull_available()
+    methods = _methods(peer_names, with_pull)
+    results = {}      # (scene, method, trimap) -> metrics dict or None
+    trimap_rows, notes, renderers = [], [], set()
+
+    for index, name in enumerate(names):
+        log(f"quality: {name}")
+        loaded = alphamatting.load_scene(name, size)
+        backdrop = alphamatting.BACKGROUNDS[index % len(alphamatting.BACKGROUNDS)]
+        scene = synth.Scene(name, loaded.alpha_gt, loaded.foreground,
+                            alphamatting.background(backdrop, size))
+        sensors, renderer = _render(scene, camera, rf, rb, seed=index)
+        renderers.add(renderer)
+        gt = loaded.alpha_gt
+        trimaps = {USER: loaded.trimap, BAND: common.true_trimap(gt, 4)}
+
+        for key in (USER, BAND):
+            log(f"quality: {name} ours, {key} trimap")
+            try:
+                stats = common.run_solve_worker(sensors, trimaps[key], rf, rb)
+                results[(name, "ours", key)] = _score(stats["alpha"], gt, trimaps[key],
+                                                      stats["wall_s"])
+            except RuntimeError as error:
+                notes.append(f"{name}: our solve ({key} trimap) failed: {str(error).splitlines()[0]}")
+        for peer in peer_names:
+            for key in (USER, BAND):
+                log(f"quality: {name} {peer}, {key} trimap")
+                try:
+                    outcome = peers.PEERS[peer](sensors[0], trimaps[key])
+                except Exception as error:  # noqa: BLE001 - a peer failing is a result
+                    outcome = None
+                    notes.append(f"{name}: {peer} ({key}) failed: {type(error).__name__}: {error}")
+                if outcome is not None:
+                    results[(name, peer, key)] = _score(outcome[0], gt, trimaps[key], outcome[1])
+        if with_pull:
+            log(f"quality: {name} pull with the automatic trimap")
+            try:
+                stats = common.run_solve_worker(sensors, None, rf, rb, mode="pull")
+                auto = stats["trimap"]
+                trimaps[AUTO] = auto
+                results[(name, "pull", AUTO)] = _score(stats["alpha"], gt, auto, stats["wall_s"])
+                errors = metrics.trimap_errors(auto, gt)
+                user_errors = metrics.trimap_errors(trimaps[USER], gt)
+                trimap_rows.append([name, errors["known_wrong"], errors["fg_wrong"],
+                                    errors["bg_wrong"], errors["unknown_share"],
+                                    user_errors["unknown_share"]])
+                alpha, seconds = peers.closed_form(sensors[0], auto)
+                results[(name, "closed_form", AUTO)] = _score(alpha, gt, auto, seconds)
+            except Exception as error:  # noqa: BLE001
+                notes.append(f"{name}: pull failed: {type(error).__name__}: "
+                             f"{str(error).splitlines()[0] if str(error) else ''}")
+
+    return _report(size, names, methods, results, trimap_rows, notes, renderers, rf, rb,
+                   with_pull, pull_error, has_info_flow)
+
+
+def _label(method, key):
+    return f"{method} ({key})"
+
+
+def _mean(values):
+    values = [v for v in values if v is not None]
+    return float(np.mean(values)) if values else None
+
+
+def _report(size, names, methods, results, trimap_rows, notes, renderers, rf, rb, with_pull,
+            pull_error, has_info_flow):
+    out = [
+        f"Six scenes of the alpha matting benchmark (Rhemann et al. 2009, low-resolution "
+        f"training set{'; the first three in --quick' if len(names) < 6 else ''}) at "
+        f"{size[0]}×{size[1]}: ground-truth α and an ML-estimated foreground over a textured "
+        f"scikit-image photograph, rendered by the {' / '.join(sorted(renderers))} renderer "
+        f"(`camera_for_radius({RADIUS})`: r_F = {rf:.2f}, r_B = {rb:.2f} px) with mild noise "
+        f"(shot {common.MILD_NOISE['shot_noise']}, read {common.MILD_NOISE['read_noise']}, "
+        "pinhole twice as noisy). Trimaps: **user** = the benchmark's Trimap1; **band** = the "
+        "ground truth's mixed pixels grown by 4 px; **auto** = the automatic trimap of "
+        "`pipeline.pull` (trimap=None). Ours: `solver.solve` with default options on the "
+        "three images; peers (`benchmarks/peers.py`): single-image matting on the "
+        "sRGB-encoded pinhole image. Metrics: `metrics.all_metrics` over the unknown region "
+        "of the trimap each method used (SAD and gradient /1000, MSE mean); 'frame SAD' is "
+        "over the whole frame, so it also counts mistakes a trimap made in the region it "
+        "called known — the fair comparison across trimaps. Seconds: the matting call only.\n"]
+    if not has_info_flow:
+        out.append("info_flow (OpenCV alphamat) unavailable here: left out.\n")
+    if not with_pull:
+        out.append(f"`defocusmatte.pipeline.pull` not importable ({pull_error}): auto-trimap "
+                   "rows left out.\n")
+
+    headers = ["scene"] + [_label(m, k) for m, k in methods]
+    rows = []
+    for name in names:
+        rows.append([name] + [(results.get((name, m, k)) or {}).get("sad") for m, k in methods])
+    rows.append(["**mean**"] + [_mean([(results.get((n, m, k)) or {}).get("sad") for n in names])
+                                for m, k in methods])
+    out += ["### SAD over the unknown region, per scene\n", table(headers, rows), ""]
+
+    rows = []
+    for name in names:
+        rows.append([name] + [(results.get((name, m, k)) or {}).get("frame_sad")
+                              for m, k in methods])
+    rows.append(["**mean**"] + [_mean([(results.get((n, m, k)) or {}).get("frame_sad")
+                                       for n in names]) for m, k in methods])
+    out += ["### SAD over the whole frame, per scene\n", table(headers, rows), ""]
+
+    rows = []
+    for method, key in methods:
+        cells = [_label(method, key)]
+        for metric in ("sad", "mse", "gradient", "connectivity", "frame_sad", "seconds"):
+            cells.append(_mean([(results.get((n, method, key)) or {}).get(metric) for n in names]))
+        cells.append(sum(1 for n in names if results.get((n, method, key))))
+        rows.append(cells)
+    out += ["### Means over the scenes\n",
+            table(["method (trimap)", "SAD", "MSE", "gradient", "connectivity", "frame SAD",
+                   "seconds", "scenes"], rows), ""]
+
+    if trimap_rows:
+        means = ["**mean**"] + [_mean([r[i] for r in trimap_rows]) for i in range(1, 6)]
+        out += ["### The automatic trimap\n",
+                "Wrong known pixels (`metrics.trimap_errors`): called foreground where "
+                "α_gt < 0.95, or background where α_gt > 0.05, as a share of the known pixels.\n",
+                table(["scene", "known wrong", "fg wrong", "bg wrong", "unknown share (auto)",
+                       "unknown share (user)"], trimap_rows + [means]), ""]
+    if notes:
+        out += ["Failures:\n"] + [f"- {note}" for note in notes] + [""]
+    return "\n".join(out)

@@ -1,0 +1,100 @@
+"""The matting solver on the filter model's own noise-free scenes (true trimap)."""
+import cv2
+import numpy as np
+import pytest
+
+from defocusmatte import simulate_sensors, solver, synth
+
+SIZE = (96, 128)
+
+
+def true_trimap(alpha, grow=4):
+    mixed = (alpha > 0.004) & (alpha < 0.996)
+    band = cv2.dilate(mixed.astype(np.uint8), np.ones((2 * grow + 1, 2 * grow + 1), np.uint8)) > 0
+    return np.where(band, 128, np.where(alpha > 0.5, 255, 0)).astype(np.uint8), band
+
+
+def own_data(kind, r, background="texture", seed=1):
+    scene = synth.make_scene(kind, *SIZE, seed=seed, background=background)
+    images = simulate_sensors(scene.alpha, scene.foreground, scene.background, r, r)
+    trimap, band = true_trimap(scene.alpha)
+    return scene, images, trimap, band
+
+
+@pytest.mark.parametrize("kind", ["hair", "noise"])
+@pytest.mark.parametrize("r", [3.0, 6.7])
+def test_recovers_alpha_on_own_data(kind, r):
+    scene, images, trimap, band = own_data(kind, r)
+    result = solver.solve(*images, trimap, r, r)
+    error = np.abs(result.alpha - scene.alpha)[band].mean()
+    assert error <= 0.02, f"mean |alpha - gt| over the unknown region = {error:.4f}"
+    # known pixels stay fixed, every unknown stays in [0, 1]
+    assert np.all(result.alpha[trimap == 255] == 1) and np.all(result.alpha[trimap == 0] == 0)
+    for a in (result.alpha, result.foreground, result.background):
+        assert a.dtype == np.float32 and a.min() >= 0 and a.max() <= 1
+    total = lambda costs: sum(costs.values())  # noqa: E731
+    assert total(result.final_costs) < 1e-2 * total(result.initial_costs)
+    assert result.termination in ("function_tolerance", "step_tolerance", "gradient_tolerance",
+                                  "max_iterations")
+    assert result.iterations > 0 and result.seconds["total"] > 0
+
+
+def test_converges_from_noise(rng):
+    """Paper Fig. 11: F and B (and alpha) in the unknown region seeded with noise."""
+    scene, images, trimap, band = own_data("noise", 6.7)
+    result = solver.solve(*images, trimap, 6.7, 6.7, dict(initial="noise", seed=3))
+    assert np.abs(result.alpha - scene.alpha)[band].mean() <= 0.02
+
+
+def test_start_point_is_used():
+    scene, images, trimap, band = own_data("hair", 6.7)
+    truth = (scene.alpha, scene.foreground, scene.background)
+    result = solver.solve(*images, trimap, 6.7, 6.7, dict(max_iterations=0), initial=truth)
+    np.testing.assert_array_equal(result.alpha, scene.alpha)
+
+
+def test_more_iterations_lower_the_cost():
+    _, images, trimap, _ = own_data("hair", 3.0)
+    costs = [sum(solver.solve(*images, trimap, 3.0, 3.0, dict(max_iterations=k, levels=1)).final_costs.values())
+             for k in (0, 2, 6)]
+    assert costs[0] > costs[1] > costs[2]
+
+
+def test_regularisation_terms_are_reported_and_switchable():
+    _, images, trimap, _ = own_data("noise", 3.0)
+    on = solver.solve(*images, trimap, 3.0, 3.0, dict(max_iterations=1, levels=1, discrimination=0.1))
+    off = solver.solve(*images, trimap, 3.0, 3.0, dict(max_iterations=1, levels=1, discrimination=0.0,
+                                                       alpha_coherence=0.0))
+    assert on.initial_costs["discrimination"] > 0
+    assert off.initial_costs["discrimination"] == 0 and off.initial_costs["alpha_coherence"] == 0
+    assert {"data_pinhole", "data_foreground", "data_background"} <= set(on.final_costs)
+
+
+@pytest.mark.parametrize("change, message", [
+    (lambda p, f, b, t: (p, f, b, np.zeros_like(t)), "no unknown"),
+    (lambda p, f, b, t: (p, f, b, np.full_like(t, 255)), "no unknown"),
+    (lambda p, f, b, t: (p.astype(np.float64), f, b, t), "float32"),
+    (lambda p, f, b, t: (p, f[:-1], b, t), "shape"),
+    (lambda p, f, b, t: (p, f, b, t[:-1]), "trimap"),
+    (lambda p, f, b, t: (np.where(p > 0.5, np.nan, p).astype(np.float32), f, b, t), "non-finite"),
+])
+def test_bad_input_raises_value_error(change, message):
+    _, images, trimap, _ = own_data("noise", 3.0)
+    with pytest.raises(ValueError, match=message):
+        solver.solve(*change(*images, trimap), 3.0, 3.0)
+
+
+@pytest.mark.parametrize("options", [dict(levels=0), dict(max_cg_iterations=0), dict(cg_tolerance=2.0),
+                                     dict(alpha_coherence=-1.0), dict(no_such_option=1),
+                                     dict(initial="guess"), dict(pinhole_weight=float("nan"))])
+def test_bad_options_raise_value_error(options):
+    _, images, trimap, _ = own_data("noise", 3.0)
+    with pytest.raises(ValueError):
+        solver.solve(*images, trimap, 3.0, 3.0, options)
+
+
+@pytest.mark.parametrize("r", [-1.0, float("nan"), 2000.0])
+def test_bad_radius_raises_value_error(r):
+    _, images, trimap, _ = own_data("noise", 3.0)
+    with pytest.raises(ValueError):
+        solver.solve(*images, trimap, r, 3.0)
