@@ -71,7 +71,8 @@ def part_bars(quick):
         results[(width, height, r)] = stats
         rows.append([f"{width}×{height}", f"{rf:.2f} / {rb:.2f}", f"{100 * share:.0f}%", grow,
                      stats["iterations"], stats["termination"], stats["wall_s"], stats["cpu_s"],
-                     stats["peak_rss_mb"], stats["peak_rss_mb"] - stats["rss_before_mb"],
+                     stats["peak_rss_mb"], stats["solve_peak_mb"],
+                     stats["solve_peak_mb"] - stats["rss_before_mb"],
                      stats["band"], stats["sad"]])
     # the 320x240 bar case once more on one thread: how much do the two cores buy?
     one_thread = None
@@ -91,11 +92,14 @@ def part_bars(quick):
            "hair scene the 4-px band alone already covers about 60% of the frame (its strands "
            "spread over most of it), so these solves carry more unknowns than the ~40% the "
            "bars were set for. Default options, all cores. Band error = mean |α − α_gt| over "
-           "the unknown region; SAD over the frame, /1000. Peak RSS = ru_maxrss of the solve's "
-           "own process; 'solve part' = peak minus the peak before the solve started "
-           f"(interpreter, imports, inputs: {before:.0f} MB here).\n",
+           "the unknown region; SAD over the frame, /1000. Memory (MiB, resident): 'process peak' "
+           "= ru_maxrss of the solve's own fresh process (from wait4; the whole life of that "
+           "process); 'peak in solve' = its VmHWM, reset just before the solve; 'solve's own' "
+           "= that minus the resident size before the solve (interpreter, imports, inputs: "
+           f"{before:.0f} MiB here).\n",
            table(["size", "r_F / r_B (px)", "unknown", "grow (px)", "iterations", "stopped by",
-                  "seconds", "CPU s", "peak RSS (MB)", "solve part (MB)", "band error", "SAD"], rows), ""]
+                  "seconds", "CPU s", "process peak (MB)", "peak in solve (MB)",
+                  "solve's own (MB)", "band error", "SAD"], rows), ""]
     bar = results.get((320, 240, 6.7))
     if bar is not None:
         out.append(f"- Bar: 320×240, r = 6.7 in ≤ {BAR_320_S:g} s: {bar['wall_s']:.1f} s → "
@@ -111,7 +115,8 @@ def part_bars(quick):
     if big is not None:
         met = big["wall_s"] <= BAR_640_S and big["peak_rss_mb"] <= BAR_640_MB
         out.append(f"- Bar: 640×480 in ≤ {BAR_640_S:g} s within 2 GB: {big['wall_s']:.1f} s, "
-                   f"peak RSS {big['peak_rss_mb']:.0f} MB → {verdict(met)}.")
+                   f"process peak {big['peak_rss_mb']:.0f} MiB (solve's own "
+                   f"{big['solve_peak_mb'] - big['rss_before_mb']:.0f} MiB) → {verdict(met)}.")
     else:
         out.append("- Bar: 640×480 in ≤ 40 s within 2 GB: not measured in --quick.")
     out.append("")
@@ -166,7 +171,11 @@ def part_time_to_quality(quick):
 def _variants():
     defaults = _default_options()
     variants = [("defaults", "—", {})]
-    for key, values in (("initial", ("neutral", "estimate", "noise")), ("levels", (1, 2, 3)),
+    from defocusmatte import solver
+
+    initials = tuple(getattr(solver.InitialEstimate, "__members__", {}) or
+                     ("neutral", "estimate", "noise"))
+    for key, values in (("initial", initials), ("levels", (1, 2, 3)),
                         ("pinhole_weight", (0.25, 1.0))):
         for value in values:
             if value != defaults[key]:

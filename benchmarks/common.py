@@ -219,8 +219,58 @@ def mild_noise(sensors, seed=0):
 
 
 # --------------------------------------------------------------------------
+# Time budget
+# --------------------------------------------------------------------------
+
+_DEADLINE = None
+
+
+class OverBudget(RuntimeError):
+    """The section's time budget is spent; the rest of it is skipped."""
+
+
+def set_deadline(deadline):
+    """Set (a time.monotonic() value) or clear (None) the current section's deadline."""
+    global _DEADLINE
+    _DEADLINE = deadline
+
+
+def time_left():
+    return float("inf") if _DEADLINE is None else _DEADLINE - time.monotonic()
+
+
+def over_budget():
+    return time_left() <= 0
+
+
+SKIPPED = "skipped (time budget)"
+
+
+# --------------------------------------------------------------------------
 # Solves in a fresh process
 # --------------------------------------------------------------------------
+
+def run_jobs(jobs, parallel=1):
+    """Run ``run_solve_worker(**job)`` for every job, ``parallel`` at a time.
+
+    Returns one entry per job: its stats dict, or the exception it raised
+    (:class:`OverBudget` for jobs not started because the budget ran out).
+    """
+    from concurrent.futures import ThreadPoolExecutor
+
+    def one(job):
+        if over_budget():
+            return OverBudget(SKIPPED)
+        try:
+            return run_solve_worker(**job)
+        except Exception as error:  # noqa: BLE001 - reported in the tables
+            return error
+
+    if parallel <= 1:
+        return [one(job) for job in jobs]
+    with ThreadPoolExecutor(parallel) as pool:
+        return list(pool.map(one, jobs))
+
 
 def run_solve_worker(images, trimap, rf, rb, options=None, *, mode="solve", timeout=900):
     """Solve (``mode="solve"``) or pull (``mode="pull"``, trimap may be None) in a
@@ -229,9 +279,10 @@ def run_solve_worker(images, trimap, rf, rb, options=None, *, mode="solve", time
     Returns a dict: ``alpha`` (H x W float32), ``wall_s`` (the solve call, timed
     in the worker), ``seconds`` (the solver's own stage times), ``iterations``,
     ``termination``, ``cost_history``, ``cpu_s`` (CPU seconds of all the
-    worker's threads during the call), ``rss_before_mb`` (peak RSS of the worker
-    once its inputs are loaded), ``peak_rss_mb`` (ru_maxrss of the finished
-    worker, from wait4), ``trimap`` for pulls; or raises RuntimeError with the
+    worker's threads during the call), ``rss_before_mb`` (resident size once
+    imports and inputs are loaded), ``solve_peak_mb`` (the highest resident size
+    during the call: VmHWM, reset just before it), ``peak_rss_mb`` (ru_maxrss of
+    the finished worker from wait4: its peak over its whole life), ``trimap`` for pulls; or raises RuntimeError with the
     worker's stderr tail.
     """
     with tempfile.TemporaryDirectory(prefix="dm-bench-") as work:
@@ -247,6 +298,8 @@ def run_solve_worker(images, trimap, rf, rb, options=None, *, mode="solve", time
         try:
             process = subprocess.Popen([sys.executable, str(Path(__file__).resolve()), "--worker", str(work)],
                                        stdout=out_log, stderr=err_log, cwd=REPO_ROOT)
+            # a solve may run past the section's deadline by 2 minutes, not more
+            timeout = max(60.0, min(float(timeout), time_left() + 120.0))
             deadline = time.monotonic() + timeout
             while True:
                 pid, status, usage = os.wait4(process.pid, os.WNOHANG)
@@ -256,7 +309,7 @@ def run_solve_worker(images, trimap, rf, rb, options=None, *, mode="solve", time
                     process.kill()
                     pid, status, usage = os.wait4(process.pid, 0)
                     process.returncode = -9
-                    raise RuntimeError(f"solve worker ran past {timeout} s and was killed")
+                    raise RuntimeError(f"solve worker ran past {timeout:.0f} s and was killed")
                 time.sleep(0.02)
             process.returncode = os.waitstatus_to_exitcode(status)
         finally:
@@ -274,6 +327,17 @@ def run_solve_worker(images, trimap, rf, rb, options=None, *, mode="solve", time
         return stats
 
 
+def _proc_status_mb(field):
+    """A memory field of /proc/self/status (VmRSS, VmHWM) in MiB, or None."""
+    try:
+        for line in Path("/proc/self/status").read_text().splitlines():
+            if line.startswith(field + ":"):
+                return int(line.split()[1]) / 1024.0
+    except (OSError, ValueError, IndexError):
+        pass
+    return None
+
+
 def _worker_main(work):
     """The worker side of :func:`run_solve_worker` (``python common.py --worker DIR``)."""
     import resource
@@ -289,11 +353,17 @@ def _worker_main(work):
         pipeline.pull  # noqa: B018 - import errors surface before the clock starts
     else:
         from defocusmatte import solver
-    rss_before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+    rss_before = _proc_status_mb("VmRSS")
+    try:  # reset the high-water mark so that VmHWM afterwards is the solve's own peak
+        Path("/proc/self/clear_refs").write_text("5")
+        hwm_reset = True
+    except OSError:
+        hwm_reset = False
     start = time.perf_counter()
     cpu_start = time.process_time()
     if spec["mode"] == "pull":
-        result = pipeline.pull(*images, rf=rf, rb=rb, trimap=trimap, options=spec["options"] or None)
+        options = pipeline.PullOptions(solve=spec["options"] or None)
+        result = pipeline.pull(*images, rf=rf, rb=rb, trimap=trimap, options=options)
         wall = time.perf_counter() - start
         cpu = time.process_time() - cpu_start
         solve = result.solve
@@ -305,6 +375,9 @@ def _worker_main(work):
         cpu = time.process_time() - cpu_start
         arrays = {"alpha": solve.alpha}
         seconds = {}
+    peak = _proc_status_mb("VmHWM") if hwm_reset else None
+    if peak is None:
+        peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
     seconds.update(solve.seconds)
     np.savez(work / "result.npz", **{k: np.asarray(v) for k, v in arrays.items()})
     stats = {"wall_s": wall, "cpu_s": cpu, "seconds": {k: float(v) for k, v in seconds.items()},
@@ -312,7 +385,7 @@ def _worker_main(work):
              "termination": str(solve.termination),
              "cost_history": [float(c) for c in solve.cost_history],
              "final_cost": float(sum(solve.final_costs.values())) if solve.final_costs else None,
-             "rss_before_mb": rss_before}
+             "rss_before_mb": rss_before, "solve_peak_mb": peak}
     (work / "result.json").write_text(json.dumps(stats))
 
 

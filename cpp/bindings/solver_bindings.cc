@@ -4,6 +4,8 @@
 #include <pybind11/stl.h>
 
 #include "bindings/arrays.h"
+#include "solver/ceres_path.h"
+#include "solver/initial.h"
 #include "solver/options.h"
 #include "solver/problem.h"
 
@@ -60,12 +62,58 @@ py::dict Solve(const py::handle& pinhole, const py::handle& foreground, const py
   summary["final_costs"] = s.final_costs;
   summary["seconds"] = s.seconds;
   summary["cost_history"] = s.cost_history;
+  summary["level_paths"] = s.level_paths;
   py::dict out;
   out["alpha"] = alpha;
   out["foreground"] = fg;
   out["background"] = bg;
   out["summary"] = summary;
   return out;
+}
+
+// The Ceres problem at a given point (alpha, F, B), for testing its Jacobian
+// blocks: (cost, g_alpha, g_fg, g_bg, worst GradientChecker relative error).
+py::tuple CeresCheck(const py::handle& pinhole, const py::handle& foreground, const py::handle& background,
+                     const py::handle& trimap, double rf, double rb, const SolveOptions& options,
+                     const py::handle& alpha, const py::handle& fg, const py::handle& bg, int max_blocks) {
+  FloatArray p = CheckedArray(pinhole, "pinhole", 3, {});
+  const py::ssize_t H = p.shape(0), W = p.shape(1), C = p.shape(2);
+  FloatArray f = CheckedArray(foreground, "foreground", 3, {H, W, C});
+  FloatArray b = CheckedArray(background, "background", 3, {H, W, C});
+  FloatArray a0 = CheckedArray(alpha, "alpha", 2, {H, W});
+  FloatArray f0 = CheckedArray(fg, "F", 3, {H, W, C});
+  FloatArray b0 = CheckedArray(bg, "B", 3, {H, W, C});
+  py::array t_any = py::reinterpret_borrow<py::array>(trimap);
+  if (!t_any.dtype().is(py::dtype::of<uint8_t>()) || t_any.ndim() != 2 || t_any.shape(0) != H ||
+      t_any.shape(1) != W)
+    throw py::value_error("trimap must be uint8 H x W");
+  TrimapArray t = TrimapArray::ensure(t_any);
+  options.Check();
+  MattingInput input = ThreeSensorInput(p.data(), f.data(), b.data(), t.data(), static_cast<int>(H),
+                                        static_cast<int>(W), static_cast<int>(C), rf, rb, options);
+  input.Check();
+  Unknowns u = InitialUnknowns(input, options);
+  const size_t n = u.layout.pixels();
+  // the free entries take the given point; known ones keep what the trimap fixes
+  const float* given[3] = {a0.data(), f0.data(), b0.data()};
+  const size_t offsets[3] = {0, n, n * (1 + C)}, sizes[3] = {n, n * C, n * C};
+  for (int plane = 0; plane < 3; ++plane)
+    for (size_t k = 0; k < sizes[plane]; ++k)
+      if (u.free[offsets[plane] + k]) u.values[offsets[plane] + k] = given[plane][k];
+  std::vector<double> g;
+  double cost, worst;
+  {
+    py::gil_scoped_release release;
+    cost = CeresCostAndGradient(input, options, u, &g);
+    worst = CheckCeresJacobians(input, options, u, max_blocks);
+  }
+  FloatArray ga = NewArray({H, W}), gf = NewArray({H, W, C}), gb = NewArray({H, W, C});
+  for (size_t i = 0; i < n; ++i) ga.mutable_data()[i] = static_cast<float>(g[i]);
+  for (size_t i = 0; i < n * C; ++i) {
+    gf.mutable_data()[i] = static_cast<float>(g[n + i]);
+    gb.mutable_data()[i] = static_cast<float>(g[n * (1 + C) + i]);
+  }
+  return py::make_tuple(cost, ga, gf, gb, worst);
 }
 
 }  // namespace
@@ -85,8 +133,17 @@ void RegisterSolver(py::module_& m) {
       .value("defocus", InitialEstimate::kDefocus)
       .value("estimate", InitialEstimate::kEstimate)
       .value("noise", InitialEstimate::kNoise);
+  py::enum_<SolverPath>(m, "SolverPath")
+      .value("auto", SolverPath::kAuto)
+      .value("matrix_free", SolverPath::kMatrixFree)
+      .value("ceres", SolverPath::kCeres);
   py::class_<SolveOptions>(m, "SolveOptions")
       .def(py::init<>())
+      .def_readwrite("path", &SolveOptions::path)
+      .def_readwrite("ceres_linear_solver", &SolveOptions::ceres_linear_solver)
+      .def_readwrite("ceres_dogleg", &SolveOptions::ceres_dogleg)
+      .def_readwrite("ceres_max_radius", &SolveOptions::ceres_max_radius)
+      .def_readwrite("ceres_memory_limit_mb", &SolveOptions::ceres_memory_limit_mb)
       .def_readwrite("pinhole_weight", &SolveOptions::pinhole_weight)
       .def_readwrite("regularization", &SolveOptions::regularization)
       .def_readwrite("initial", &SolveOptions::initial)
@@ -102,6 +159,9 @@ void RegisterSolver(py::module_& m) {
       .def_readwrite("min_level_size", &SolveOptions::min_level_size)
       .def_readwrite("num_threads", &SolveOptions::num_threads)
       .def("check", &SolveOptions::Check);
+  m.def("ceres_check", &CeresCheck, py::arg("pinhole"), py::arg("foreground"), py::arg("background"),
+        py::arg("trimap"), py::arg("rf"), py::arg("rb"), py::arg("options"), py::arg("alpha"),
+        py::arg("fg"), py::arg("bg"), py::arg("max_blocks") = 50);
   m.def("solve", &Solve, py::arg("pinhole"), py::arg("foreground"), py::arg("background"),
         py::arg("trimap"), py::arg("rf"), py::arg("rb"), py::arg("options"),
         py::arg("initial") = py::none());

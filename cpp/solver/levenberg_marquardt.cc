@@ -26,18 +26,6 @@ double Dot(const std::vector<float>& a, const std::vector<float>& b, int threads
   return sum;
 }
 
-// G = I_B - I_F (x) disk(r_F): what the background-frequency rows match.
-std::vector<float> BackgroundTarget(const MattingInput& in, const SensorRoles& roles, int threads) {
-  if (roles.background_focused < 0 || roles.foreground_focused < 0) return {};
-  const size_t size = static_cast<size_t>(in.height) * in.width * in.channels;
-  std::vector<float> target(size);
-  const DiskKernel h = DiskKernel::Make(in.rig.sensors[roles.background_focused].fg_radius);
-  DiskFilter(ConstImageView(in.images[roles.foreground_focused], in.height, in.width, in.channels), h,
-             ImageView{target.data(), in.height, in.width, in.channels}, threads);
-  for (size_t k = 0; k < size; ++k) target[k] = in.images[roles.background_focused][k] - target[k];
-  return target;
-}
-
 // Everything one level needs: the model, the regularisation rows and workspaces.
 class LevelObjective {
  public:
@@ -47,7 +35,7 @@ class LevelObjective {
         model_(in.rig, in.height, in.width, in.channels, threads_) {
     roles_ = FindRoles(in.rig);
     pinhole_ = in.images[roles_.pinhole >= 0 ? roles_.pinhole : 0];
-    if (options.regularization.background_frequency > 0) target_ = BackgroundTarget(in, roles_, threads_);
+    if (options.regularization.background_frequency > 0) target_ = BackgroundFrequencyTarget(in, roles_, threads_);
     const size_t colour = layout_.pixels() * layout_.channels;
     residuals_.assign(in.rig.sensors.size(), std::vector<float>(colour));
     jp_.assign(in.rig.sensors.size(), std::vector<float>(colour));

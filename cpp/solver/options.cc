@@ -22,6 +22,12 @@ void SolveOptions::Check() const {
   DM_CHECK(finite_nonneg(step_tolerance), "step_tolerance must be >= 0");
   DM_CHECK(std::isfinite(initial_damping) && initial_damping > 0, "initial_damping must be > 0");
   DM_CHECK(std::isfinite(damping_floor) && damping_floor >= 0, "damping_floor must be >= 0");
+  DM_CHECK(ceres_linear_solver == "cgnr" || ceres_linear_solver == "sparse_normal_cholesky",
+           "ceres_linear_solver must be 'cgnr' or 'sparse_normal_cholesky'");
+  DM_CHECK(!ceres_dogleg || ceres_linear_solver == "sparse_normal_cholesky",
+           "dogleg needs an exact factorisation: use ceres_linear_solver = 'sparse_normal_cholesky'");
+  DM_CHECK(std::isfinite(ceres_max_radius) && ceres_max_radius >= 0, "ceres_max_radius must be >= 0");
+  DM_CHECK(std::isfinite(ceres_memory_limit_mb) && ceres_memory_limit_mb > 0, "ceres_memory_limit_mb must be > 0");
   DM_CHECK(levels >= 1 && levels <= 8, "levels must be in [1, 8]");
   DM_CHECK(min_level_size >= 8, "min_level_size must be >= 8");
 }

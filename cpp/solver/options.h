@@ -29,7 +29,18 @@ enum class InitialEstimate {
   kNoise,     // alpha, F and B in the unknown region seeded with uniform noise (Fig. 11)
 };
 
+enum class SolverPath {
+  kAuto,        // measured choice per problem (see SolveOptions::ceres_max_radius)
+  kMatrixFree,  // Levenberg-Marquardt on J v and J^T w products (any radius, bounded memory)
+  kCeres,       // explicit residual blocks with analytic Jacobian blocks in Ceres
+};
+
 struct SolveOptions {
+  SolverPath path = SolverPath::kAuto;  // which minimiser runs each level
+  std::string ceres_linear_solver = "cgnr";  // "cgnr" (block-Jacobi CG) or "sparse_normal_cholesky"
+  bool ceres_dogleg = false;           // dogleg instead of LM (needs sparse_normal_cholesky)
+  double ceres_max_radius = 0.0;       // kAuto uses Ceres only up to this blur (0: never, measured slower)
+  double ceres_memory_limit_mb = 1500; // and only while its Jacobian fits in this
   double pinhole_weight = 1.0;         // beta_P: residual weight of the pinhole rows (paper: 1/4)
   RegularizationWeights regularization;
   InitialEstimate initial = InitialEstimate::kDefocus;  // measured best: BENCHMARKS.md
@@ -59,6 +70,7 @@ struct SolveSummary {
   TermCosts initial_costs, final_costs; // at the start and end of the finest level
   std::map<std::string, double> seconds;  // per stage
   std::vector<double> cost_history;     // total cost after each accepted step (finest level)
+  std::vector<std::string> level_paths; // "matrix_free" or "ceres" per level, finest first
 };
 
 }  // namespace dm

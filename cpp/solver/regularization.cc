@@ -2,7 +2,21 @@
 
 #include <cmath>
 
+#include "core/convolve.h"
+
 namespace dm {
+
+std::vector<float> BackgroundFrequencyTarget(const MattingInput& in, const SensorRoles& roles,
+                                             int threads) {
+  if (roles.background_focused < 0 || roles.foreground_focused < 0) return {};
+  const size_t size = static_cast<size_t>(in.height) * in.width * in.channels;
+  std::vector<float> target(size);
+  const DiskKernel h = DiskKernel::Make(in.rig.sensors[roles.background_focused].fg_radius);
+  DiskFilter(ConstImageView(in.images[roles.foreground_focused], in.height, in.width, in.channels), h,
+             ImageView{target.data(), in.height, in.width, in.channels}, threads);
+  for (size_t k = 0; k < size; ++k) target[k] = in.images[roles.background_focused][k] - target[k];
+  return target;
+}
 
 const char* Regularization::TermName(int term) {
   switch (term) {

@@ -7,10 +7,16 @@
 #include <string>
 #include <vector>
 
+#include "solver/initial.h"
 #include "solver/options.h"
 #include "solver/unknowns.h"
 
 namespace dm {
+
+// G = I_B - I_F (x) disk(r_F), what the background-frequency rows match
+// (H x W x C); empty when the rig lacks either focused sensor.
+std::vector<float> BackgroundFrequencyTarget(const MattingInput& input, const SensorRoles& roles,
+                                             int num_threads);
 
 class Regularization {
  public:
@@ -35,15 +41,17 @@ class Regularization {
 
   size_t num_rows() const { return pairs_.size() + singles_.size(); }
 
- private:
-  enum Term { kAlphaCoherence, kForegroundCoherence, kBackgroundCoherence, kBackgroundFrequency,
-              kDiscrimination, kNumTerms };
-  static const char* TermName(int term);
-
   // r = w (u[b] - u[a] - target)
   struct PairRow { unsigned a, b; float weight, target; unsigned char term; };
   // r = w (u[a] - u[a]^2)
   struct SingleRow { unsigned a; float weight; };
+  const std::vector<PairRow>& pairs() const { return pairs_; }
+  const std::vector<SingleRow>& singles() const { return singles_; }
+
+ private:
+  enum Term { kAlphaCoherence, kForegroundCoherence, kBackgroundCoherence, kBackgroundFrequency,
+              kDiscrimination, kNumTerms };
+  static const char* TermName(int term);
 
   std::vector<PairRow> pairs_;
   std::vector<SingleRow> singles_;

@@ -5,6 +5,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/check.h"
+#include "solver/ceres_path.h"
 #include "solver/initial.h"
 #include "solver/levenberg_marquardt.h"
 #include "solver/problem.h"
@@ -96,6 +97,21 @@ void Prolong(const Unknowns& coarse, Unknowns* fine) {
   }
 }
 
+bool UseCeres(const MattingInput& level, const SolveOptions& options, const Unknowns& u) {
+  const double bytes = EstimatedJacobianBytes(level, u);
+  if (options.path == SolverPath::kMatrixFree) return false;
+  if (options.path == SolverPath::kCeres) {
+    DM_CHECK(bytes <= options.ceres_memory_limit_mb * 1e6,
+             "the Ceres path would need about " << static_cast<long long>(bytes / 1e6)
+             << " MB for its Jacobian (limit " << options.ceres_memory_limit_mb
+             << " MB): use the matrix-free path or a smaller frame");
+    return true;
+  }
+  double max_radius = 0.0;
+  for (const Sensor& s : level.rig.sensors) max_radius = std::max({max_radius, s.fg_radius, s.bg_radius});
+  return max_radius <= options.ceres_max_radius && bytes <= options.ceres_memory_limit_mb * 1e6;
+}
+
 }  // namespace
 
 void MattingInput::Check() const {
@@ -174,7 +190,13 @@ MattingResult SolveMatte(const MattingInput& input, const SolveOptions& options)
     t0 = Clock::now();
     SolveSummary level_summary;
     if (k == 0) summary.initial_costs = EvaluateTerms(level, options, u);
-    MinimizeLevel(level, options, &u, &level_summary);
+    if (UseCeres(level, options, u)) {
+      MinimizeLevelCeres(level, options, &u, &level_summary);
+      summary.level_paths.insert(summary.level_paths.begin(), "ceres");
+    } else {
+      MinimizeLevel(level, options, &u, &level_summary);
+      summary.level_paths.insert(summary.level_paths.begin(), "matrix_free");
+    }
     summary.seconds["solve_level" + std::to_string(k)] = Seconds(t0);
     summary.iterations += level_summary.iterations;
     summary.cg_iterations += level_summary.cg_iterations;

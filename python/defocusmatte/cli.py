@@ -1,4 +1,4 @@
-"""The ``defocusmatte`` command: pull, composite, synth, demo (and video).
+"""The ``defocusmatte`` command: pull, composite, synth, demo and video.
 
 Every sub-command only parses its arguments and calls the library.  Bad input
 gives one line on stderr and exit code 2; an output folder is either written
@@ -161,6 +161,45 @@ def run_demo(args):
     return 0
 
 
+def run_video(args):
+    """Pull mattes for every frame of three synchronised streams (video files or sequences)."""
+    from . import pipeline, video
+    if args.camera is None and (args.rf is None or args.rb is None):
+        raise UsageError("give --rf and --rb, or --camera")
+    if args.camera is not None and (args.rf is not None or args.rb is not None):
+        raise UsageError("give either --rf/--rb or --camera, not both")
+    if args.scheduler is not None and args.jobs is not None:
+        raise UsageError("give --jobs (local processes) or --scheduler (a Dask cluster), not both")
+    camera = _read_camera(args.camera) if args.camera else None
+    temporal = video.TemporalOptions(background_frames=args.temporal_background or 0,
+                                     propagate_trimap=args.propagate_trimap,
+                                     start_from_previous=args.start_from_previous)
+    options = video.VideoOptions(pull=pipeline.PullOptions(post_process=not args.no_post), temporal=temporal,
+                                 format=args.format, preview=args.preview, encoding=_encoding(args),
+                                 jobs=args.jobs or 1, threads=args.threads, scheduler=args.scheduler,
+                                 resume=args.resume, quiet=args.quiet)
+    result = video.pull_video(args.pinhole, args.foreground, args.background, args.out, rf=args.rf, rb=args.rb,
+                              camera=camera, frames=args.frames, options=options)
+    if not args.quiet:
+        fpm = result.report["frames_per_minute"]
+        rate = f", {fpm:.2f} frames/min" if fpm else ""
+        print(f"{len(result.frames)} frames written to {args.out} ({len(result.computed)} pulled, "
+              f"{len(result.skipped)} skipped{rate})")
+    return 0
+
+
+def _count(minimum):
+    def parse(text):
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
+        if value < minimum:
+            raise argparse.ArgumentTypeError(f"expected an integer >= {minimum}, got {text!r}")
+        return value
+    return parse
+
+
 def _parser():
     p = _Parser(prog="defocusmatte", description="Alpha mattes from defocus (three sensors).")
     sub = p.add_subparsers(dest="command", parser_class=_Parser)
@@ -197,6 +236,35 @@ def _parser():
     d.add_argument("--seed", type=int, default=0)
     d.add_argument("--quiet", action="store_true")
     d.set_defaults(run=run_demo)
+
+    v = sub.add_parser("video", help="pull mattes for every frame of three synchronised streams")
+    v.add_argument("--pinhole", required=True, help="video file or image-sequence pattern (pinhole_%%04d.png)")
+    v.add_argument("--foreground", required=True, help="foreground-focused stream")
+    v.add_argument("--background", required=True, help="background-focused stream")
+    v.add_argument("--rf", type=float, help="blur (px) of the foreground plane in the background-focused image")
+    v.add_argument("--rb", type=float, help="blur (px) of the background plane in the foreground-focused image")
+    v.add_argument("--camera", help="CAMERA.json (instead of --rf/--rb)")
+    v.add_argument("--out", required=True, help="output folder (sequences, preview.mp4, report.json)")
+    v.add_argument("--frames", help="A:B: frames numbered A to B-1 (either end may be left out)")
+    v.add_argument("--jobs", type=_count(1), help="local worker processes (default 1)")
+    v.add_argument("--threads", type=_count(1), help="solver threads per frame (default: cores / jobs)")
+    v.add_argument("--scheduler", help="tcp://HOST:PORT of a Dask cluster to run the frames on")
+    v.add_argument("--resume", action="store_true", help="skip frames whose outputs all exist")
+    v.add_argument("--format", choices=("png", "exr"), default="png", help="16-bit PNG or 32-bit float EXR")
+    v.add_argument("--preview", choices=("side", "composite", "none"), default="side",
+                   help="preview.mp4: matte beside the pinhole, composite over a new background, or none")
+    v.add_argument("--temporal-background", type=_count(0), metavar="K",
+                   help="fill the hidden background from frames t-K..t+K (static camera)")
+    v.add_argument("--propagate-trimap", action="store_true",
+                   help="frame i's matte (10 px in) limits frame i+1's known pixels (sequential)")
+    v.add_argument("--start-from-previous", action="store_true",
+                   help="start each solve from the previous frame's matte (sequential)")
+    venc = v.add_mutually_exclusive_group()
+    venc.add_argument("--linear", action="store_true", help="input files hold linear values")
+    venc.add_argument("--srgb", action="store_true", help="input files are sRGB-encoded")
+    v.add_argument("--no-post", action="store_true", help="write the raw solves")
+    v.add_argument("--quiet", action="store_true")
+    v.set_defaults(run=run_video)
 
     s = sub.add_parser("synth", help="render a synthetic scene (see defocusmatte synth --help)",
                        add_help=False)

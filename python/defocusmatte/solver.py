@@ -17,6 +17,7 @@ __all__ = ["solve", "SolveOptions", "SolveResult", "make_options", "as_trimap"]
 SolveOptions = _core.SolveOptions
 RegularizationWeights = _core.RegularizationWeights
 InitialEstimate = _core.InitialEstimate
+SolverPath = _core.SolverPath
 
 _REGULARIZATION_FIELDS = ("alpha_coherence", "foreground_coherence", "background_coherence",
                           "discrimination", "background_frequency", "edge_scale", "alpha_edge")
@@ -38,12 +39,14 @@ class SolveResult:
     final_costs: dict
     seconds: dict
     cost_history: list = field(default_factory=list)
+    level_paths: list = field(default_factory=list)  # minimiser per level, finest first
 
     def report(self):
         """A JSON-friendly summary (no arrays)."""
         return {"iterations": self.iterations, "cg_iterations": self.cg_iterations,
                 "termination": self.termination, "initial_costs": self.initial_costs,
-                "final_costs": self.final_costs, "seconds": self.seconds}
+                "final_costs": self.final_costs, "seconds": self.seconds,
+                "level_paths": self.level_paths}
 
 
 def make_options(options=None):
@@ -78,6 +81,11 @@ def make_options(options=None):
                      "noise": InitialEstimate.noise}.get(value, value)
             if not isinstance(value, InitialEstimate):
                 raise ValueError("initial must be 'neutral', 'defocus', 'estimate' or 'noise'")
+        elif key == "path":
+            value = {"auto": SolverPath.auto, "matrix_free": SolverPath.matrix_free,
+                     "ceres": SolverPath.ceres}.get(value, value)
+            if not isinstance(value, SolverPath):
+                raise ValueError("path must be 'auto', 'matrix_free' or 'ceres'")
         elif not hasattr(out, key):
             raise ValueError(f"unknown solver option {key!r}")
         setattr(out, key, value)
@@ -132,4 +140,4 @@ def solve(pinhole, foreground, background, trimap, rf, rb, options=None, *, init
                        iterations=s["iterations"], cg_iterations=s["cg_iterations"],
                        termination=s["termination"], initial_costs=dict(s["initial_costs"]),
                        final_costs=dict(s["final_costs"]), seconds=dict(s["seconds"]),
-                       cost_history=list(s["cost_history"]))
+                       cost_history=list(s["cost_history"]), level_paths=list(s["level_paths"]))
