@@ -92,7 +92,7 @@ def reference_ms(width, height, radius, repeats):
 
 def run(quick=False):
     rounds = 1 if quick else 3
-    py_repeats = 7 if quick else 21
+    py_repeats = 5 if quick else 21
     ref_repeats = 1 if quick else 3
     cli = find_cli()
     out = []
@@ -109,7 +109,7 @@ def run(quick=False):
         "are noisy, ratios from the same run less so). Python: `Model(rig, H, W, num_threads=T)"
         f".set_scene(...)` + `.gradient(images)`, median of {py_repeats}. NumPy: "
         "`reference.composite` + `reference.gradient` (float64, single-threaded), median of "
-        f"{ref_repeats}.\n")
+        f"{ref_repeats}{' (320×240 only in --quick)' if quick else ''}.\n")
     cli_results, cli_minima = {}, {}
     if cli is None:
         out.append("**defocusmatte-cli not found** (not on PATH, not in build/dev or build/*): "
@@ -138,7 +138,7 @@ def run(quick=False):
                 log(f"model: Python {w}x{h} r={r} T={t}")
                 py_results[(w, h, r, t)] = python_ms(w, h, r, t, py_repeats)
     ref_results = {}
-    for (w, h) in SIZES:
+    for (w, h) in (SIZES[:1] if quick else SIZES):
         for r in RADII:
             log(f"model: NumPy reference {w}x{h} r={r}")
             ref_results[(w, h, r)] = reference_ms(w, h, r, ref_repeats)
@@ -152,7 +152,8 @@ def run(quick=False):
             m2 = cli_minima.get((w, h, r, 2))
             rows.append([f"{w}×{h}", fmt(r, 2), c1, c2, m2, None if not (c1 and c2) else c1 / c2,
                          p1, p2, None if not c2 else p2 / c2, ref,
-                         None if not c1 else ref / c1, None if not c2 else ref / c2])
+                         None if not (c1 and ref) else ref / c1,
+                         None if not (c2 and ref) else ref / c2])
     out.append(table(["size", "r (px)", "C++ 1 thr", "C++ 2 thr", "C++ 2 thr (min)",
                       "2-thread speed-up (medians)",
                       "Python 1 thr", "Python 2 thr", "Python / C++ (2 thr)", "NumPy ref",

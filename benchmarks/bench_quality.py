@@ -68,7 +68,7 @@ def run(quick=False):
     from defocusmatte import metrics, synth
 
     size = (160, 120) if quick else (320, 240)
-    names = alphamatting.SCENES[:3] if quick else alphamatting.SCENES
+    names = alphamatting.SCENES[:2] if quick else alphamatting.SCENES
     rf, rb, camera = common.camera_radii_for(RADIUS)
     log("quality: warming up the peers")
     has_info_flow = peers.warm_up()
@@ -79,6 +79,9 @@ def run(quick=False):
     trimap_rows, notes, renderers = [], [], set()
 
     for index, name in enumerate(names):
+        if common.over_budget():
+            notes.append(f"{name} and later scenes: {common.SKIPPED}")
+            break
         log(f"quality: {name}")
         loaded = alphamatting.load_scene(name, size)
         backdrop = alphamatting.BACKGROUNDS[index % len(alphamatting.BACKGROUNDS)]
@@ -89,14 +92,20 @@ def run(quick=False):
         gt = loaded.alpha_gt
         trimaps = {USER: loaded.trimap, BAND: common.true_trimap(gt, 4)}
 
-        for key in (USER, BAND):
-            log(f"quality: {name} ours, {key} trimap")
-            try:
-                stats = common.run_solve_worker(sensors, trimaps[key], rf, rb)
-                results[(name, "ours", key)] = _score(stats["alpha"], gt, trimaps[key],
-                                                      stats["wall_s"])
-            except RuntimeError as error:
-                notes.append(f"{name}: our solve ({key} trimap) failed: {str(error).splitlines()[0]}")
+        # our two solves and the pull, two at a time on one thread each
+        jobs = [dict(images=sensors, trimap=trimaps[key], rf=rf, rb=rb,
+                     options={"num_threads": 1}) for key in (USER, BAND)]
+        if with_pull:
+            jobs.append(dict(images=sensors, trimap=None, rf=rf, rb=rb, mode="pull",
+                             options={"num_threads": 1}))
+        log(f"quality: {name}: {len(jobs)} solves, two at a time")
+        outcomes = common.run_jobs(jobs, parallel=2)
+        for key, outcome in zip((USER, BAND), outcomes):
+            if isinstance(outcome, Exception):
+                notes.append(f"{name}: our solve ({key} trimap): {_first_line(outcome)}")
+            else:
+                results[(name, "ours", key)] = _score(outcome["alpha"], gt, trimaps[key],
+                                                      outcome["wall_s"])
         for peer in peer_names:
             for key in (USER, BAND):
                 log(f"quality: {name} {peer}, {key} trimap")
@@ -104,29 +113,38 @@ def run(quick=False):
                     outcome = peers.PEERS[peer](sensors[0], trimaps[key])
                 except Exception as error:  # noqa: BLE001 - a peer failing is a result
                     outcome = None
-                    notes.append(f"{name}: {peer} ({key}) failed: {type(error).__name__}: {error}")
+                    notes.append(f"{name}: {peer} ({key}) failed: {_first_line(error)}")
                 if outcome is not None:
                     results[(name, peer, key)] = _score(outcome[0], gt, trimaps[key], outcome[1])
         if with_pull:
-            log(f"quality: {name} pull with the automatic trimap")
-            try:
-                stats = common.run_solve_worker(sensors, None, rf, rb, mode="pull")
-                auto = stats["trimap"]
+            outcome = outcomes[2]
+            if isinstance(outcome, Exception):
+                notes.append(f"{name}: pull: {_first_line(outcome)}")
+            else:
+                auto = outcome["trimap"]
                 trimaps[AUTO] = auto
-                results[(name, "pull", AUTO)] = _score(stats["alpha"], gt, auto, stats["wall_s"])
+                results[(name, "pull", AUTO)] = _score(outcome["alpha"], gt, auto,
+                                                       outcome["wall_s"])
                 errors = metrics.trimap_errors(auto, gt)
                 user_errors = metrics.trimap_errors(trimaps[USER], gt)
                 trimap_rows.append([name, errors["known_wrong"], errors["fg_wrong"],
                                     errors["bg_wrong"], errors["unknown_share"],
                                     user_errors["unknown_share"]])
-                alpha, seconds = peers.closed_form(sensors[0], auto)
-                results[(name, "closed_form", AUTO)] = _score(alpha, gt, auto, seconds)
-            except Exception as error:  # noqa: BLE001
-                notes.append(f"{name}: pull failed: {type(error).__name__}: "
-                             f"{str(error).splitlines()[0] if str(error) else ''}")
+                try:
+                    alpha, seconds = peers.closed_form(sensors[0], auto)
+                    results[(name, "closed_form", AUTO)] = _score(alpha, gt, auto, seconds)
+                except Exception as error:  # noqa: BLE001
+                    notes.append(f"{name}: closed_form (auto): {_first_line(error)}")
 
     return _report(size, names, methods, results, trimap_rows, notes, renderers, rf, rb,
                    with_pull, pull_error, has_info_flow)
+
+
+def _first_line(error):
+    if isinstance(error, common.OverBudget):
+        return common.SKIPPED
+    text = str(error).strip()
+    return f"{type(error).__name__}: {text.splitlines()[0] if text else ''}"[:200]
 
 
 def _label(method, key):
@@ -142,7 +160,7 @@ def _report(size, names, methods, results, trimap_rows, notes, renderers, rf, rb
             pull_error, has_info_flow):
     out = [
         f"Six scenes of the alpha matting benchmark (Rhemann et al. 2009, low-resolution "
-        f"training set{'; the first three in --quick' if len(names) < 6 else ''}) at "
+        f"training set{'; the first two in --quick' if len(names) < 6 else ''}) at "
         f"{size[0]}×{size[1]}: ground-truth α and an ML-estimated foreground over a textured "
         f"scikit-image photograph, rendered by the {' / '.join(sorted(renderers))} renderer "
         f"(`camera_for_radius({RADIUS})`: r_F = {rf:.2f}, r_B = {rb:.2f} px) with mild noise "
@@ -150,7 +168,8 @@ def _report(size, names, methods, results, trimap_rows, notes, renderers, rf, rb
         "pinhole twice as noisy). Trimaps: **user** = the benchmark's Trimap1; **band** = the "
         "ground truth's mixed pixels grown by 4 px; **auto** = the automatic trimap of "
         "`pipeline.pull` (trimap=None). Ours: `solver.solve` with default options on the "
-        "three images; peers (`benchmarks/peers.py`): single-image matting on the "
+        "three images, run two at a time on one thread each (as is `pull`); peers "
+        "(`benchmarks/peers.py`), one at a time: single-image matting on the "
         "sRGB-encoded pinhole image. Metrics: `metrics.all_metrics` over the unknown region "
         "of the trimap each method used (SAD and gradient /1000, MSE mean); 'frame SAD' is "
         "over the whole frame, so it also counts mistakes a trimap made in the region it "

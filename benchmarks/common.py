@@ -324,6 +324,10 @@ def run_solve_worker(images, trimap, rf, rb, options=None, *, mode="solve", time
         if "trimap" in arrays:
             stats["trimap"] = arrays["trimap"]
         stats["peak_rss_mb"] = usage.ru_maxrss / 1024.0  # kB on Linux
+        if stats.get("solve_peak_mb") is not None and stats.get("rss_before_mb") is not None:
+            stats["solve_own_mb"] = stats["solve_peak_mb"] - stats["rss_before_mb"]
+        else:
+            stats["solve_own_mb"] = None
         return stats
 
 

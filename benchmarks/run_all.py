@@ -19,6 +19,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
+import common  # noqa: E402
 from common import REPO_ROOT, RESULTS_DIR, error_block, log, now, provenance  # noqa: E402
 
 SECTIONS = {
@@ -27,6 +28,9 @@ SECTIONS = {
     "quality": ("bench_quality", "Quality on real ground-truth mattes against single-image peers"),
 }
 OUTPUT = REPO_ROOT / "BENCHMARKS.md"
+#: Time budget per section in minutes (full, quick).  A section that runs out
+#: skips its remaining parts (and says so); unused time passes to the next.
+BUDGET_MIN = {"model": (1.5, 0.4), "solver": (18.0, 2.8), "quality": (7.5, 1.3)}
 
 
 def _command(argv):
@@ -98,10 +102,17 @@ def main(argv=None):
         parser.error(f"unknown section(s) {', '.join(unknown)}; choose from {', '.join(SECTIONS)}")
     command = _command(argv)
     clock = time.monotonic()
-    for name in SECTIONS:
-        if name in names:
-            run_section(name, args.quick, command)
-            stitch()
+    selected = [name for name in SECTIONS if name in names]
+    shares = {name: 60.0 * BUDGET_MIN[name][1 if args.quick else 0] for name in selected}
+    deadline = clock + sum(shares.values())
+    for index, name in enumerate(selected):
+        left = deadline - time.monotonic()
+        part = shares[name] / sum(shares[n] for n in selected[index:])
+        common.set_deadline(time.monotonic() + max(0.0, left) * part)
+        log(f"section {name}: budget {max(0.0, left) * part / 60:.1f} min")
+        run_section(name, args.quick, command)
+        common.set_deadline(None)
+        stitch()
     log(f"all done in {time.monotonic() - clock:.0f} s; wrote {OUTPUT}")
     return 0
 

@@ -98,3 +98,16 @@ def test_bad_radius_raises_value_error(r):
     _, images, trimap, _ = own_data("noise", 3.0)
     with pytest.raises(ValueError):
         solver.solve(*images, trimap, r, 3.0)
+
+
+def test_matting_laplacian_prior_helps_over_a_smooth_background():
+    """Where B has no texture the data say little more than alpha (F - B); the
+    closed-form matting Laplacian (Levin et al. 2008) as a prior decides."""
+    scene, images, trimap, band = own_data("hair", 6.7, background="smooth")
+    plain = solver.solve(*images, trimap, 6.7, 6.7)
+    prior = solver.solve(*images, trimap, 6.7, 6.7, dict(matting_laplacian=0.01))
+    error = lambda r: np.abs(r.alpha - scene.alpha)[band].mean()  # noqa: E731
+    assert prior.final_costs["matting_laplacian"] > 0 and plain.final_costs["matting_laplacian"] == 0
+    assert error(prior) < 0.5 * error(plain)
+    with pytest.raises(ValueError, match="matrix-free"):
+        solver.solve(*images, trimap, 6.7, 6.7, dict(matting_laplacian=0.01, path="ceres"))

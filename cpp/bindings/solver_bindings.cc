@@ -126,6 +126,8 @@ void RegisterSolver(py::module_& m) {
       .def_readwrite("background_coherence", &RegularizationWeights::background_coherence)
       .def_readwrite("discrimination", &RegularizationWeights::discrimination)
       .def_readwrite("background_frequency", &RegularizationWeights::background_frequency)
+      .def_readwrite("matting_laplacian", &RegularizationWeights::matting_laplacian)
+      .def_readwrite("laplacian_epsilon", &RegularizationWeights::laplacian_epsilon)
       .def_readwrite("edge_scale", &RegularizationWeights::edge_scale)
       .def_readwrite("alpha_edge", &RegularizationWeights::alpha_edge);
   py::enum_<InitialEstimate>(m, "InitialEstimate")

@@ -315,6 +315,8 @@ double EstimatedJacobianBytes(const MattingInput& in, const Unknowns& u) {
 namespace {
 
 ceres::Solver::Options CeresOptions(const SolveOptions& options) {
+  DM_CHECK(options.regularization.matting_laplacian == 0,
+           "the matting Laplacian prior is only on the matrix-free path");
   ceres::Solver::Options o;
   o.minimizer_type = ceres::TRUST_REGION;
   o.trust_region_strategy_type = options.ceres_dogleg ? ceres::DOGLEG : ceres::LEVENBERG_MARQUARDT;

@@ -11,6 +11,7 @@
 #include "core/model.h"
 #include "core/parallel.h"
 #include "solver/initial.h"
+#include "solver/matting_laplacian.h"
 #include "solver/regularization.h"
 
 namespace dm {
@@ -46,6 +47,11 @@ class LevelObjective {
 
   void RebuildRegularization(const Unknowns& u) {
     reg_.Build(u, pinhole_, target_.empty() ? nullptr : target_.data(), options_.regularization, threads_);
+    if (laplacian_weight() > 0 && laplacian_.empty())
+      laplacian_.Build(pinhole_, u, options_.regularization.laplacian_epsilon);
+  }
+  double laplacian_weight() const {
+    return options_.regularization.matting_laplacian * options_.regularization.matting_laplacian;
   }
 
   // Sets the point and returns the total cost; per-term costs into `terms` if given.
@@ -64,6 +70,7 @@ class LevelObjective {
     }
     TermCosts reg_terms;
     reg_.Residuals(values, &reg_rows_, &reg_terms);
+    reg_terms["matting_laplacian"] = laplacian_weight() > 0 ? laplacian_weight() * laplacian_.Cost(values.data()) : 0.0;
     for (const auto& [name, c] : reg_terms) {
       total += c;
       if (terms) (*terms)[name] += c;
@@ -75,19 +82,28 @@ class LevelObjective {
   void Gradient(const std::vector<float>& values, std::vector<float>* g) {
     g->assign(layout_.size(), 0.0f);
     JacobianTranspose(residuals_, values, reg_rows_, g);
+    if (laplacian_weight() > 0) laplacian_.AddTimes(values.data(), laplacian_weight(), g->data());
   }
 
   // out = J^T J p (data and regularisation rows) at the current point.
   void NormalTimes(const std::vector<float>& values, const std::vector<float>& p, std::vector<float>* out) {
-    Jacobian(values, p);
-    out->assign(layout_.size(), 0.0f);
-    JacobianTranspose(jp_, values, reg_jp_, out);
+    const size_t n = layout_.pixels();
+    std::vector<float*> jp;
+    for (auto& v : jp_) jp.push_back(v.data());
+    model_.JacobianTimes(p.data(), p.data() + n, p.data() + n * (1 + layout_.channels), jp.data());
+    out->resize(layout_.size());
+    std::vector<const float*> cjp(jp.begin(), jp.end());
+    model_.JacobianTransposeTimes(cjp.data(), out->data(), out->data() + n,
+                                  out->data() + n * (1 + layout_.channels));
+    reg_.AddNormalTimes(values, p, out);
+    if (laplacian_weight() > 0) laplacian_.AddTimes(p.data(), laplacian_weight(), out->data());
   }
 
-  // |J p|^2 at the current point.
+  // p^T (J^T J) p at the current point (|J p|^2 plus the Laplacian's quadratic form).
   double JacobianNormSquared(const std::vector<float>& values, const std::vector<float>& p) {
     Jacobian(values, p);
     double sum = Dot(reg_jp_, reg_jp_, threads_);
+    if (laplacian_weight() > 0) sum += 2.0 * laplacian_weight() * laplacian_.Cost(p.data());
     for (auto& v : jp_) sum += Dot(v, v, threads_);
     return sum;
   }
@@ -153,6 +169,7 @@ class LevelObjective {
     // symmetrise (upper triangle was filled) and add the regularisation diagonal
     std::vector<float> reg_diag(layout_.size(), 0.0f);
     reg_.AddDiagonal(values, &reg_diag);
+    if (laplacian_weight() > 0) laplacian_.AddDiagonal(laplacian_weight(), reg_diag.data());
     for (size_t i = 0; i < n; ++i) {
       float* blk = blocks->data() + i * K * K;
       for (int r = 0; r < K; ++r)
@@ -188,6 +205,7 @@ class LevelObjective {
   const float* pinhole_ = nullptr;
   std::vector<float> target_;
   Regularization reg_;
+  MattingLaplacian laplacian_;
   std::vector<std::vector<float>> residuals_, jp_;
   std::vector<float> reg_rows_, reg_jp_;
 };

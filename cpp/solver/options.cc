@@ -11,8 +11,9 @@ void SolveOptions::Check() const {
   DM_CHECK(finite_nonneg(pinhole_weight), "pinhole_weight must be >= 0");
   const RegularizationWeights& r = regularization;
   for (double w : {r.alpha_coherence, r.foreground_coherence, r.background_coherence,
-                   r.discrimination, r.background_frequency})
+                   r.discrimination, r.background_frequency, r.matting_laplacian})
     DM_CHECK(finite_nonneg(w), "regularisation weights must be finite and >= 0");
+  DM_CHECK(std::isfinite(r.laplacian_epsilon) && r.laplacian_epsilon > 0, "laplacian_epsilon must be > 0");
   DM_CHECK(std::isfinite(r.edge_scale) && r.edge_scale > 0, "edge_scale must be > 0");
   DM_CHECK(finite_nonneg(r.alpha_edge), "alpha_edge must be >= 0");
   DM_CHECK(max_iterations >= 0 && max_iterations <= 100000, "max_iterations out of range");

@@ -17,6 +17,8 @@ struct RegularizationWeights {
   double background_coherence = 0.001; // d B / dx, dy
   double discrimination = 0.001;       // alpha - alpha^2
   double background_frequency = 0.0;   // d B - d G, G = I_B - I_F (x) disk(r_F)
+  double matting_laplacian = 0.0;      // 1/2 w^2 alpha^T L alpha, L of Levin et al. 2008 on I_P
+  double laplacian_epsilon = 1e-7;     // window covariance regulariser of that L
   double edge_scale = 0.05;            // |grad I_P| at which alpha coherence is halved
   double alpha_edge = 0.1;             // |grad alpha| above which F coherence is x10
 };

@@ -119,6 +119,21 @@ void Regularization::AddJacobianTransposeTimes(const std::vector<float>& v,
   }
 }
 
+void Regularization::AddNormalTimes(const std::vector<float>& v, const std::vector<float>& p,
+                                    std::vector<float>* out) const {
+  float* o = out->data();
+  const float* pp = p.data();
+  for (const PairRow& r : pairs_) {
+    const float t = r.weight * r.weight * (pp[r.b] - pp[r.a]);
+    o[r.b] += t;
+    o[r.a] -= t;
+  }
+  for (const SingleRow& r : singles_) {
+    const float d = r.weight * (1.0f - 2.0f * v[r.a]);
+    o[r.a] += d * d * pp[r.a];
+  }
+}
+
 void Regularization::AddDiagonal(const std::vector<float>& v, std::vector<float>* diag) const {
   for (const PairRow& r : pairs_) {
     const float w2 = r.weight * r.weight;

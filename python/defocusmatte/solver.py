@@ -20,7 +20,8 @@ InitialEstimate = _core.InitialEstimate
 SolverPath = _core.SolverPath
 
 _REGULARIZATION_FIELDS = ("alpha_coherence", "foreground_coherence", "background_coherence",
-                          "discrimination", "background_frequency", "edge_scale", "alpha_edge")
+                          "discrimination", "background_frequency", "matting_laplacian",
+                          "laplacian_epsilon", "edge_scale", "alpha_edge")
 
 
 @dataclass

@@ -111,6 +111,8 @@ __all__ = [
     "propagated_trimap",
     "pull_frame",
     "pull_video",
+    "solve_from",
+    "run_frame_task",
     "frame_paths",
     "frame_done",
     "available_cores",
@@ -139,6 +141,7 @@ class TemporalOptions:
     propagate_trimap: bool = False  # §8.3: frame i's matte, 10 px in, gives frame i+1 known pixels
     propagate_margin: float = 10.0  # known pixels lie at least this far inside alpha = 0 / 1 (px)
     propagate_merge: str = "both"  # "both": known where propagated and automatic agree; "paper": propagated only
+    coarse_to_fine: bool = True  # a given start still goes through the coarse levels (`solve_from`)
 
     @property
     def sequential(self) -> bool:
@@ -174,6 +177,7 @@ class VideoOptions:
     threads: int | None = None  # solver threads per frame; None: cores // jobs locally, 1 on a cluster
     scheduler: str | None = None  # "tcp://host:port": run the frames on this Dask cluster
     shared: bool | None = None  # cluster: workers read and write paths directly; None: test it, False: ship arrays
+    connect_timeout: float = 30.0  # seconds to wait for the scheduler
     resume: bool = False  # skip frames whose outputs all exist
     quiet: bool = False  # no progress bar or messages
 
@@ -690,11 +694,74 @@ def propagated_trimap(previous_alpha, own_trimap, rf, rb, temporal=None, trimap_
     return merged
 
 
-def _pull_given(images, rf, rb, tri, source, opts, initial):
+def _half(image):
+    """2 x 2 average (odd last row / column dropped), as the core's pyramid."""
+    h, w = image.shape[0] // 2, image.shape[1] // 2
+    return cv2.resize(np.ascontiguousarray(image[:2 * h, :2 * w]), (w, h), interpolation=cv2.INTER_AREA)
+
+
+def _half_trimap(tri):
+    """A coarse pixel is known only where its four fine pixels agree on a known class."""
+    h, w = tri.shape[0] // 2, tri.shape[1] // 2
+    blocks = np.asarray(tri)[:2 * h, :2 * w].reshape(h, 2, w, 2)
+    first = blocks[:, :1, :, :1]
+    known = (first[:, 0, :, 0] == trimap_module.BACKGROUND) | (first[:, 0, :, 0] == trimap_module.FOREGROUND)
+    same = (blocks == first).all(axis=(1, 3)) & known
+    return np.where(same, first[:, 0, :, 0], trimap_module.UNKNOWN).astype(np.uint8)
+
+
+def solve_from(images, tri, rf, rb, solve_options, start, *, coarse_to_fine=True):
+    """`defocusmatte.solver.solve` from a given start, keeping coarse-to-fine.
+
+    The core skips its coarse levels when it is given a start; here the
+    pyramid is rebuilt around it, as the core builds it (images 2 x 2
+    averaged, radii halved, a coarse pixel known where its four agree, no
+    level shorter than ``min_level_size``): the coarse level starts from the
+    start averaged down, and the fine level from the start plus the
+    upsampled coarse correction (the core's prolongation).  Without this, a
+    start from the previous frame or with the background from neighbours
+    loses the pyramid (measured at 320 x 240: SAD 3.5 -> 6.0).
+
+    Returns
+    -------
+    SolveResult
+        The finest level's, with iterations summed over the levels.
+    """
+    opts = solver.make_options(solve_options)
+    start = tuple(np.ascontiguousarray(a, np.float32) for a in start)
+    return _solve_levels(images, np.asarray(tri, np.uint8), rf, rb, solve_options, start,
+                         opts.levels if coarse_to_fine else 1, opts.min_level_size)
+
+
+def _solve_levels(images, tri, rf, rb, solve_options, start, levels, min_size):
+    coarse = None
+    if levels > 1 and min(tri.shape) // 2 >= min_size:
+        small_tri = _half_trimap(tri)
+        if (small_tri == trimap_module.UNKNOWN).any():
+            small_start = tuple(_half(a) for a in start)
+            coarse = _solve_levels(tuple(_half(i) for i in images), small_tri, rf / 2, rb / 2, solve_options,
+                                   small_start, levels - 1, min_size)
+    if coarse is not None:
+        shape = tri.shape[1], tri.shape[0]
+        start = tuple(np.clip(a + cv2.resize(c - d, shape, interpolation=cv2.INTER_LINEAR), 0.0, 1.0)
+                      .astype(np.float32)
+                      for a, c, d in zip(start, (coarse.alpha, coarse.foreground, coarse.background),
+                                         small_start))
+    result = solver.solve(*images, tri, rf, rb, solve_options, initial=start)
+    if coarse is not None:
+        result.iterations += coarse.iterations
+        result.cg_iterations += coarse.cg_iterations
+    return result
+
+
+def _pull_given(images, rf, rb, tri, source, opts, initial, coarse_to_fine):
     """`pipeline.pull` with a given trimap and optional start (same stages)."""
     seconds = {"trimap": 0.0}
     t0 = time.perf_counter()
-    result = solver.solve(*images, tri, rf, rb, opts.solve, initial=initial)
+    if initial is None:
+        result = solver.solve(*images, tri, rf, rb, opts.solve)
+    else:
+        result = solve_from(images, tri, rf, rb, opts.solve, initial, coarse_to_fine=coarse_to_fine)
     seconds["solve"] = time.perf_counter() - t0
     if opts.second_pass:
         t0 = time.perf_counter()
@@ -778,7 +845,8 @@ def pull_frame(pinhole, foreground, background, *, rf, rb, options=None, tempora
         info["background_filled_share"] = float(filled[unknown].mean()) if unknown.any() else 0.0
         info["start"] = info["start"] + "+background from neighbours"
         extra["initial_background"] = time.perf_counter() - t0
-    result = _pull_given(images, rf, rb, tri, source, opts, None if start is None else tuple(start))
+    result = _pull_given(images, rf, rb, tri, source, opts, None if start is None else tuple(start),
+                         temporal.coarse_to_fine)
     result.seconds.update(extra)
     result.seconds["total"] = sum(v for k, v in result.seconds.items() if k != "total")
     info["trimap_source"] = source
@@ -1171,7 +1239,8 @@ def _make_executor(opts, sequential):
     if opts.scheduler is not None:
         from . import distributed
         threads = opts.threads or 1
-        return distributed.ClusterExecutor(opts.scheduler, shared=opts.shared), threads
+        return distributed.ClusterExecutor(opts.scheduler, shared=opts.shared,
+                                           timeout=opts.connect_timeout), threads
     if sequential or opts.jobs == 1:
         return _InlineExecutor(), opts.threads or cores
     threads = opts.threads or max(1, cores // opts.jobs)

@@ -1,0 +1,497 @@
+"""defocusmatte.video and defocusmatte.distributed: streams in, matte sequences out.
+
+All on one tiny synthetic clip (6 frames, 64 x 48, the filter renderer, a
+hair foreground moving 3 px per frame over a static textured background),
+written as 16-bit PNG sequences and as a lossless 8-bit video (FFV1 .avi),
+with few solver iterations.
+"""
+from __future__ import annotations
+
+import json
+import os
+import signal
+
+import cv2
+import numpy as np
+import pytest
+
+from defocusmatte import io, metrics, pipeline, synth, video
+from defocusmatte.cli import main
+
+N_FRAMES = 6
+HEIGHT, WIDTH = 48, 64
+RADIUS = 4.0
+SOLVE = {"max_iterations": 5}
+NAMES = ("pinhole", "foreground", "background")
+
+
+# ----------------------------------------------------------------------------
+# fixtures
+
+
+@pytest.fixture(scope="module")
+def camera():
+    return synth.camera_for_radius(RADIUS)
+
+
+@pytest.fixture(scope="module")
+def radii(camera):
+    return camera.radii()
+
+
+@pytest.fixture(scope="module")
+def clip(camera):
+    return list(synth.render_clip(N_FRAMES, HEIGHT, WIDTH, camera, seed=3, renderer="filter",
+                                  fg_velocity_px=(3.0, 0.0), fg_rotation_deg=0.5, bg_velocity_px=(0.0, 0.0)))
+
+
+def write_sequences(folder, clip, *, sizes=None, lengths=None):
+    """16-bit PNG sequences NAME_%04d.png; sizes/lengths override per stream."""
+    folder.mkdir(parents=True, exist_ok=True)
+    for k, name in enumerate(NAMES):
+        n = (lengths or {}).get(name, len(clip))
+        for frame in clip[:n]:
+            image = frame.sensors[k]
+            if sizes and name in sizes:
+                image = cv2.resize(image, sizes[name], interpolation=cv2.INTER_AREA)
+            io.write_image(folder / f"{name}_{frame.index:04d}.png", image, bits=16)
+    return [str(folder / f"{name}_%04d.png") for name in NAMES]
+
+
+@pytest.fixture(scope="module")
+def sequences(tmp_path_factory, clip):
+    return write_sequences(tmp_path_factory.mktemp("seq"), clip)
+
+
+def srgb8(linear):
+    return video._encode_srgb8(linear)
+
+
+@pytest.fixture(scope="module")
+def videos(tmp_path_factory, clip):
+    folder = tmp_path_factory.mktemp("avi")
+    paths = []
+    for k, name in enumerate(NAMES):
+        path = folder / f"{name}.avi"
+        writer = cv2.VideoWriter(str(path), cv2.VideoWriter_fourcc(*"FFV1"), 12.0, (WIDTH, HEIGHT))
+        assert writer.isOpened()
+        for frame in clip:
+            writer.write(np.ascontiguousarray(srgb8(frame.sensors[k])[..., ::-1]))
+        writer.release()
+        paths.append(str(path))
+    return paths
+
+
+def options(**kw):
+    temporal = kw.pop("temporal", None) or video.TemporalOptions()
+    return video.VideoOptions(pull=pipeline.PullOptions(solve=dict(SOLVE)), temporal=temporal, quiet=True,
+                              **kw)
+
+
+def mean_sad(result, clip):
+    return float(np.mean([metrics.sad(result.read_alpha(n), clip[n].scene.alpha) for n in result.numbers]))
+
+
+@pytest.fixture(scope="module")
+def baseline(tmp_path_factory, sequences, radii):
+    """The default run (frames independent, one process, one solver thread)."""
+    return video.pull_video(*sequences, tmp_path_factory.mktemp("base") / "out", rf=radii[0], rb=radii[1],
+                            options=options(threads=1))
+
+
+# ----------------------------------------------------------------------------
+# streams
+
+
+def test_image_sequences_read_back(sequences, clip):
+    c = video.open_streams(*sequences)
+    try:
+        assert c.numbers == list(range(N_FRAMES))
+        assert c.size == (WIDTH, HEIGHT)
+        for position in (0, 3):
+            for k in range(3):
+                assert np.allclose(c.read(position)[k], clip[position].sensors[k], atol=2e-5)
+        assert c.refs(2)[0].endswith("pinhole_0002.png")
+    finally:
+        c.close()
+
+
+def test_video_files_read_back_as_linear_rgb(videos, clip):
+    lut = video._srgb_lut()
+    c = video.open_streams(*videos)
+    try:
+        assert c.numbers == list(range(N_FRAMES)) and c.size == (WIDTH, HEIGHT)
+        assert c.fps == pytest.approx(12.0)
+        for position in (4, 1, 5):  # backwards too: the file is reopened
+            for k in range(3):
+                expected = lut[srgb8(clip[position].sensors[k])]  # RGB order, sRGB-decoded
+                assert np.allclose(c.read(position)[k], expected, atol=1e-6)
+        assert c.refs(0)[0] is not None and not isinstance(c.refs(0)[0], str)  # frames of a video are arrays
+    finally:
+        c.close()
+
+
+def test_linear_encoding_of_video_frames(videos, clip):
+    stream = video.open_stream(videos[0], encoding="linear")
+    try:
+        assert np.allclose(stream.read(0), srgb8(clip[0].sensors[0]) / 255.0, atol=1e-6)
+    finally:
+        stream.close()
+
+
+@pytest.mark.parametrize("text, expected", [("2:4", (2, 4)), ("3:", (3, None)), (":2", (None, 2)),
+                                            ("5", (5, 6)), (":", (None, None)), (None, (None, None))])
+def test_parse_frame_range(text, expected):
+    assert video.parse_frame_range(text) == expected
+
+
+@pytest.mark.parametrize("text", ["a:b", "4:2", "3:3", "1:2:3", "", "-1:3"])
+def test_parse_frame_range_rejects(text):
+    with pytest.raises(ValueError):
+        video.parse_frame_range(text)
+
+
+def test_frame_range_selects_frames(sequences, videos):
+    for streams in (sequences, videos):
+        for text, numbers in (("2:4", [2, 3]), ("4:", [4, 5]), (":1", [0]), ("0:100", list(range(6)))):
+            c = video.open_streams(*streams, frames=text)
+            assert c.numbers == numbers
+            c.close()
+        with pytest.raises(ValueError, match="selects no frame"):
+            video.open_streams(*streams, frames="10:12")
+
+
+def test_streams_that_differ_in_size_are_refused(tmp_path, clip):
+    paths = write_sequences(tmp_path, clip, sizes={"foreground": (32, 24)})
+    with pytest.raises(ValueError) as e:
+        video.open_streams(*paths)
+    message = str(e.value)
+    assert "foreground" in message and "32x24" in message and "64x48" in message
+
+
+def test_streams_that_differ_in_length_are_refused(tmp_path, clip, videos):
+    paths = write_sequences(tmp_path, clip, lengths={"background": 5})
+    with pytest.raises(ValueError) as e:
+        video.open_streams(*paths)
+    message = str(e.value)
+    assert "background" in message and "5 frames" in message and "6" in message
+    # a video against a shorter sequence
+    with pytest.raises(ValueError, match="background stream has 5 frames"):
+        video.open_streams(videos[0], videos[1], paths[2])
+
+
+def test_missing_streams_and_bad_patterns(tmp_path, sequences):
+    with pytest.raises(ValueError, match="foreground stream not found"):
+        video.open_streams(sequences[0], str(tmp_path / "nope.mp4"), sequences[2])
+    with pytest.raises(ValueError, match="no file matches"):
+        video.open_streams(str(tmp_path / "x_%04d.png"), *sequences[1:])
+    with pytest.raises(ValueError, match="exactly one"):
+        video.open_stream(str(tmp_path / "x_%04d_%d.png"))
+
+
+# ----------------------------------------------------------------------------
+# a run end to end
+
+
+def test_run_writes_every_frame_report_and_preview(baseline, clip):
+    out = baseline.out
+    assert baseline.status == "complete" and baseline.computed == list(range(N_FRAMES))
+    for n in range(N_FRAMES):
+        assert video.frame_done(out, n)
+        paths = video.frame_paths(out, n)
+        assert io.read_image(paths["rgba"]).shape == (HEIGHT, WIDTH, 4)
+        assert set(np.unique(cv2.imread(str(paths["trimap"]), cv2.IMREAD_UNCHANGED))) <= {0, 128, 255}
+    assert not (out / video.STAGING).exists()
+    report = json.loads((out / "report.json").read_text())
+    assert report["status"] == "complete" and report["frames"]["computed"] == N_FRAMES
+    assert report["frames_per_minute"] > 0 and report["seconds_per_frame"] > 0
+    assert len(report["per_frame"]) == N_FRAMES
+    assert all(p["iterations"] <= SOLVE["max_iterations"] for p in report["per_frame"])
+    assert set(report["termination"]) == {str(n) for n in range(N_FRAMES)}
+    assert report["options"]["pull"]["solve"]["max_iterations"] == 5
+    cap = cv2.VideoCapture(str(baseline.preview))
+    assert baseline.preview.name == "preview.mp4" and cap.isOpened()
+    assert int(cap.get(cv2.CAP_PROP_FRAME_COUNT)) == N_FRAMES
+    assert int(cap.get(cv2.CAP_PROP_FRAME_WIDTH)) == 2 * WIDTH  # pinhole | matte
+    cap.release()
+    # the matte is close to the truth: well under a quarter of the error of an empty matte
+    empty = float(np.mean([metrics.sad(np.zeros((HEIGHT, WIDTH)), f.scene.alpha) for f in clip]))
+    assert mean_sad(baseline, clip) < 0.25 * empty
+
+
+def test_a_frame_is_exactly_a_single_pull(baseline, sequences, radii):
+    images = [io.read_rgb(pattern % 2) for pattern in sequences]
+    one = pipeline.pull(*images, rf=radii[0], rb=radii[1],
+                        options=pipeline.PullOptions(solve={**SOLVE, "num_threads": 1}))
+    assert np.allclose(baseline.read_alpha(2), one.alpha, atol=1.0 / 65535)
+
+
+def test_video_input_range_and_exr(videos, tmp_path, radii):
+    result = video.pull_video(*videos, tmp_path / "out", rf=radii[0], rb=radii[1], frames="1:3",
+                              options=options(format="exr", preview="composite"))
+    assert result.numbers == [1, 2] and result.status == "complete"
+    paths = result.paths(1)
+    assert paths["alpha"].name == "alpha_0001.exr" and paths["alpha"].is_file()
+    assert io.read_image(paths["alpha"]).dtype == np.float32
+    assert not video.frame_done(tmp_path / "out", 0, "exr") and not video.frame_done(tmp_path / "out", 3, "exr")
+    cap = cv2.VideoCapture(str(result.preview))
+    assert cap.get(cv2.CAP_PROP_FPS) == pytest.approx(12.0)  # the input video's rate
+    assert int(cap.get(cv2.CAP_PROP_FRAME_WIDTH)) == WIDTH  # a composite, not a side-by-side
+    cap.release()
+
+
+def test_resume_skips_frames_that_are_done(sequences, tmp_path, radii):
+    out = tmp_path / "out"
+    first = video.pull_video(*sequences, out, rf=radii[0], rb=radii[1], frames="0:3", options=options())
+    assert first.computed == [0, 1, 2]
+    stamps = {n: video.frame_paths(out, n)["alpha"].stat().st_mtime_ns for n in range(3)}
+    pulled = []
+    second = video.pull_video(*sequences, out, rf=radii[0], rb=radii[1], options=options(resume=True),
+                              on_frame=lambda report: pulled.append(report["frame"]))
+    assert second.skipped == [0, 1, 2] and second.computed == [3, 4, 5] and sorted(pulled) == [3, 4, 5]
+    assert {n: video.frame_paths(out, n)["alpha"].stat().st_mtime_ns for n in range(3)} == stamps
+    assert second.report["frames"] == {"first": 0, "last": 5, "count": 6, "done": 6, "computed": 3, "skipped": 3}
+    assert [p["resumed"] for p in second.report["per_frame"]] == [True] * 3 + [False] * 3
+    # a frame with a file missing is pulled again
+    video.frame_paths(out, 4)["rgba"].unlink()
+    third = video.pull_video(*sequences, out, rf=radii[0], rb=radii[1], options=options(resume=True))
+    assert third.computed == [4] and video.frame_done(out, 4)
+
+
+def test_ctrl_c_stops_between_frames(sequences, tmp_path, radii):
+    out = tmp_path / "out"
+
+    def interrupt(report):
+        if report["frame"] == 1:
+            os.kill(os.getpid(), signal.SIGINT)
+
+    with pytest.raises(KeyboardInterrupt):
+        video.pull_video(*sequences, out, rf=radii[0], rb=radii[1], options=options(), on_frame=interrupt)
+    assert [n for n in range(N_FRAMES) if video.frame_done(out, n)] == [0, 1]
+    leftovers = [p for p in out.rglob("*") if p.is_file() and ("_0002" in p.name or "_0003" in p.name)]
+    assert leftovers == [] and not (out / video.STAGING).exists()
+    report = json.loads((out / "report.json").read_text())
+    assert report["status"] == "interrupted" and report["frames"]["done"] == 2
+    assert not (out / "preview.mp4").exists()
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # handler restored
+    rest = video.pull_video(*sequences, out, rf=radii[0], rb=radii[1], options=options(resume=True))
+    assert rest.skipped == [0, 1] and rest.status == "complete"
+
+
+def test_a_failed_write_leaves_no_partial_frame(tmp_path, monkeypatch):
+    arrays = {"alpha": np.zeros((8, 8), np.float32), "foreground": np.zeros((8, 8, 3), np.float32),
+              "background": np.zeros((8, 8, 3), np.float32), "trimap": np.zeros((8, 8), np.uint8)}
+    calls = []
+    real = os.replace
+
+    def failing_replace(src, dst):
+        calls.append(dst)
+        if len(calls) == 3:
+            raise OSError("disk full")
+        return real(src, dst)
+
+    monkeypatch.setattr(video.os, "replace", failing_replace)
+    with pytest.raises(OSError):
+        video._write_frame(tmp_path, 7, "png", arrays, {"frame": 7})
+    monkeypatch.undo()
+    assert [p for p in tmp_path.rglob("*") if p.is_file()] == []
+
+
+def test_two_local_jobs_match_one(sequences, baseline, tmp_path, radii):
+    result = video.pull_video(*sequences, tmp_path / "out", rf=radii[0], rb=radii[1], frames="0:4",
+                              options=options(jobs=2))
+    assert result.report["options"]["execution"]["mode"] == "processes"
+    assert result.report["options"]["execution"]["threads_per_frame"] * 2 <= max(2, video.available_cores())
+    for n in range(4):
+        assert np.allclose(result.read_alpha(n), baseline.read_alpha(n), atol=1e-4)
+
+
+def test_dask_cluster_matches_the_local_run(sequences, videos, baseline, tmp_path, radii):
+    from dask.distributed import LocalCluster
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
+                      dashboard_address=None) as cluster:
+        shared = video.pull_video(*sequences, tmp_path / "shared", rf=radii[0], rb=radii[1],
+                                  options=options(scheduler=cluster.scheduler_address, threads=1))
+        shipped = video.pull_video(*sequences, tmp_path / "shipped", rf=radii[0], rb=radii[1], frames="0:3",
+                                   options=options(scheduler=cluster.scheduler_address, threads=1,
+                                                   shared=False))
+        from_video = video.pull_video(*videos, tmp_path / "vid", rf=radii[0], rb=radii[1], frames="0:2",
+                                      options=options(scheduler=cluster.scheduler_address, threads=1))
+    local_video = video.pull_video(*videos, tmp_path / "vid_local", rf=radii[0], rb=radii[1], frames="0:2",
+                                   options=options(threads=1))
+    assert shared.report["options"]["execution"]["mode"] == "dask"
+    assert shared.report["options"]["execution"]["shared"] is True
+    assert shipped.report["options"]["execution"]["shared"] is False
+    for n in range(N_FRAMES):
+        assert np.array_equal(shared.read_alpha(n), baseline.read_alpha(n))
+    for n in range(3):
+        assert np.array_equal(shipped.read_alpha(n), baseline.read_alpha(n))
+    for n in range(2):
+        assert np.array_equal(from_video.read_alpha(n), local_video.read_alpha(n))
+
+
+def test_unreachable_scheduler_is_a_value_error(sequences, tmp_path, radii):
+    with pytest.raises(ValueError, match="cannot reach"):
+        video.pull_video(*sequences, tmp_path / "out", rf=radii[0], rb=radii[1],
+                         options=options(scheduler="tcp://127.0.0.1:1", connect_timeout=2.0))
+
+
+# ----------------------------------------------------------------------------
+# temporal help, each compared with the baseline
+
+
+def test_background_from_adjacent_frames_improves_b0(clip, radii):
+    rf, rb = radii
+    temporal = video.TemporalOptions(background_frames=2)
+    tris = [video.trimap_module.trimap_from_defocus(*f.sensors, rf, rb) for f in clip]
+    before, after, filled_any = [], [], False
+    for t, frame in enumerate(clip):
+        neighbours = [(clip[s].sensors[0], video.background_seen(clip[s].sensors, rf, rb, temporal=temporal))
+                      for s in range(max(0, t - 2), min(N_FRAMES, t + 3)) if s != t]
+        alpha0, f0, b0, filled = video.initial_background(frame.sensors, tris[t], rf, rb, neighbours,
+                                                          solve_options=SOLVE)
+        _, _, plain, none = video.initial_background(frame.sensors, tris[t], rf, rb, [], solve_options=SOLVE)
+        assert not none.any()
+        unknown = tris[t] == 128
+        truth = frame.scene.background
+        before.append(float(np.abs(plain - truth)[unknown].mean()))
+        after.append(float(np.abs(b0 - truth)[unknown].mean()))
+        filled_any |= bool(filled[unknown].any())
+        assert not filled[tris[t] == 0].any()  # only where this frame's background is hidden
+    assert filled_any
+    assert all(a <= b + 1e-6 for a, b in zip(after, before))
+    assert np.mean(after) < 0.97 * np.mean(before)
+
+
+def test_background_from_adjacent_frames_runs_and_is_compared(sequences, baseline, clip, tmp_path, radii):
+    result = video.pull_video(*sequences, tmp_path / "out", rf=radii[0], rb=radii[1],
+                              options=options(threads=1, temporal=video.TemporalOptions(background_frames=2)))
+    info = [f["temporal"] for f in result.frames]
+    assert all(i["start"] == "default+background from neighbours" for i in info)
+    assert any(i["background_filled_share"] > 0 for i in info)
+    assert mean_sad(result, clip) < 1.5 * mean_sad(baseline, clip) + 0.02
+
+
+def test_start_from_previous_runs_and_is_compared(sequences, baseline, clip, tmp_path, radii):
+    result = video.pull_video(*sequences, tmp_path / "out", rf=radii[0], rb=radii[1],
+                              options=options(jobs=2, temporal=video.TemporalOptions(start_from_previous=True)))
+    starts = [f["temporal"]["start"] for f in result.frames]
+    assert starts == ["default"] + ["previous"] * (N_FRAMES - 1)
+    assert result.report["options"]["execution"]["sequential"] is True
+    assert result.report["options"]["execution"]["mode"] == "inline"  # one frame at a time
+    assert mean_sad(result, clip) < 1.5 * mean_sad(baseline, clip) + 0.02
+
+
+@pytest.mark.parametrize("merge", ["both", "paper"])
+def test_trimap_propagation_runs_and_is_compared(sequences, baseline, clip, tmp_path, radii, merge):
+    temporal = video.TemporalOptions(propagate_trimap=True, propagate_merge=merge)
+    result = video.pull_video(*sequences, tmp_path / "out", rf=radii[0], rb=radii[1],
+                              options=options(temporal=temporal))
+    sources = [f["trimap"]["source"] for f in result.frames]
+    assert sources[0] == "defocus" and all(s.startswith("propagated") or s == "defocus" for s in sources[1:])
+    if merge == "both":  # known pixels only where the automatic trimap agrees
+        for n in range(1, N_FRAMES):
+            own = cv2.imread(str(video.frame_paths(baseline.out, n)["trimap"]), cv2.IMREAD_UNCHANGED)
+            mine = cv2.imread(str(video.frame_paths(result.out, n)["trimap"]), cv2.IMREAD_UNCHANGED)
+            known = mine != 128
+            assert np.array_equal(mine[known], own[known])
+    assert mean_sad(result, clip) < 2.5 * mean_sad(baseline, clip) + 0.05
+
+
+def test_propagated_trimap_keeps_pixels_well_inside(radii):
+    alpha = np.zeros((96, 128), np.float32)
+    alpha[30:70, 40:90] = 1.0
+    own = np.full(alpha.shape, 128, np.uint8)
+    own[:, :20] = 0
+    own[40:60, 55:75] = 255
+    tri = video.propagated_trimap(alpha, own, *radii)
+    assert (tri[5:-5, 5:20] == 0).all() and (tri[45:55, 60:70] == 255).all()  # (a border strip of r stays unknown)
+    assert (tri[:, 20:] != 0).all() and (tri[tri == 255] == own[tri == 255]).all()  # only where both agree
+    paper = video.propagated_trimap(alpha, own, *radii, video.TemporalOptions(propagate_merge="paper"))
+    assert paper[50, 25] == 0 and paper[50, 62] == 255 and paper[50, 32] == 128 and paper[33, 62] == 128
+
+
+def test_solve_from_keeps_coarse_to_fine(camera, radii):
+    frame = next(iter(synth.render_clip(1, 96, 128, camera, seed=5, renderer="filter")))
+    rf, rb = radii
+    tri = video.trimap_module.trimap_from_defocus(*frame.sensors, rf, rb)
+    opts = {"max_iterations": 4}
+    est = video.solver.solve(*frame.sensors, tri, rf, rb, {**opts, "max_iterations": 0, "levels": 1})
+    start = (est.alpha, est.foreground, est.background)
+    pyramid = video.solve_from(frame.sensors, tri, rf, rb, opts, start)
+    flat = video.solve_from(frame.sensors, tri, rf, rb, opts, start, coarse_to_fine=False)
+    default = video.solver.solve(*frame.sensors, tri, rf, rb, opts)
+    assert pyramid.iterations > flat.iterations  # the coarse level ran too
+    sad = {k: metrics.sad(r.alpha, frame.scene.alpha) for k, r in
+           (("pyramid", pyramid), ("flat", flat), ("default", default))}
+    assert sad["pyramid"] < 1.3 * sad["default"] + 0.05
+
+
+def test_option_checks():
+    with pytest.raises(ValueError, match="background_frames"):
+        video.TemporalOptions(background_frames=-1).check()
+    with pytest.raises(ValueError, match="propagate_merge"):
+        video.TemporalOptions(propagate_merge="either").check()
+    with pytest.raises(ValueError, match="format"):
+        video.VideoOptions(format="tiff").check()
+    with pytest.raises(ValueError, match="not both"):
+        video.VideoOptions(jobs=2, scheduler="tcp://127.0.0.1:8786").check()
+    with pytest.raises(ValueError, match="dict"):
+        video.VideoOptions(pull=pipeline.PullOptions(solve=video.solver.SolveOptions())).check()
+
+
+# ----------------------------------------------------------------------------
+# the command line
+
+
+def streams_args(paths):
+    return ["--pinhole", paths[0], "--foreground", paths[1], "--background", paths[2]]
+
+
+def test_cli_video_runs(sequences, tmp_path, radii, capsys):
+    out = tmp_path / "out"
+    code = main(["video", *streams_args(sequences), "--rf", str(radii[0]), "--rb", str(radii[1]), "--out", str(out),
+                 "--frames", "2:4", "--quiet", "--temporal-background", "1", "--preview", "none"])
+    assert code == 0 and capsys.readouterr().err == ""
+    assert video.frame_done(out, 2) and video.frame_done(out, 3) and not video.frame_done(out, 1)
+    report = json.loads((out / "report.json").read_text())
+    assert report["options"]["temporal"]["background_frames"] == 1 and report["preview"] is None
+    code = main(["video", *streams_args(sequences), "--rf", str(radii[0]), "--rb", str(radii[1]), "--out", str(out),
+                 "--frames", "2:4", "--resume"])
+    captured = capsys.readouterr()
+    assert code == 0 and "2 skipped" in captured.out
+
+
+def test_cli_camera_file(sequences, tmp_path, camera):
+    path = tmp_path / "camera.json"
+    path.write_text(json.dumps(camera.to_dict()))
+    out = tmp_path / "out"
+    assert main(["video", *streams_args(sequences), "--camera", str(path), "--out", str(out), "--frames", "5",
+                 "--quiet"]) == 0
+    assert video.frame_done(out, 5)
+    assert json.loads((out / "report.json").read_text())["rf_px"] == pytest.approx(camera.radii()[0])
+
+
+def test_cli_bad_input_is_one_line_and_exit_2(sequences, tmp_path, clip, capsys):
+    other = write_sequences(tmp_path / "small", clip, sizes={"background": (32, 24)})
+    base = ["video", "--out", str(tmp_path / "o")]
+    cases = [
+        ([*streams_args(sequences), "--rf", "4"], "--rf and --rb"),
+        ([*streams_args(sequences), "--rf", "4", "--rb", "4", "--camera", "c.json"], "not both"),
+        ([*streams_args(sequences), "--rf", "4", "--rb", "4", "--frames", "x:y"], "A:B"),
+        ([*streams_args(sequences), "--rf", "4", "--rb", "4", "--frames", "50:60"], "selects no frame"),
+        ([*streams_args(sequences), "--rf", "4", "--rb", "4", "--jobs", "0"], ">= 1"),
+        ([*streams_args(sequences), "--rf", "4", "--rb", "4", "--jobs", "2", "--scheduler", "tcp://x:1"],
+         "not both"),
+        ([*streams_args(sequences), "--rf", "40", "--rb", "4"], "quarter"),
+        ([*streams_args([sequences[0], str(tmp_path / "none.mp4"), sequences[2]]), "--rf", "4", "--rb", "4"],
+         "foreground stream not found"),
+        ([*streams_args(other), "--rf", "4", "--rb", "4"], "background stream is 32x24"),
+        ([*streams_args(sequences), "--rf", "4", "--rb", "4", "--format", "tiff"], "format"),
+    ]
+    for args, expected in cases:
+        code = main([*base, *args, "--quiet"])
+        err = capsys.readouterr().err.strip()
+        assert code == 2, args
+        assert len(err.splitlines()) == 1 and expected in err, (args, err)
+    assert not (tmp_path / "o" / "report.json").exists()
