@@ -153,6 +153,7 @@ void RegisterSolver(py::module_& m) {
       .def_readwrite("max_iterations", &SolveOptions::max_iterations)
       .def_readwrite("max_cg_iterations", &SolveOptions::max_cg_iterations)
       .def_readwrite("cg_tolerance", &SolveOptions::cg_tolerance)
+      .def_readwrite("adaptive_cg", &SolveOptions::adaptive_cg)
       .def_readwrite("function_tolerance", &SolveOptions::function_tolerance)
       .def_readwrite("step_tolerance", &SolveOptions::step_tolerance)
       .def_readwrite("initial_damping", &SolveOptions::initial_damping)

@@ -286,6 +286,7 @@ void MinimizeLevel(const MattingInput& input, const SolveOptions& options, Unkno
   std::vector<uint8_t> active(size);
   summary->termination = "max_iterations";
   int accepted_since_rebuild = 0, small_steps = 0;
+  double first_gradient_norm = -1.0;
   for (int iteration = 0; iteration < options.max_iterations; ++iteration) {
     ++summary->iterations;
     objective.Gradient(u->values, &g);
@@ -332,6 +333,12 @@ void MinimizeLevel(const MattingInput& input, const SolveOptions& options, Unkno
     p = z;
     double rz = Dot(r, z, threads);
     const double r0 = std::sqrt(Dot(r, r, threads));
+    // Inexact Newton (Eisenstat-Walker style): loose inner solves while the
+    // gradient is large, down to cg_tolerance as it vanishes.
+    if (first_gradient_norm < 0) first_gradient_norm = r0;
+    const double forcing = options.adaptive_cg
+        ? std::clamp(std::sqrt(r0 / std::max(first_gradient_norm, 1e-300)), options.cg_tolerance, 0.1)
+        : options.cg_tolerance;
     for (int k = 0; k < options.max_cg_iterations; ++k) {
       ++summary->cg_iterations;
       objective.NormalTimes(u->values, p, &q);
@@ -343,7 +350,7 @@ void MinimizeLevel(const MattingInput& input, const SolveOptions& options, Unkno
         x[j] += static_cast<float>(step) * p[j];
         r[j] -= static_cast<float>(step) * q[j];
       }
-      if (std::sqrt(Dot(r, r, threads)) < options.cg_tolerance * r0) break;
+      if (std::sqrt(Dot(r, r, threads)) < forcing * r0) break;
       ApplyBlocks(L, blocks, r, &z, threads);
       const double rz_next = Dot(r, z, threads);
       const double beta = rz_next / rz;
