@@ -130,8 +130,8 @@ def run(quick=False, n_frames=None, max_iterations=None):
                    for n in range(n_frames))
         lines += [table(["run", "frames", "wall s", "frames/min", "solve s per frame", "iterations per frame",
                          "mean SAD"], rows), ""]
-        lines.append(f"- Dask alphas identical to the 2-process run (both {max(1, cores // 2)} solver thread(s) per frame): "
-                     f"{fmt(same)}.")
+        lines.append(f"- Dask alphas identical to the 2-process run (both {max(1, cores // 2)} solver "
+                     f"thread(s) per frame): {fmt(same)}.")
         best = max(r[3] for r in rows if r[3])
         minutes_30 = 30.0 / best
         lines.append(f"- 30 frames of 320×240 in under 2 minutes (needs ≥ 15 frames/min): "
@@ -145,18 +145,34 @@ def run(quick=False, n_frames=None, max_iterations=None):
         with_bg = _sads(result, frames)
         without = _sads(results[base_label], frames)
         b0 = _b0_errors(frames, radii, k, solve)
+        # the option's code path (the pyramid rebuilt around a given start) with nothing filled: how much
+        # of the difference is the path itself (the solve amplifies rounding-level changes of its start)
+        log("video: the same path with nothing filled")
+        temporal = video.TemporalOptions(background_frames=k)
+        nofill = []
+        for frame in frames:
+            empty = [(frame.sensors[0], np.zeros(frame.sensors[0].shape[:2], bool))]
+            pulled = video.pull_frame(*frame.sensors, rf=radii[0], rb=radii[1],
+                                      options=pipeline.PullOptions(solve=dict(solve)), temporal=temporal,
+                                      neighbours=empty)
+            nofill.append(metrics.sad(pulled.pull.alpha, frame.scene.alpha))
         filled = [f["temporal"]["background_filled_share"] for f in result.frames]
         lines += [f"### Background from adjacent frames (K = {k})", "",
                   "B0 = the solver's initial background; without the option it is the background-focused "
                   "sensor in the unknown region, painted behind definite foreground; with it, where frames "
                   f"t−{k}..t+{k} saw definite background (their automatic trimap says 0), the mean of their "
                   "pinhole values. 'B0 error' = mean |B0 − B_gt| over the frame's unknown region; 'filled' = "
-                  "share of the unknown region filled from neighbours. Same 2-process run otherwise.", ""]
-        b0_rows = [(n, a, b, s, w, x) for n, ((a, b, s), w, x) in enumerate(zip(b0, without, with_bg))]
+                  "share of the unknown region filled from neighbours. SAD: the default run above; the option's own "
+                  "code path (`video.solve_from`: the core's coarse-to-fine levels rebuilt around a given "
+                  "start) with nothing filled, one frame at a time in this process; the option (2 processes). "
+                  "The middle column shows how much of a difference is noise: the solve amplifies "
+                  "rounding-level changes of its start.", ""]
+        b0_rows = [(n, a, b, s, w, y, x)
+                   for n, ((a, b, s), w, y, x) in enumerate(zip(b0, without, nofill, with_bg))]
         b0_rows.append(("mean", np.mean([r[0] for r in b0]), np.mean([r[1] for r in b0]),
-                        np.mean([r[2] for r in b0]), np.mean(without), np.mean(with_bg)))
+                        np.mean([r[2] for r in b0]), np.mean(without), np.mean(nofill), np.mean(with_bg)))
         lines += [table(["frame", "B0 error, default", "B0 error, from neighbours", "filled",
-                         "SAD, default", "SAD, from neighbours"], b0_rows), ""]
+                         "SAD, default", "SAD, same path, nothing filled", "SAD, from neighbours"], b0_rows), ""]
         lines.append(f"- Frames per minute with the option: {fmt(result.report['frames_per_minute'])} "
                      f"(default: {fmt(results[base_label].report['frames_per_minute'])}); mean filled share "
                      f"in the run {fmt(float(np.mean(filled)))}.")

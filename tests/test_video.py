@@ -411,20 +411,31 @@ def test_propagated_trimap_keeps_pixels_well_inside(radii):
     assert paper[50, 25] == 0 and paper[50, 62] == 255 and paper[50, 32] == 128 and paper[33, 62] == 128
 
 
-def test_solve_from_keeps_coarse_to_fine(camera, radii):
+def test_solve_from_rebuilds_the_core_pyramid(camera, radii):
     frame = next(iter(synth.render_clip(1, 96, 128, camera, seed=5, renderer="filter")))
     rf, rb = radii
     tri = video.trimap_module.trimap_from_defocus(*frame.sensors, rf, rb)
+    # no iterations: the emulated pyramid's start is the core's own (coarse estimate, prolonged)
+    core = video.solver.solve(*frame.sensors, tri, rf, rb, {"max_iterations": 0})
+    emulated = video.solve_from(frame.sensors, tri, rf, rb, {"max_iterations": 0})
+    for x, y in ((core.alpha, emulated.alpha), (core.background, emulated.background)):
+        assert np.allclose(x, y, atol=1e-6)
     opts = {"max_iterations": 4}
-    est = video.solver.solve(*frame.sensors, tri, rf, rb, {**opts, "max_iterations": 0, "levels": 1})
-    start = (est.alpha, est.foreground, est.background)
+    start = video.estimate(frame.sensors, tri, rf, rb, opts)
     pyramid = video.solve_from(frame.sensors, tri, rf, rb, opts, start)
     flat = video.solve_from(frame.sensors, tri, rf, rb, opts, start, coarse_to_fine=False)
+    assert pyramid.iterations == 8 and flat.iterations == 4  # the coarse level ran too
     default = video.solver.solve(*frame.sensors, tri, rf, rb, opts)
-    assert pyramid.iterations > flat.iterations  # the coarse level ran too
-    sad = {k: metrics.sad(r.alpha, frame.scene.alpha) for k, r in
-           (("pyramid", pyramid), ("flat", flat), ("default", default))}
-    assert sad["pyramid"] < 1.3 * sad["default"] + 0.05
+    assert metrics.sad(pyramid.alpha, frame.scene.alpha) < 1.3 * metrics.sad(default.alpha, frame.scene.alpha) + 0.05
+    # a fill reaches both levels
+    fill = (np.zeros(tri.shape, bool), np.full(frame.sensors[0].shape, 0.5, np.float32))
+    fill[0][40:60, 40:80] = True
+    filled = video.solve_from(frame.sensors, tri, rf, rb, {"max_iterations": 0}, fill=fill)
+    inside = np.zeros(tri.shape, bool)
+    inside[44:56, 44:76] = True  # (at the edge of the fill the prolonged coarse correction blends)
+    deep = cv2.erode((tri == 128).astype(np.uint8), np.ones((7, 7), np.uint8)).astype(bool)
+    free = inside & deep  # (next to known pixels, whose values the solver keeps, it blends too)
+    assert free.sum() > 50 and np.allclose(filled.background[free], 0.5, atol=1e-5)
 
 
 def test_option_checks():

@@ -147,6 +147,7 @@ void RegisterSolver(py::module_& m) {
       .def_readwrite("ceres_max_radius", &SolveOptions::ceres_max_radius)
       .def_readwrite("ceres_memory_limit_mb", &SolveOptions::ceres_memory_limit_mb)
       .def_readwrite("pinhole_weight", &SolveOptions::pinhole_weight)
+      .def_readwrite("pinhole_bg_radius", &SolveOptions::pinhole_bg_radius)
       .def_readwrite("regularization", &SolveOptions::regularization)
       .def_readwrite("initial", &SolveOptions::initial)
       .def_readwrite("seed", &SolveOptions::seed)

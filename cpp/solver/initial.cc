@@ -17,8 +17,10 @@ SensorRoles FindRoles(const Rig& rig) {
   for (int s = 0; s < static_cast<int>(rig.sensors.size()); ++s) {
     const Sensor& sensor = rig.sensors[s];
     const bool fg_sharp = sensor.fg_radius < 0.5, bg_sharp = sensor.bg_radius < 0.5;
-    if (fg_sharp && bg_sharp && roles.pinhole < 0) roles.pinhole = s;
-    if (fg_sharp && !bg_sharp && sensor.bg_radius > best_bg_blur) {
+    // the pinhole: the sensor with the least blur overall (a real one blurs the far plane a little)
+    if (fg_sharp && (roles.pinhole < 0 || sensor.bg_radius < rig.sensors[roles.pinhole].bg_radius))
+      roles.pinhole = s;
+    if (fg_sharp && !bg_sharp && s != roles.pinhole && sensor.bg_radius > best_bg_blur) {
       roles.foreground_focused = s;
       best_bg_blur = sensor.bg_radius;
     }
@@ -93,6 +95,14 @@ Unknowns InitialUnknowns(const MattingInput& in, const SolveOptions& options) {
   const int grow = static_cast<int>(std::ceil(max_radius)) + 1;
   cv::dilate(not_fg, near_open, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * grow + 1, 2 * grow + 1)));
 
+  // A real pinhole blurs the background a little: then the known background
+  // comes from the background-focused sensor, free near anything not background
+  // (where that sensor also sees the blurred foreground).
+  const bool pinhole_blurs_bg = roles.pinhole >= 0 && in.rig.sensors[roles.pinhole].bg_radius >= 0.5 &&
+                                roles.background_focused >= 0;
+  cv::Mat not_bg(H, W, CV_8U), near_not_bg;
+  for (size_t i = 0; i < n; ++i) not_bg.data[i] = in.trimap[i] == kTrimapBackground ? 0 : 255;
+  cv::dilate(not_bg, near_not_bg, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * grow + 1, 2 * grow + 1)));
   std::vector<uint8_t> fg_known(n), bg_known(n);
   float* alpha = u.alpha();
   float* F = u.fg();
@@ -106,12 +116,13 @@ Unknowns InitialUnknowns(const MattingInput& in, const SolveOptions& options) {
     for (int c = 0; c < C; ++c) {
       const float p = std::clamp(pinhole[i * C + c], 0.0f, 1.0f);
       F[i * C + c] = p;
-      B[i * C + c] = bg_known[i] ? p : std::clamp(bg_sensor[i * C + c], 0.0f, 1.0f);
+      B[i * C + c] = bg_known[i] && !pinhole_blurs_bg ? p : std::clamp(bg_sensor[i * C + c], 0.0f, 1.0f);
     }
     u.free[u.layout.alpha(i)] = unknown;
     for (int c = 0; c < C; ++c) {
       u.free[u.layout.fg(i, c)] = unknown;
-      u.free[u.layout.bg(i, c)] = unknown || (fg_known[i] && near_open.data[i]);
+      u.free[u.layout.bg(i, c)] = unknown || (fg_known[i] && near_open.data[i]) ||
+                                  (pinhole_blurs_bg && bg_known[i] && near_not_bg.data[i]);
     }
   }
 

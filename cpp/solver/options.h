@@ -44,6 +44,7 @@ struct SolveOptions {
   double ceres_max_radius = 0.0;       // kAuto uses Ceres only up to this blur (0: never, measured slower)
   double ceres_memory_limit_mb = 1500; // and only while its Jacobian fits in this
   double pinhole_weight = 1.0;         // beta_P: residual weight of the pinhole rows (paper: 1/4)
+  double pinhole_bg_radius = 0.0;      // blur of the background in the pinhole image (a real f/12 lens)
   RegularizationWeights regularization;
   InitialEstimate initial = InitialEstimate::kDefocus;  // measured best: BENCHMARKS.md
   int seed = 0;                        // for InitialEstimate::kNoise

@@ -139,6 +139,7 @@ MattingInput ThreeSensorInput(const float* pinhole, const float* foreground_focu
                               int width, int channels, double rf, double rb, const SolveOptions& options) {
   MattingInput in;
   in.rig = Rig::ThreeSensor(rf, rb, options.pinhole_weight);
+  in.rig.sensors[0].bg_radius = options.pinhole_bg_radius;
   in.height = height;
   in.width = width;
   in.channels = channels;

@@ -15,9 +15,39 @@ from . import solver, trimap as trimap_module
 from .model import camera_radii
 
 __all__ = ["PullOptions", "PullResult", "pull", "check_sensor_images", "radii_from_camera",
-           "CAMERA_KEYS"]
+           "pinhole_background_radius", "real_camera_solve_options", "CAMERA_KEYS"]
 
 CAMERA_KEYS = ("focal_mm", "pixel_um", "fg_depth_m", "bg_depth_m", "lens_fnumber")
+
+# What `pull` changes from the solver's defaults for images from a real (or
+# ray-traced) camera, measured on thin-lens scenes with mild noise
+# (BENCHMARKS.md): the matting Laplacian prior absorbs noise and the small
+# mismatch between a real lens and Eq. 5; the solver's own defaults are tuned
+# for the filter model's exact data, where the prior only costs accuracy.
+REAL_CAMERA_SOLVE = {"matting_laplacian": 0.1}
+
+
+def pinhole_background_radius(camera):
+    """Blur (px) of the background in the pinhole image of a real f/N lens
+    focused on the foreground (Eq. 2 with the camera's pinhole_fnumber), or 0."""
+    if not isinstance(camera, dict) or "pinhole_fnumber" not in camera:
+        return 0.0
+    from .model import psf_radius
+    r = psf_radius(float(camera["focal_mm"]), float(camera["pinhole_fnumber"]), float(camera["pixel_um"]),
+                   float(camera["fg_depth_m"]), float(camera["bg_depth_m"]))
+    return r if r >= 0.5 else 0.0
+
+
+def real_camera_solve_options(user=None, camera=None):
+    """Solver options for `pull`: REAL_CAMERA_SOLVE, the pinhole's background
+    blur from the camera, then the user's own overrides (a dict) on top."""
+    if user is not None and not isinstance(user, dict):
+        return user  # a SolveOptions object: taken as it is
+    options = dict(REAL_CAMERA_SOLVE)
+    if camera is not None:
+        options["pinhole_bg_radius"] = pinhole_background_radius(camera)
+    options.update(user or {})
+    return options
 
 
 @dataclass
@@ -25,7 +55,7 @@ class PullOptions:
     """Options of `pull`; each stage has its own options object."""
 
     trimap: trimap_module.TrimapOptions = field(default_factory=trimap_module.TrimapOptions)
-    solve: object = None            # None, a dict of SolveOptions fields, or a SolveOptions
+    solve: object = None            # None / dict: overrides of real_camera_solve_options; or a SolveOptions
     post: post_module.PostOptions = field(default_factory=post_module.PostOptions)
     post_process: bool = True       # False: the raw solve (CLI --no-post)
     second_pass: bool = False       # re-derive the trimap from a first solve and solve again
@@ -158,7 +188,8 @@ def pull(pinhole, foreground, background, *, rf=None, rb=None, camera=None, trim
 
     t0 = time.perf_counter()
     notify("solve")
-    result = solver.solve(*images, tri, rf, rb, opts.solve)
+    solve_options = real_camera_solve_options(opts.solve, camera)
+    result = solver.solve(*images, tri, rf, rb, solve_options)
     seconds["solve"] = time.perf_counter() - t0
     if opts.second_pass and trimap is None:
         t0 = time.perf_counter()
@@ -168,7 +199,7 @@ def pull(pinhole, foreground, background, *, rf=None, rb=None, camera=None, trim
         refined = np.where((tri == 0) | (tri == 255), tri, refined).astype(np.uint8)
         try:
             trimap_module.validate_trimap(refined, images[0].shape[:2])
-            result = solver.solve(*images, refined, rf, rb, opts.solve,
+            result = solver.solve(*images, refined, rf, rb, solve_options,
                                   initial=(result.alpha, result.foreground, result.background))
             tri = refined
         except ValueError:

@@ -49,12 +49,12 @@ Temporal help (`TemporalOptions`, all off by default, all measured in
     background B0 before the solver's inpainting would: B0 there is the mean
     of those frames' pinhole values.  This assumes a static camera and a
     static background (pixel (x, y) shows the same background point in every
-    frame); with a moving camera it is wrong.  The start is passed to the
-    solver as ``initial=(alpha0, F0, B0)`` with alpha0 and F0 from the
-    solver's own estimate (a solve with ``max_iterations=0, levels=1``); a
-    given start replaces the solver's coarse-to-fine levels.
-    *Start from the previous frame* (§10): ``initial`` = the previous frame's
-    raw solve (alpha, F, B).
+    frame); with a moving camera it is wrong.  The solver starts from its
+    own estimate (alpha0, F0 and, elsewhere, B0) with that B0; since the
+    core skips its coarse-to-fine levels when given a start, `solve_from`
+    rebuilds them around it (each level's start filled the same way).
+    *Start from the previous frame* (§10): the solve starts from the previous
+    frame's raw solve (alpha, F, B), through `solve_from` as well.
     *Trimap propagation* (§8.3): pixels at least ``propagate_margin`` (10)
     pixels inside alpha = 0 / alpha = 1 of frame i's final matte are known in
     frame i+1 (`defocusmatte.trimap.refine_trimap`).  ``propagate_merge =
@@ -71,7 +71,6 @@ from __future__ import annotations
 import concurrent.futures as cf
 import dataclasses
 import json
-import math
 import multiprocessing
 import os
 import re
@@ -107,12 +106,16 @@ __all__ = [
     "open_streams",
     "parse_frame_range",
     "background_seen",
+    "background_fill",
+    "estimate",
     "initial_background",
     "propagated_trimap",
     "pull_frame",
     "pull_video",
     "solve_from",
     "run_frame_task",
+    "FrameTask",
+    "FrameOutcome",
     "frame_paths",
     "frame_done",
     "available_cores",
@@ -128,6 +131,11 @@ STAGING = ".staging"
 
 # ----------------------------------------------------------------------------
 # options and results
+
+
+def _is_count(value, minimum):
+    """An integer (not a bool) >= minimum."""
+    return not isinstance(value, bool) and isinstance(value, (int, np.integer)) and value >= minimum
 
 
 @dataclass
@@ -150,9 +158,8 @@ class TemporalOptions:
 
     def check(self) -> None:
         """Raise ValueError for unusable values."""
-        k = self.background_frames
-        if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or k < 0:
-            raise ValueError(f"background_frames must be an integer >= 0, got {k!r}")
+        if not _is_count(self.background_frames, 0):
+            raise ValueError(f"background_frames must be an integer >= 0, got {self.background_frames!r}")
         if not 0.0 < self.background_alpha < 1.0:
             raise ValueError(f"background_alpha must lie in (0, 1), got {self.background_alpha}")
         for name in ("background_margin", "propagate_margin"):
@@ -191,10 +198,9 @@ class VideoOptions:
             raise ValueError(f"encoding must be one of {ENCODINGS}, got {self.encoding!r}")
         if self.preview_fps is not None and not (np.isfinite(self.preview_fps) and self.preview_fps > 0):
             raise ValueError(f"preview_fps must be positive, got {self.preview_fps}")
-        if isinstance(self.jobs, bool) or not isinstance(self.jobs, (int, np.integer)) or self.jobs < 1:
+        if not _is_count(self.jobs, 1):
             raise ValueError(f"jobs must be an integer >= 1, got {self.jobs!r}")
-        if self.threads is not None and (isinstance(self.threads, bool) or not isinstance(self.threads, (int, np.integer))
-                                         or self.threads < 1):
+        if self.threads is not None and not _is_count(self.threads, 1):
             raise ValueError(f"threads must be an integer >= 1, got {self.threads!r}")
         if self.scheduler is not None and (not isinstance(self.scheduler, str) or not self.scheduler.strip()):
             raise ValueError(f"scheduler must be an address such as tcp://host:8786, got {self.scheduler!r}")
@@ -627,6 +633,49 @@ def background_seen(images, rf, rb, trimap_options=None, *, alpha=None, temporal
     return tri == trimap_module.BACKGROUND
 
 
+def background_fill(trimap, neighbours):
+    """The background that adjacent frames saw where this frame hides it.
+
+    Parameters
+    ----------
+    trimap : (H, W) uint8
+        This frame's trimap; its background is hidden wherever it is not 0.
+    neighbours : sequence of (pinhole, seen)
+        Other frames' pinhole images and where they saw the background
+        (`background_seen`).  Static camera and background assumed: pixel
+        (x, y) shows the same background point in every frame.
+
+    Returns
+    -------
+    filled : (H, W) bool
+        Hidden here and seen by at least one neighbour.
+    values : (H, W, 3) float32
+        The mean of those neighbours' pinhole values (0 elsewhere).
+    """
+    hidden = np.asarray(trimap) != trimap_module.BACKGROUND
+    total = None
+    count = np.zeros(hidden.shape, np.float64)
+    for pinhole, seen in neighbours:
+        pinhole = np.asarray(pinhole, np.float64)
+        if total is None:
+            total = np.zeros(pinhole.shape, np.float64)
+        seen = np.asarray(seen, bool) & hidden
+        total[seen] += pinhole[seen]
+        count += seen
+    filled = count > 0
+    values = np.zeros(hidden.shape + (3,) if total is None else total.shape, np.float32)
+    if total is not None:
+        values[filled] = (total[filled] / count[filled, None]).astype(np.float32)
+    return filled, values
+
+
+def estimate(images, trimap, rf, rb, solve_options=None):
+    """The solver's own start (alpha0, F0, B0) at this size: a solve with
+    ``max_iterations=0, levels=1`` (``initial`` of the options honoured)."""
+    result = solver.solve(*images, trimap, rf, rb, {**(solve_options or {}), "max_iterations": 0, "levels": 1})
+    return result.alpha, result.foreground, result.background
+
+
 def initial_background(images, trimap, rf, rb, neighbours, *, solve_options=None, start=None):
     """The solver's start with the background filled from adjacent frames.
 
@@ -639,10 +688,9 @@ def initial_background(images, trimap, rf, rb, neighbours, *, solve_options=None
     rf, rb : float
         Blur radii (px).
     neighbours : sequence of (pinhole, seen)
-        Other frames' pinhole images and where they saw the background
-        (`background_seen`).  Static camera and background assumed.
+        See `background_fill`.
     solve_options : dict, optional
-        Solver options of the estimate (``initial`` is honoured).
+        Solver options of the estimate.
     start : (alpha, F, B), optional
         A start to fill instead of the solver's estimate (e.g. the previous
         frame's matte).
@@ -650,26 +698,17 @@ def initial_background(images, trimap, rf, rb, neighbours, *, solve_options=None
     Returns
     -------
     alpha0, F0, B0 : arrays
-        The start; B0 is the mean of the neighbours' pinhole values where
-        frame t's background is hidden (trimap not 0) and some neighbour saw
-        it, the solver's estimate (painted background) elsewhere.
+        The start at full size; B0 comes from the neighbours where `filled`,
+        from the solver's estimate (the background-focused sensor, painted
+        behind definite foreground) elsewhere.
     filled : (H, W) bool
         Where B0 came from the neighbours.
     """
     if start is None:
-        estimate = solver.solve(*images, trimap, rf, rb,
-                                {**(solve_options or {}), "max_iterations": 0, "levels": 1})
-        start = (estimate.alpha, estimate.foreground, estimate.background)
+        start = estimate(images, trimap, rf, rb, solve_options)
     alpha0, f0, b0 = (np.array(a, np.float32, copy=True) for a in start)
-    hidden = np.asarray(trimap) != trimap_module.BACKGROUND
-    total = np.zeros(b0.shape, np.float64)
-    count = np.zeros(hidden.shape, np.float64)
-    for pinhole, seen in neighbours:
-        seen = np.asarray(seen, bool) & hidden
-        total[seen] += np.asarray(pinhole, np.float64)[seen]
-        count += seen
-    filled = count > 0
-    b0[filled] = (total[filled] / count[filled, None]).astype(np.float32)
+    filled, values = background_fill(trimap, neighbours)
+    b0[filled] = values[filled]
     return alpha0, f0, b0, filled
 
 
@@ -710,17 +749,34 @@ def _half_trimap(tri):
     return np.where(same, first[:, 0, :, 0], trimap_module.UNKNOWN).astype(np.uint8)
 
 
-def solve_from(images, tri, rf, rb, solve_options, start, *, coarse_to_fine=True):
+def solve_from(images, tri, rf, rb, solve_options=None, start=None, *, fill=None, coarse_to_fine=True):
     """`defocusmatte.solver.solve` from a given start, keeping coarse-to-fine.
 
     The core skips its coarse levels when it is given a start; here the
-    pyramid is rebuilt around it, as the core builds it (images 2 x 2
+    pyramid is rebuilt around the start as the core builds it (images 2 x 2
     averaged, radii halved, a coarse pixel known where its four agree, no
-    level shorter than ``min_level_size``): the coarse level starts from the
-    start averaged down, and the fine level from the start plus the
-    upsampled coarse correction (the core's prolongation).  Without this, a
-    start from the previous frame or with the background from neighbours
-    loses the pyramid (measured at 320 x 240: SAD 3.5 -> 6.0).
+    level shorter than ``min_level_size``, at most ``levels``).  Each level
+    starts from `start` averaged down to its size (None: the core's own
+    estimate at that size), with ``fill`` applied, plus the upsampled
+    correction of the coarser level's solve (the core's prolongation:
+    ``start + up(coarse - down(start))``).  So with ``start=None`` and no
+    ``fill`` this is the core's default solve: with ``max_iterations=0`` the
+    two agree to 1e-7; after iterations they agree in quality, not bit for
+    bit, because the solve amplifies rounding-level differences of its start
+    (measured at 128 x 96: 1e-7 noise on the start moved alpha by up to 0.8
+    after one iteration).
+
+    Parameters
+    ----------
+    images, tri, rf, rb, solve_options
+        As `defocusmatte.solver.solve`.
+    start : (alpha, F, B), optional
+        Full-size start (e.g. the previous frame's matte).
+    fill : (mask, values), optional
+        Background values that replace B0 where ``mask`` (`background_fill`);
+        a coarse pixel takes them where all four of its pixels have them.
+    coarse_to_fine : bool
+        False: the full size only (what the core does with a start).
 
     Returns
     -------
@@ -728,40 +784,48 @@ def solve_from(images, tri, rf, rb, solve_options, start, *, coarse_to_fine=True
         The finest level's, with iterations summed over the levels.
     """
     opts = solver.make_options(solve_options)
-    start = tuple(np.ascontiguousarray(a, np.float32) for a in start)
-    return _solve_levels(images, np.asarray(tri, np.uint8), rf, rb, solve_options, start,
+    if start is not None:
+        start = tuple(np.ascontiguousarray(a, np.float32) for a in start)
+    if fill is not None:
+        fill = (np.asarray(fill[0], bool), np.ascontiguousarray(fill[1], np.float32))
+    return _solve_levels(tuple(images), np.asarray(tri, np.uint8), rf, rb, solve_options, start, fill,
                          opts.levels if coarse_to_fine else 1, opts.min_level_size)
 
 
-def _solve_levels(images, tri, rf, rb, solve_options, start, levels, min_size):
+def _solve_levels(images, tri, rf, rb, solve_options, start, fill, levels, min_size):
     coarse = None
     if levels > 1 and min(tri.shape) // 2 >= min_size:
         small_tri = _half_trimap(tri)
         if (small_tri == trimap_module.UNKNOWN).any():
-            small_start = tuple(_half(a) for a in start)
+            small_start = None if start is None else tuple(_half(a) for a in start)
+            small_fill = None if fill is None else (_half(fill[0].astype(np.float32)) > 0.999, _half(fill[1]))
             coarse = _solve_levels(tuple(_half(i) for i in images), small_tri, rf / 2, rb / 2, solve_options,
-                                   small_start, levels - 1, min_size)
+                                   small_start, small_fill, levels - 1, min_size)
+    own = start if start is not None else estimate(images, tri, rf, rb, solve_options)
+    own = tuple(np.array(a, np.float32, copy=True) for a in own)
+    if fill is not None:
+        own[2][fill[0]] = fill[1][fill[0]]
     if coarse is not None:
         shape = tri.shape[1], tri.shape[0]
-        start = tuple(np.clip(a + cv2.resize(c - d, shape, interpolation=cv2.INTER_LINEAR), 0.0, 1.0)
-                      .astype(np.float32)
-                      for a, c, d in zip(start, (coarse.alpha, coarse.foreground, coarse.background),
-                                         small_start))
-    result = solver.solve(*images, tri, rf, rb, solve_options, initial=start)
+        own = tuple(np.clip(a + cv2.resize(c - _half(a), shape, interpolation=cv2.INTER_LINEAR), 0.0, 1.0)
+                    .astype(np.float32)
+                    for a, c in zip(own, (coarse.alpha, coarse.foreground, coarse.background)))
+    result = solver.solve(*images, tri, rf, rb, solve_options, initial=own)
     if coarse is not None:
         result.iterations += coarse.iterations
         result.cg_iterations += coarse.cg_iterations
     return result
 
 
-def _pull_given(images, rf, rb, tri, source, opts, initial, coarse_to_fine):
-    """`pipeline.pull` with a given trimap and optional start (same stages)."""
+def _pull_given(images, rf, rb, tri, source, opts, start, fill, coarse_to_fine):
+    """`pipeline.pull` with a given trimap, an optional start and background
+    fill (`solve_from`); the same stages."""
     seconds = {"trimap": 0.0}
     t0 = time.perf_counter()
-    if initial is None:
+    if start is None and fill is None:
         result = solver.solve(*images, tri, rf, rb, opts.solve)
     else:
-        result = solve_from(images, tri, rf, rb, opts.solve, initial, coarse_to_fine=coarse_to_fine)
+        result = solve_from(images, tri, rf, rb, opts.solve, start, fill=fill, coarse_to_fine=coarse_to_fine)
     seconds["solve"] = time.perf_counter() - t0
     if opts.second_pass:
         t0 = time.perf_counter()
@@ -833,20 +897,18 @@ def pull_frame(pinhole, foreground, background, *, rf, rb, options=None, tempora
         if merged is not tri:
             tri, source = merged, f"propagated ({temporal.propagate_merge})"
     extra["trimap"] = time.perf_counter() - t0
-    start = None
+    start = fill = None
     if use_previous:
         start = (previous["raw_alpha"], previous["foreground"], previous["background"])
         info["start"] = "previous"
     if use_neighbours:
         t0 = time.perf_counter()
-        *start, filled = initial_background(images, tri, rf, rb, neighbours, solve_options=opts.solve,
-                                            start=start)
+        fill = background_fill(tri, neighbours)
         unknown = tri == trimap_module.UNKNOWN
-        info["background_filled_share"] = float(filled[unknown].mean()) if unknown.any() else 0.0
+        info["background_filled_share"] = float(fill[0][unknown].mean()) if unknown.any() else 0.0
         info["start"] = info["start"] + "+background from neighbours"
-        extra["initial_background"] = time.perf_counter() - t0
-    result = _pull_given(images, rf, rb, tri, source, opts, None if start is None else tuple(start),
-                         temporal.coarse_to_fine)
+        extra["background_fill"] = time.perf_counter() - t0
+    result = _pull_given(images, rf, rb, tri, source, opts, start, fill, temporal.coarse_to_fine)
     result.seconds.update(extra)
     result.seconds["total"] = sum(v for k, v in result.seconds.items() if k != "total")
     info["trimap_source"] = source
@@ -1170,7 +1232,8 @@ def _options_report(opts, threads, executor):
     pull.pop("progress", None)
     return {"pull": pull, "temporal": dataclasses.asdict(opts.temporal), "format": opts.format,
             "preview": opts.preview, "encoding": opts.encoding, "resume": opts.resume,
-            "execution": {"mode": executor.mode, "jobs": executor.slots if executor.mode != "inline" else 1,
+            "execution": {"mode": executor.mode, "jobs": opts.jobs,
+                          "parallel_frames": 1 if opts.temporal.sequential else executor.slots,
                           "threads_per_frame": threads, "scheduler": opts.scheduler,
                           "shared": getattr(executor, "shared", True),
                           "sequential": opts.temporal.sequential}}
@@ -1219,7 +1282,11 @@ def pull_video(pinhole, foreground, background, out, *, rf=None, rb=None, camera
         After Ctrl-C, once the frames in flight are written (or aborted, on
         a second Ctrl-C) and report.json says so.
     """
+    if options is not None and not isinstance(options, VideoOptions):
+        raise ValueError("options must be a VideoOptions")
     opts = dataclasses.replace(options) if options is not None else VideoOptions()
+    if not isinstance(opts.pull, pipeline.PullOptions):
+        raise ValueError("options.pull must be a PullOptions")
     opts.pull = dataclasses.replace(opts.pull, progress=None)  # per-stage progress is not used here
     opts.check()
     rf, rb = _radii(rf, rb, camera)
