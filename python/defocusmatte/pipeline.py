@@ -24,7 +24,7 @@ CAMERA_KEYS = ("focal_mm", "pixel_um", "fg_depth_m", "bg_depth_m", "lens_fnumber
 # (BENCHMARKS.md): the matting Laplacian prior absorbs noise and the small
 # mismatch between a real lens and Eq. 5; the solver's own defaults are tuned
 # for the filter model's exact data, where the prior only costs accuracy.
-REAL_CAMERA_SOLVE = {"matting_laplacian": 0.1}
+REAL_CAMERA_SOLVE = {"matting_laplacian": 0.1, "discrimination": 0.03}
 
 
 def pinhole_background_radius(camera):
