@@ -3,7 +3,6 @@
 #include <Eigen/Dense>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <numeric>
 
@@ -16,8 +15,6 @@
 
 namespace dm {
 namespace {
-
-using Clock = std::chrono::steady_clock;
 
 double Dot(const std::vector<float>& a, const std::vector<float>& b, int threads) {
   double sum = 0.0;
@@ -32,7 +29,7 @@ class LevelObjective {
  public:
   LevelObjective(const MattingInput& in, const SolveOptions& options, const Unknowns& u)
       : in_(in), options_(options), layout_(u.layout),
-        threads_(ResolveThreadsForSolver(options.num_threads)),
+        threads_(ResolveThreads(options.num_threads)),
         model_(in.rig, in.height, in.width, in.channels, threads_) {
     roles_ = FindRoles(in.rig);
     pinhole_ = in.images[roles_.pinhole >= 0 ? roles_.pinhole : 0];
@@ -42,7 +39,6 @@ class LevelObjective {
     jp_.assign(in.rig.sensors.size(), std::vector<float>(colour));
   }
 
-  static int ResolveThreadsForSolver(int requested) { return ResolveThreads(requested); }
   int threads() const { return threads_; }
 
   void RebuildRegularization(const Unknowns& u) {

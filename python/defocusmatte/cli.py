@@ -30,16 +30,18 @@ class _Progress:
 
     def __init__(self, stages, quiet):
         self.bar = None
+        self.started = False
         if not quiet and sys.stderr.isatty():
             from tqdm import tqdm
             self.bar = tqdm(total=len(stages), desc="defocusmatte", unit="stage", leave=False,
                             file=sys.stderr)
 
     def __call__(self, stage):
+        """Marks the previous stage done and shows `stage` as running."""
         if self.bar is not None:
-            if self.bar.n or getattr(self, "_started", False):
+            if self.started:
                 self.bar.update(1)
-            self._started = True
+            self.started = True
             self.bar.set_postfix_str(stage)
 
     def close(self):
