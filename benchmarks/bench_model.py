@@ -148,7 +148,7 @@ def run(quick=False):
         for r in RADII:
             c1, c2 = cli_results.get((w, h, r, 1)), cli_results.get((w, h, r, 2))
             p1, p2 = py_results[(w, h, r, 1)], py_results[(w, h, r, 2)]
-            ref = ref_results[(w, h, r)]
+            ref = ref_results.get((w, h, r))
             m2 = cli_minima.get((w, h, r, 2))
             rows.append([f"{w}×{h}", fmt(r, 2), c1, c2, m2, None if not (c1 and c2) else c1 / c2,
                          p1, p2, None if not c2 else p2 / c2, ref,

@@ -20,7 +20,7 @@ USER, BAND, AUTO = "user", "band", "auto"
 
 
 def _methods(peer_names, with_pull):
-    methods = [("ours", USER), ("ours", BAND)]
+    methods = [("ours", USER)]
     for name in peer_names:
         methods += [(name, USER), (name, BAND)]
     if with_pull:
@@ -92,15 +92,15 @@ def run(quick=False):
         gt = loaded.alpha_gt
         trimaps = {USER: loaded.trimap, BAND: common.true_trimap(gt, 4)}
 
-        # our two solves and the pull, two at a time on one thread each
-        jobs = [dict(images=sensors, trimap=trimaps[key], rf=rf, rb=rb,
-                     options={"num_threads": 1}) for key in (USER, BAND)]
+        # our solve and the pull, side by side on one thread each
+        jobs = [dict(images=sensors, trimap=trimaps[USER], rf=rf, rb=rb,
+                     options={"num_threads": 1})]
         if with_pull:
             jobs.append(dict(images=sensors, trimap=None, rf=rf, rb=rb, mode="pull",
                              options={"num_threads": 1}))
-        log(f"quality: {name}: {len(jobs)} solves, two at a time")
+        log(f"quality: {name}: {len(jobs)} solve(s), side by side")
         outcomes = common.run_jobs(jobs, parallel=2)
-        for key, outcome in zip((USER, BAND), outcomes):
+        for key, outcome in zip((USER,), outcomes):
             if isinstance(outcome, Exception):
                 notes.append(f"{name}: our solve ({key} trimap): {_first_line(outcome)}")
             else:
@@ -117,7 +117,7 @@ def run(quick=False):
                 if outcome is not None:
                     results[(name, peer, key)] = _score(outcome[0], gt, trimaps[key], outcome[1])
         if with_pull:
-            outcome = outcomes[2]
+            outcome = outcomes[1]
             if isinstance(outcome, Exception):
                 notes.append(f"{name}: pull: {_first_line(outcome)}")
             else:
@@ -167,8 +167,8 @@ def _report(size, names, methods, results, trimap_rows, notes, renderers, rf, rb
         f"(shot {common.MILD_NOISE['shot_noise']}, read {common.MILD_NOISE['read_noise']}, "
         "pinhole twice as noisy). Trimaps: **user** = the benchmark's Trimap1; **band** = the "
         "ground truth's mixed pixels grown by 4 px; **auto** = the automatic trimap of "
-        "`pipeline.pull` (trimap=None). Ours: `solver.solve` with default options on the "
-        "three images, run two at a time on one thread each (as is `pull`); peers "
+        "`pipeline.pull` (trimap=None). Ours: `solver.solve` with default options and the "
+        "user trimap on the three images, run side by side with `pull`, one thread each; peers "
         "(`benchmarks/peers.py`), one at a time: single-image matting on the "
         "sRGB-encoded pinhole image. Metrics: `metrics.all_metrics` over the unknown region "
         "of the trimap each method used (SAD and gradient /1000, MSE mean); 'frame SAD' is "

@@ -82,7 +82,7 @@ def _default_options():
 
 def part_bars(quick):
     cases = ([(160, 120, 3.0), (160, 120, 6.7), (160, 120, 13.0)] if quick else
-             [(320, 240, 3.0), (320, 240, 6.7), (320, 240, 13.0), (640, 480, 6.7)])
+             [(320, 240, 3.0), (320, 240, 6.7), (320, 240, 13.0)])
     threads_case = (160, 120, 6.7) if quick else (320, 240, 6.7)
     rows, results, inputs = [], {}, {}
     for width, height, r in cases:
@@ -134,15 +134,42 @@ def part_bars(quick):
                    f"{one_thread['wall_s']:.1f} s against {base['wall_s']:.1f} s on all cores "
                    f"(speed-up {one_thread['wall_s'] / base['wall_s']:.2f}×; CPU "
                    f"{one_thread['cpu_s']:.1f} s against {base['cpu_s']:.1f} s).")
-    big = results.get((640, 480, 6.7))
-    if isinstance(big, dict):
-        met = big["wall_s"] <= BAR_640_S and big["peak_rss_mb"] <= BAR_640_MB
-        out.append(f"- Bar: 640×480 in ≤ {BAR_640_S:g} s within 2 GB: {big['wall_s']:.1f} s, "
-                   f"process peak {big['peak_rss_mb']:.0f} MiB (solve's own "
-                   f"{big['solve_own_mb']:.0f} MiB) → {verdict(met)}.")
+    if not quick:
+        out.append("- Bar: 640×480 in ≤ 40 s within 2 GB: see 640×480 below (run last, with the "
+                   "time left).")
+    out.append("")
+    return "\n".join(out)
+
+
+def part_bar_640(quick):
+    if quick:
+        return "### 640×480\n\n- Bar: 640×480 in ≤ 40 s within 2 GB: not measured in --quick.\n"
+    log("solver: hair 640x480 r=6.7")
+    rf, rb, _ = common.camera_radii_for(6.7)
+    scene = _scene("hair", 480, 640)
+    images = _own_data(scene, rf, rb)
+    trimap, grow, share = common.trimap_for_share(scene.alpha, 0.40)
+    stats = _measure(images, trimap, rf, rb, scene.alpha)
+    out = ["### 640×480\n",
+           f"Hair scene at 640×480 (seed 0), r = 6.7, own data, trimap as above ({100 * share:.0f}% "
+           "unknown), default options, all cores, alone; run last in this section and stopped "
+           "if it outlasts the section's time budget (+2 min).\n"]
+    if isinstance(stats, dict):
+        met = stats["wall_s"] <= BAR_640_S and stats["peak_rss_mb"] <= BAR_640_MB
+        out.append(table(["iterations", "stopped by", "seconds", "CPU s", "process peak (MiB)",
+                          "peak in solve (MiB)", "solve's own (MiB)", "band error", "SAD"],
+                         [_cells(stats, "iterations", "termination", "wall_s", "cpu_s",
+                                 "peak_rss_mb", "solve_peak_mb", "solve_own_mb", "band", "sad")]))
+        out.append("")
+        out.append(f"- Bar: 640×480 in ≤ {BAR_640_S:g} s within 2 GB: {stats['wall_s']:.1f} s, "
+                   f"process peak {stats['peak_rss_mb']:.0f} MiB (solve's own "
+                   f"{stats['solve_own_mb']:.0f} MiB) → {verdict(met)}.")
+    elif "killed" in str(stats):
+        out.append(f"- Bar: 640×480 in ≤ {BAR_640_S:g} s within 2 GB: {str(stats).splitlines()[0]} "
+                   f"→ {verdict(False)} (time; memory not measured).")
     else:
-        out.append("- Bar: 640×480 in ≤ 40 s within 2 GB: not measured" +
-                   (" in --quick." if quick else f" ({_cells(big, 'x')[0]})."))
+        out.append(f"- Bar: 640×480 in ≤ {BAR_640_S:g} s within 2 GB: not measured "
+                   f"({_cells(stats, 'x')[0]}).")
     out.append("")
     return "\n".join(out)
 
@@ -338,7 +365,8 @@ def run(quick=False):
     for what, part in (("solver time and memory", part_bars),
                        ("time to quality", part_time_to_quality),
                        ("options comparison", part_options),
-                       ("thin-lens comparison", part_thin_lens)):
+                       ("thin-lens comparison", part_thin_lens),
+                       ("640×480 bar", part_bar_640)):
         if common.over_budget():
             parts.append(f"**{what}:** {SKIPPED}.\n")
             continue

@@ -92,6 +92,8 @@ def run(quick=False, n_frames=None, max_iterations=None):
     radii = camera.radii()
     cores = video.available_cores()
     frames = _clip(n_frames, camera)
+    from defocusmatte import _core
+    core_stamp = os.stat(_core.__file__).st_mtime_ns  # others may rebuild the core during a long run
     lines = [
         f"Clip: `synth.render_clip`, {n_frames} frames of {WIDTH}×{HEIGHT}, hair foreground moving "
         f"{FG_VELOCITY[0]:g} px per frame over a static textured background, filter renderer, noise-free, "
@@ -176,6 +178,9 @@ def run(quick=False, n_frames=None, max_iterations=None):
         lines.append(f"- Frames per minute with the option: {fmt(result.report['frames_per_minute'])} "
                      f"(default: {fmt(results[base_label].report['frames_per_minute'])}); mean filled share "
                      f"in the run {fmt(float(np.mean(filled)))}.")
+    if os.stat(_core.__file__).st_mtime_ns != core_stamp:
+        lines.append("- **The core library was rebuilt during this run: its numbers mix two builds; run it "
+                     "again.**")
     return "\n".join(lines) + "\n"
 
 

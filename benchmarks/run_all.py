@@ -30,7 +30,7 @@ SECTIONS = {
 OUTPUT = REPO_ROOT / "BENCHMARKS.md"
 #: Time budget per section in minutes (full, quick).  A section that runs out
 #: skips its remaining parts (and says so); unused time passes to the next.
-BUDGET_MIN = {"model": (1.5, 0.4), "solver": (18.0, 2.8), "quality": (7.5, 1.3)}
+BUDGET_MIN = {"model": (1.5, 0.4), "solver": (19.0, 2.8), "quality": (7.0, 1.3)}
 
 
 def _command(argv):

@@ -235,7 +235,7 @@ class VideoResult:
     frames: list  # per-frame reports in frame order (the frames done)
     report: dict  # the run's report (also OUT/report.json)
     preview: Path | None  # the preview video, None if not written
-    status: str  # "complete", "interrupted", "aborted" or "failed"
+    status: str  # "complete" (a run that stops early raises instead; its report.json says why)
     format: str = "png"  # the image format of the sequences
 
     def paths(self, number):
@@ -817,15 +817,15 @@ def _solve_levels(images, tri, rf, rb, solve_options, start, fill, levels, min_s
     return result
 
 
-def _pull_given(images, rf, rb, tri, source, opts, start, fill, coarse_to_fine):
+def _pull_given(images, rf, rb, tri, source, opts, solve_options, start, fill, coarse_to_fine):
     """`pipeline.pull` with a given trimap, an optional start and background
-    fill (`solve_from`); the same stages."""
+    fill (`solve_from`); the same stages and solver options."""
     seconds = {"trimap": 0.0}
     t0 = time.perf_counter()
     if start is None and fill is None:
-        result = solver.solve(*images, tri, rf, rb, opts.solve)
+        result = solver.solve(*images, tri, rf, rb, solve_options)
     else:
-        result = solve_from(images, tri, rf, rb, opts.solve, start, fill=fill, coarse_to_fine=coarse_to_fine)
+        result = solve_from(images, tri, rf, rb, solve_options, start, fill=fill, coarse_to_fine=coarse_to_fine)
     seconds["solve"] = time.perf_counter() - t0
     if opts.second_pass:
         t0 = time.perf_counter()
@@ -833,7 +833,7 @@ def _pull_given(images, rf, rb, tri, source, opts, start, fill, coarse_to_fine):
         refined = np.where((tri == 0) | (tri == 255), tri, refined).astype(np.uint8)
         try:
             trimap_module.validate_trimap(refined, images[0].shape[:2])
-            result = solver.solve(*images, refined, rf, rb, opts.solve,
+            result = solver.solve(*images, refined, rf, rb, solve_options,
                                   initial=(result.alpha, result.foreground, result.background))
             tri = refined
         except ValueError:
@@ -850,8 +850,8 @@ def _pull_given(images, rf, rb, tri, source, opts, start, fill, coarse_to_fine):
                                rb=rb, seconds=seconds, solve=result, trimap_source=source)
 
 
-def pull_frame(pinhole, foreground, background, *, rf, rb, options=None, temporal=None, neighbours=(),
-               previous=None):
+def pull_frame(pinhole, foreground, background, *, rf, rb, camera=None, options=None, temporal=None,
+               neighbours=(), previous=None):
     """Pull one video frame's matte, with optional help from other frames.
 
     Parameters
@@ -860,6 +860,9 @@ def pull_frame(pinhole, foreground, background, *, rf, rb, options=None, tempora
         The frame's three sensor images.
     rf, rb : float
         Blur radii (px), as in `defocusmatte.pipeline.pull`.
+    camera : dict, optional
+        CAMERA.json contents, if the radii came from one: `pipeline.pull`
+        takes more from it (the pinhole's own background blur).
     options : PullOptions, optional
     temporal : TemporalOptions, optional
     neighbours : sequence of (pinhole, seen)
@@ -883,10 +886,14 @@ def pull_frame(pinhole, foreground, background, *, rf, rb, options=None, tempora
     info = {"trimap_source": "defocus", "start": "default", "background_filled_share": 0.0,
             "neighbours": len(neighbours) if use_neighbours else 0}
     if not (use_previous or use_propagation or use_neighbours):
-        result = pipeline.pull(pinhole, foreground, background, rf=rf, rb=rb, options=opts)
+        if camera is not None:
+            result = pipeline.pull(pinhole, foreground, background, camera=camera, options=opts)
+        else:
+            result = pipeline.pull(pinhole, foreground, background, rf=rf, rb=rb, options=opts)
         info["unknown_share"] = float(np.mean(result.trimap == trimap_module.UNKNOWN))
         return FrameResult(result, info)
     images = pipeline.check_sensor_images(pinhole, foreground, background)
+    solve_options = pipeline.real_camera_solve_options(opts.solve, camera)  # as `pull` solves
     extra = {}
     t0 = time.perf_counter()
     tri = trimap_module.trimap_from_defocus(*images, rf, rb, opts.trimap)
@@ -908,7 +915,7 @@ def pull_frame(pinhole, foreground, background, *, rf, rb, options=None, tempora
         info["background_filled_share"] = float(fill[0][unknown].mean()) if unknown.any() else 0.0
         info["start"] = info["start"] + "+background from neighbours"
         extra["background_fill"] = time.perf_counter() - t0
-    result = _pull_given(images, rf, rb, tri, source, opts, start, fill, temporal.coarse_to_fine)
+    result = _pull_given(images, rf, rb, tri, source, opts, solve_options, start, fill, temporal.coarse_to_fine)
     result.seconds.update(extra)
     result.seconds["total"] = sum(v for k, v in result.seconds.items() if k != "total")
     info["trimap_source"] = source
@@ -1032,6 +1039,7 @@ class FrameTask:
     rb: float
     pull: pipeline.PullOptions  # per-frame options (solve dict holds num_threads)
     temporal: TemporalOptions  # temporal help
+    camera: dict | None = None  # CAMERA.json contents, when the radii came from one
     previous: dict | None = None  # the previous frame's matte (sequential modes)
     out: str | None = None  # write the frame here (shared filesystem); None: return the arrays
     format: str = "png"  # image format of the outputs
@@ -1075,8 +1083,8 @@ def run_frame_task(task):
             seen = background_seen(other, task.rf, task.rb, task.pull.trimap, alpha=alpha,
                                    temporal=task.temporal)
             neighbours.append((other[0], seen))
-    frame = pull_frame(*images, rf=task.rf, rb=task.rb, options=task.pull, temporal=task.temporal,
-                       neighbours=neighbours, previous=task.previous)
+    frame = pull_frame(*images, rf=task.rf, rb=task.rb, camera=task.camera, options=task.pull,
+                       temporal=task.temporal, neighbours=neighbours, previous=task.previous)
     result = frame.pull
     report = {"frame": task.number, **result.report(), "temporal": frame.info,
               "wall_seconds": time.perf_counter() - started}
@@ -1216,15 +1224,16 @@ class _Bar:
 
 
 def _radii(rf, rb, camera):
+    """(rf, rb, camera dict or None)."""
     if camera is not None:
         if rf is not None or rb is not None:
             raise ValueError("give either rf/rb or camera, not both")
         if hasattr(camera, "to_dict"):
             camera = camera.to_dict()
-        return pipeline.radii_from_camera(camera)
+        return (*pipeline.radii_from_camera(camera), dict(camera))
     if rf is None or rb is None:
         raise ValueError("the blur radii are needed: give rf and rb, or a camera")
-    return float(rf), float(rb)
+    return float(rf), float(rb), None
 
 
 def _options_report(opts, threads, executor):
@@ -1289,14 +1298,14 @@ def pull_video(pinhole, foreground, background, out, *, rf=None, rb=None, camera
         raise ValueError("options.pull must be a PullOptions")
     opts.pull = dataclasses.replace(opts.pull, progress=None)  # per-stage progress is not used here
     opts.check()
-    rf, rb = _radii(rf, rb, camera)
+    rf, rb, camera = _radii(rf, rb, camera)
     clip = open_streams(pinhole, foreground, background, frames=frames, encoding=opts.encoding)
     try:
         width, height = clip.size
         if min(width, height) < 8:
             raise ValueError(f"the frames are too small ({width}x{height})")
         pipeline._check_radii(rf, rb, (height, width))  # the same limits as a single pull
-        return _run(clip, rf, rb, Path(out), opts, on_frame, (pinhole, foreground, background))
+        return _run(clip, rf, rb, camera, Path(out), opts, on_frame, (pinhole, foreground, background))
     finally:
         clip.close()
 
@@ -1314,7 +1323,7 @@ def _make_executor(opts, sequential):
     return _ProcessExecutor(opts.jobs, threads), threads
 
 
-def _run(clip, rf, rb, out, opts, on_frame, sources):
+def _run(clip, rf, rb, camera, out, opts, on_frame, sources):
     fmt = opts.format
     temporal = opts.temporal
     sequential = temporal.sequential
@@ -1351,8 +1360,8 @@ def _run(clip, rf, rb, out, opts, on_frame, sources):
                 while queue or in_flight:
                     while queue and len(in_flight) < limit and not stop.requested and error is None:
                         position = queue.pop(0)
-                        task = _task(clip, position, rf, rb, pull_opts, opts, out, shared, write_in_worker,
-                                     sequential, recent, executor.mode)
+                        task = _task(clip, position, rf, rb, camera, pull_opts, opts, out, shared,
+                                     write_in_worker, sequential, recent, executor.mode)
                         in_flight[executor.submit(run_frame_task, task)] = task.number
                         clip.forget_before(position - temporal.background_frames)
                     if not in_flight:
@@ -1423,7 +1432,8 @@ def _run(clip, rf, rb, out, opts, on_frame, sources):
     return result
 
 
-def _task(clip, position, rf, rb, pull_opts, opts, out, shared, write_in_worker, sequential, recent, mode):
+def _task(clip, position, rf, rb, camera, pull_opts, opts, out, shared, write_in_worker, sequential, recent,
+          mode):
     number = clip.all_numbers[position]
     temporal = opts.temporal
     paths_allowed = shared
@@ -1447,7 +1457,7 @@ def _task(clip, position, rf, rb, pull_opts, opts, out, shared, write_in_worker,
         elif prev_number in clip.numbers and frame_done(out, prev_number, opts.format):
             previous = _read_previous(out, prev_number, opts.format)
     return FrameTask(number=number, images=clip.refs(position, paths_allowed), neighbours=neighbours,
-                     encoding=opts.encoding, rf=rf, rb=rb, pull=pull_opts, temporal=temporal,
+                     encoding=opts.encoding, rf=rf, rb=rb, pull=pull_opts, temporal=temporal, camera=camera,
                      previous=previous, out=str(out) if write_in_worker else None, format=opts.format,
                      return_arrays=sequential,
                      limit_threads=None if mode == "inline" else pull_opts.solve["num_threads"])
