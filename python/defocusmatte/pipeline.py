@@ -15,7 +15,7 @@ from . import solver, trimap as trimap_module
 from .model import camera_radii
 
 __all__ = ["PullOptions", "PullResult", "pull", "check_sensor_images", "radii_from_camera",
-           "pinhole_background_radius", "real_camera_solve_options", "CAMERA_KEYS"]
+           "pinhole_background_radius", "real_camera_solve_options", "check_radii", "CAMERA_KEYS"]
 
 CAMERA_KEYS = ("focal_mm", "pixel_um", "fg_depth_m", "bg_depth_m", "lens_fnumber")
 
@@ -129,7 +129,8 @@ def radii_from_camera(camera):
     return camera_radii(values)
 
 
-def _check_radii(rf, rb, shape):
+def check_radii(rf, rb, shape):
+    """ValueError unless both radii are positive and at most a quarter of the image."""
     limit = min(shape[:2]) / 4.0
     for name, r in (("rf", rf), ("rb", rb)):
         if r is None or not np.isfinite(r) or r <= 0:
@@ -172,7 +173,7 @@ def pull(pinhole, foreground, background, *, rf=None, rb=None, camera=None, trim
     elif rf is None or rb is None:
         raise ValueError("the blur radii are needed: give rf and rb, or a camera")
     rf, rb = float(rf), float(rb)
-    _check_radii(rf, rb, images[0].shape)
+    check_radii(rf, rb, images[0].shape)
     seconds = {}
 
     t0 = time.perf_counter()

@@ -1304,7 +1304,7 @@ def pull_video(pinhole, foreground, background, out, *, rf=None, rb=None, camera
         width, height = clip.size
         if min(width, height) < 8:
             raise ValueError(f"the frames are too small ({width}x{height})")
-        pipeline._check_radii(rf, rb, (height, width))  # the same limits as a single pull
+        pipeline.check_radii(rf, rb, (height, width))  # the same limits as a single pull
         return _run(clip, rf, rb, camera, Path(out), opts, on_frame, (pinhole, foreground, background))
     finally:
         clip.close()
