@@ -92,14 +92,12 @@ def run(quick=False):
         gt = loaded.alpha_gt
         trimaps = {USER: loaded.trimap, BAND: common.true_trimap(gt, 4)}
 
-        # our solve and the pull, side by side on one thread each
-        jobs = [dict(images=sensors, trimap=trimaps[USER], rf=rf, rb=rb,
-                     options={"num_threads": 1})]
+        # our solve and the pull, one after the other in fresh processes
+        jobs = [dict(images=sensors, trimap=trimaps[USER], rf=rf, rb=rb)]
         if with_pull:
-            jobs.append(dict(images=sensors, trimap=None, rf=rf, rb=rb, mode="pull",
-                             options={"num_threads": 1}))
-        log(f"quality: {name}: {len(jobs)} solve(s), side by side")
-        outcomes = common.run_jobs(jobs, parallel=2)
+            jobs.append(dict(images=sensors, trimap=None, rf=rf, rb=rb, mode="pull"))
+        log(f"quality: {name}: {len(jobs)} solve(s)")
+        outcomes = common.run_jobs(jobs)
         for key, outcome in zip((USER,), outcomes):
             if isinstance(outcome, Exception):
                 notes.append(f"{name}: our solve ({key} trimap): {_first_line(outcome)}")
@@ -168,7 +166,7 @@ def _report(size, names, methods, results, trimap_rows, notes, renderers, rf, rb
         "pinhole twice as noisy). Trimaps: **user** = the benchmark's Trimap1; **band** = the "
         "ground truth's mixed pixels grown by 4 px; **auto** = the automatic trimap of "
         "`pipeline.pull` (trimap=None). Ours: `solver.solve` with default options and the "
-        "user trimap on the three images, run side by side with `pull`, one thread each; peers "
+        "user trimap on the three images; peers "
         "(`benchmarks/peers.py`), one at a time: single-image matting on the "
         "sRGB-encoded pinhole image. Metrics: `metrics.all_metrics` over the unknown region "
         "of the trimap each method used (SAD and gradient /1000, MSE mean); 'frame SAD' is "

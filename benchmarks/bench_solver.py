@@ -3,10 +3,9 @@
 Every solve runs in a fresh Python process (``common.run_solve_worker``):
 its wall time is the ``solve`` call alone, its peak memory the worker's own
 (ru_maxrss from wait4 and VmHWM, which, unlike tracemalloc, count the C++
-core's allocations).  The timed solves (bars, time to quality) run one at a
-time on all cores; the comparisons of options and scenes run two at a time
-on one thread each (twice the throughput on this 2-core machine), which
-their tables say.
+core's allocations).  Solves run one at a time with default options (all
+cores) unless a table says otherwise.  The whole section lives within a time
+budget (run_all.py); parts that do not fit are marked as skipped.
 """
 from __future__ import annotations
 
@@ -18,6 +17,8 @@ from common import SKIPPED, fmt, log, table, verdict
 BAR_320_S = 5.0
 BAR_640_S = 40.0
 BAR_640_MB = 2048.0
+#: The 640x480 solve is stopped after this long (the bar is 40 s; 4.5x that is "not met").
+BAR_640_TIMEOUT_S = 180.0
 TTQ_ITERATIONS = (0, 2, 5, 10, 20, 40, 80)
 STRONG = {"alpha_coherence": 0.01, "foreground_coherence": 0.01}
 
@@ -34,8 +35,9 @@ def _own_data(scene, rf, rb):
     return defocusmatte.simulate_sensors(scene.alpha, scene.foreground, scene.background, rf, rb)
 
 
-def _job(images, trimap, rf, rb, options=None):
-    return {"images": images, "trimap": trimap, "rf": rf, "rb": rb, "options": dict(options or {})}
+def _job(images, trimap, rf, rb, options=None, timeout=900):
+    return {"images": images, "trimap": trimap, "rf": rf, "rb": rb, "options": dict(options or {}),
+            "timeout": timeout}
 
 
 def _scored(outcome, alpha_gt, trimap):
@@ -51,8 +53,8 @@ def _scored(outcome, alpha_gt, trimap):
     return outcome
 
 
-def _measure(images, trimap, rf, rb, alpha_gt, options=None):
-    outcome = common.run_jobs([_job(images, trimap, rf, rb, options)])[0]
+def _measure(images, trimap, rf, rb, alpha_gt, options=None, timeout=900):
+    outcome = common.run_jobs([_job(images, trimap, rf, rb, options, timeout)])[0]
     return _scored(outcome, alpha_gt, trimap)
 
 
@@ -135,8 +137,7 @@ def part_bars(quick):
                    f"(speed-up {one_thread['wall_s'] / base['wall_s']:.2f}×; CPU "
                    f"{one_thread['cpu_s']:.1f} s against {base['cpu_s']:.1f} s).")
     if not quick:
-        out.append("- Bar: 640×480 in ≤ 40 s within 2 GB: see 640×480 below (run last, with the "
-                   "time left).")
+        out.append("- Bar: 640×480 in ≤ 40 s within 2 GB: see 640×480 below.")
     out.append("")
     return "\n".join(out)
 
@@ -149,11 +150,11 @@ def part_bar_640(quick):
     scene = _scene("hair", 480, 640)
     images = _own_data(scene, rf, rb)
     trimap, grow, share = common.trimap_for_share(scene.alpha, 0.40)
-    stats = _measure(images, trimap, rf, rb, scene.alpha)
+    stats = _measure(images, trimap, rf, rb, scene.alpha, timeout=BAR_640_TIMEOUT_S)
     out = ["### 640×480\n",
            f"Hair scene at 640×480 (seed 0), r = 6.7, own data, trimap as above ({100 * share:.0f}% "
-           "unknown), default options, all cores, alone; run last in this section and stopped "
-           "if it outlasts the section's time budget (+2 min).\n"]
+           f"unknown), default options, all cores, alone; stopped after {BAR_640_TIMEOUT_S:.0f} s "
+           f"({BAR_640_TIMEOUT_S / BAR_640_S:.1f}× the bar) to leave time for the rest.\n"]
     if isinstance(stats, dict):
         met = stats["wall_s"] <= BAR_640_S and stats["peak_rss_mb"] <= BAR_640_MB
         out.append(table(["iterations", "stopped by", "seconds", "CPU s", "process peak (MiB)",
@@ -166,7 +167,7 @@ def part_bar_640(quick):
                    f"{stats['solve_own_mb']:.0f} MiB) → {verdict(met)}.")
     elif "killed" in str(stats):
         out.append(f"- Bar: 640×480 in ≤ {BAR_640_S:g} s within 2 GB: {str(stats).splitlines()[0]} "
-                   f"→ {verdict(False)} (time; memory not measured).")
+                   f"→ {verdict(False)}.")
     else:
         out.append(f"- Bar: 640×480 in ≤ {BAR_640_S:g} s within 2 GB: not measured "
                    f"({_cells(stats, 'x')[0]}).")
@@ -243,7 +244,7 @@ def part_options(quick):
     width, height = (160, 120) if quick else (320, 240)
     rf, rb, _ = common.camera_radii_for(6.7)
     defaults, variants = _variants()
-    common_options = {"num_threads": 1}
+    common_options = {}
     if quick:
         common_options["max_iterations"] = 15
     scenes = {}
@@ -264,8 +265,8 @@ def part_options(quick):
     for _, _, scene_key, options in plan:
         scene, images, trimap = scenes[scene_key]
         jobs.append(_job(images, trimap, rf, rb, {**common_options, **options}))
-    log(f"solver: {len(jobs)} option / scene solves, two at a time")
-    outcomes = common.run_jobs(jobs, parallel=2)
+    log(f"solver: {len(jobs)} option / scene solves")
+    outcomes = common.run_jobs(jobs)
     scored = {}
     for (kind_of_table, row_key, scene_key, _), outcome in zip(plan, outcomes):
         scene, _, trimap = scenes[scene_key]
@@ -285,14 +286,12 @@ def part_options(quick):
     share = {kind: float(np.mean(common.unknown_of(scenes[(kind, "texture")][2])))
              for kind in ("hair", "noise")}
     default_text = ", ".join(f"{k} = {v}" for k, v in defaults.items())
-    cap = " and max_iterations = 15 (--quick)" if quick else ""
+    cap = " All with max_iterations = 15 (--quick)." if quick else ""
     return "\n".join([
         "### Options\n",
         f"Hair and noise scenes, {width}×{height}, r = 6.7, own data, true trimap (mixed pixels "
         f"grown by 4 px: {100 * share['hair']:.0f}% / {100 * share['noise']:.0f}% unknown). "
-        f"Each row changes one option from the defaults ({default_text}). These solves run two "
-        f"at a time with num_threads = 1{cap}, so their seconds compare with each other, not "
-        "with the all-core times above.\n",
+        f"Each row changes one option from the defaults ({default_text}).{cap}\n",
         table(["option", "value", "hair band error", "hair SAD", "hair s", "noise band error",
                "noise SAD", "noise s"], rows),
         "",
@@ -323,9 +322,9 @@ def part_thin_lens(quick):
         sensors = common.mild_noise(common.render_thin_lens(scene, camera, seed=seed), seed=seed)
         trimap = common.true_trimap(scene.alpha, 4)
         prepared.append((kind, background, scene, sensors, trimap))
-        jobs.append(_job(sensors, trimap, rf, rb, {"num_threads": 1}))
-    log(f"solver: {len(jobs)} thin-lens solves, two at a time")
-    outcomes = common.run_jobs(jobs, parallel=2)
+        jobs.append(_job(sensors, trimap, rf, rb))
+    log(f"solver: {len(jobs)} thin-lens solves")
+    outcomes = common.run_jobs(jobs)
     rows = []
     for (kind, background, scene, sensors, trimap), outcome in zip(prepared, outcomes):
         region = common.unknown_of(trimap)
@@ -342,9 +341,9 @@ def part_thin_lens(quick):
         f"the background by {camera.pinhole_background_radius():.2f} px), then mild noise "
         f"(`DegradeOptions(shot_noise={common.MILD_NOISE['shot_noise']}, "
         f"read_noise={common.MILD_NOISE['read_noise']})`, pinhole twice as noisy). Both "
-        "methods get the true trimap (mixed pixels grown by 4 px). Ours: default options, two "
-        "solves at a time on one thread each. Closed form: pymatting's `estimate_alpha_cf` on "
-        "the sRGB-encoded pinhole image (`benchmarks/peers.py`), alone.\n",
+        "methods get the true trimap (mixed pixels grown by 4 px). Ours: default options. "
+        "Closed form: pymatting's `estimate_alpha_cf` on the sRGB-encoded pinhole image "
+        "(`benchmarks/peers.py`).\n",
         table(["scene", "unknown", "ours band error", "ours SAD", "ours s", "closed-form band error",
                "closed-form SAD", "closed-form s"], rows),
         ""])
@@ -364,9 +363,9 @@ def run(quick=False):
     parts = []
     for what, part in (("solver time and memory", part_bars),
                        ("time to quality", part_time_to_quality),
-                       ("options comparison", part_options),
                        ("thin-lens comparison", part_thin_lens),
-                       ("640×480 bar", part_bar_640)):
+                       ("640×480 bar", part_bar_640),
+                       ("options comparison", part_options)):
         if common.over_budget():
             parts.append(f"**{what}:** {SKIPPED}.\n")
             continue

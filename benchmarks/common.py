@@ -309,7 +309,8 @@ def run_solve_worker(images, trimap, rf, rb, options=None, *, mode="solve", time
                     process.kill()
                     pid, status, usage = os.wait4(process.pid, 0)
                     process.returncode = -9
-                    raise RuntimeError(f"solve worker ran past {timeout:.0f} s and was killed")
+                    raise RuntimeError(f"solve worker ran past {timeout:.0f} s and was killed "
+                                       f"(process peak {usage.ru_maxrss / 1024.0:.0f} MiB by then)")
                 time.sleep(0.02)
             process.returncode = os.waitstatus_to_exitcode(status)
         finally:

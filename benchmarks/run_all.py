@@ -28,9 +28,11 @@ SECTIONS = {
     "quality": ("bench_quality", "Quality on real ground-truth mattes against single-image peers"),
 }
 OUTPUT = REPO_ROOT / "BENCHMARKS.md"
-#: Time budget per section in minutes (full, quick).  A section that runs out
-#: skips its remaining parts (and says so); unused time passes to the next.
-BUDGET_MIN = {"model": (1.5, 0.4), "solver": (19.0, 2.8), "quality": (7.0, 1.3)}
+#: Time budget of a whole run in minutes (full, quick), shared among the sections
+#: run in proportion to their weights; a section that runs out skips its
+#: remaining parts (and says so), unused time passes to the next.
+TOTAL_MIN = (28.0, 4.6)
+WEIGHTS = {"model": 1.5, "solver": 19.5, "quality": 7.0}
 
 
 def _command(argv):
@@ -103,8 +105,8 @@ def main(argv=None):
     command = _command(argv)
     clock = time.monotonic()
     selected = [name for name in SECTIONS if name in names]
-    shares = {name: 60.0 * BUDGET_MIN[name][1 if args.quick else 0] for name in selected}
-    deadline = clock + sum(shares.values())
+    shares = {name: WEIGHTS[name] for name in selected}
+    deadline = clock + 60.0 * TOTAL_MIN[1 if args.quick else 0]
     for index, name in enumerate(selected):
         left = deadline - time.monotonic()
         part = shares[name] / sum(shares[n] for n in selected[index:])
