@@ -91,7 +91,7 @@ def reference_ms(width, height, radius, repeats):
 
 
 def run(quick=False):
-    rounds = 1 if quick else 3
+    rounds = 1 if quick else 2
     py_repeats = 5 if quick else 21
     ref_repeats = 1 if quick else 3
     cli = find_cli()

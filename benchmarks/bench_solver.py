@@ -18,7 +18,7 @@ BAR_320_S = 5.0
 BAR_640_S = 40.0
 BAR_640_MB = 2048.0
 #: The 640x480 solve is stopped after this long (the bar is 40 s; 4.5x that is "not met").
-BAR_640_TIMEOUT_S = 180.0
+BAR_640_TIMEOUT_S = 150.0
 TTQ_ITERATIONS = (0, 2, 5, 10, 20, 40, 80)
 STRONG = {"alpha_coherence": 0.01, "foreground_coherence": 0.01}
 

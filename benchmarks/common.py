@@ -298,8 +298,8 @@ def run_solve_worker(images, trimap, rf, rb, options=None, *, mode="solve", time
         try:
             process = subprocess.Popen([sys.executable, str(Path(__file__).resolve()), "--worker", str(work)],
                                        stdout=out_log, stderr=err_log, cwd=REPO_ROOT)
-            # a solve may run past the section's deadline by 2 minutes, not more
-            timeout = max(60.0, min(float(timeout), time_left() + 120.0))
+            # a solve may run past the section's deadline by a minute, not more
+            timeout = max(60.0, min(float(timeout), time_left() + 60.0))
             deadline = time.monotonic() + timeout
             while True:
                 pid, status, usage = os.wait4(process.pid, os.WNOHANG)
