@@ -9,6 +9,8 @@ budget (run_all.py); parts that do not fit are marked as skipped.
 """
 from __future__ import annotations
 
+import re
+
 import numpy as np
 
 import common
@@ -18,7 +20,7 @@ BAR_320_S = 5.0
 BAR_640_S = 40.0
 BAR_640_MB = 2048.0
 #: The 640x480 solve is stopped after this long (the bar is 40 s; 4.5x that is "not met").
-BAR_640_TIMEOUT_S = 150.0
+BAR_640_TIMEOUT_S = 120.0
 TTQ_ITERATIONS = (0, 2, 5, 10, 20, 40, 80)
 STRONG = {"alpha_coherence": 0.01, "foreground_coherence": 0.01}
 
@@ -61,8 +63,13 @@ def _measure(images, trimap, rf, rb, alpha_gt, options=None, timeout=900):
 def _cells(stats, *keys):
     """Table cells of a stats dict, or a failure note and dashes."""
     if isinstance(stats, Exception):
-        note = SKIPPED if isinstance(stats, common.OverBudget) else \
-            "failed: " + (str(stats).splitlines() or [type(stats).__name__])[0][:60]
+        stopped = re.search(r"ran past (\d+) s and was killed", str(stats))
+        if isinstance(stats, common.OverBudget):
+            note = SKIPPED
+        elif stopped:
+            note = f"stopped after {stopped.group(1)} s (time budget)"
+        else:
+            note = "failed: " + (str(stats).splitlines() or [type(stats).__name__])[0][:60]
         return [note] + [None] * (len(keys) - 1)
     return [stats[key] for key in keys]
 
@@ -85,24 +92,20 @@ def _default_options():
 def part_bars(quick):
     cases = ([(160, 120, 3.0), (160, 120, 6.7), (160, 120, 13.0)] if quick else
              [(320, 240, 3.0), (320, 240, 6.7), (320, 240, 13.0)])
-    threads_case = (160, 120, 6.7) if quick else (320, 240, 6.7)
-    rows, results, inputs = [], {}, {}
+    rows, results = [], {}
     for width, height, r in cases:
         log(f"solver: hair {width}x{height} r={r}")
         rf, rb, _ = common.camera_radii_for(r)
         scene = _scene("hair", height, width)
         images = _own_data(scene, rf, rb)
         trimap, grow, share = common.trimap_for_share(scene.alpha, 0.40)
-        inputs[(width, height, r)] = (images, trimap, rf, rb, scene.alpha)
+        _BAR_RESULTS[(width, height, r)] = (images, trimap, rf, rb, scene.alpha, None)
         stats = _measure(images, trimap, rf, rb, scene.alpha)
         results[(width, height, r)] = stats
+        _BAR_RESULTS[(width, height, r)] = _BAR_RESULTS[(width, height, r)][:5] + (stats,)
         rows.append([f"{width}×{height}", f"{rf:.2f} / {rb:.2f}", f"{100 * share:.0f}%", grow]
                     + _cells(stats, "iterations", "termination", "wall_s", "cpu_s", "peak_rss_mb",
                              "solve_peak_mb", "solve_own_mb", "band", "sad"))
-    # the same case once more on one thread: how much do the two cores buy?
-    log(f"solver: hair {threads_case} on one thread")
-    images, trimap, rf, rb, alpha_gt = inputs[threads_case]
-    one_thread = _measure(images, trimap, rf, rb, alpha_gt, {"num_threads": 1})
     ok = [s for s in results.values() if not isinstance(s, Exception)]
     before = float(np.median([s["rss_before_mb"] for s in ok])) if ok else float("nan")
     out = ["### Time and memory on the hair scene\n",
@@ -130,14 +133,32 @@ def part_bars(quick):
     else:
         out.append("- Bar: 320×240, r = 6.7 in ≤ 5 s: not measured" +
                    (" in --quick (160×120 only)." if quick else f" ({_cells(bar, 'x')[0]})."))
-    base = results.get(threads_case)
-    if isinstance(base, dict) and isinstance(one_thread, dict):
-        out.append(f"- {threads_case[0]}×{threads_case[1]}, r = 6.7 on one thread: "
-                   f"{one_thread['wall_s']:.1f} s against {base['wall_s']:.1f} s on all cores "
-                   f"(speed-up {one_thread['wall_s'] / base['wall_s']:.2f}×; CPU "
-                   f"{one_thread['cpu_s']:.1f} s against {base['cpu_s']:.1f} s).")
     if not quick:
         out.append("- Bar: 640×480 in ≤ 40 s within 2 GB: see 640×480 below.")
+    out.append("")
+    return "\n".join(out)
+
+
+_BAR_RESULTS = {}   # (W, H, r) -> (images, trimap, rf, rb, alpha_gt, stats) of part_bars
+
+
+def part_threads(quick):
+    """The bar case once more on one thread: how much do the two cores buy?"""
+    case = (160, 120, 6.7) if quick else (320, 240, 6.7)
+    if case not in _BAR_RESULTS:
+        return ""
+    images, trimap, rf, rb, alpha_gt, base = _BAR_RESULTS[case]
+    log(f"solver: hair {case} on one thread")
+    one = _measure(images, trimap, rf, rb, alpha_gt, {"num_threads": 1})
+    out = ["### One thread against all cores\n"]
+    if isinstance(base, dict) and isinstance(one, dict):
+        out.append(f"- {case[0]}×{case[1]}, r = 6.7 (the first table's case) on one thread: "
+                   f"{one['wall_s']:.1f} s against {base['wall_s']:.1f} s on all cores "
+                   f"(all-core speed-up {one['wall_s'] / base['wall_s']:.2f}×; CPU {one['cpu_s']:.1f} s "
+                   f"against {base['cpu_s']:.1f} s; run last, minutes later, so the load may "
+                   "differ).")
+    else:
+        out.append(f"- not measured ({_cells(one, 'x')[0]}).")
     out.append("")
     return "\n".join(out)
 
@@ -365,7 +386,8 @@ def run(quick=False):
                        ("time to quality", part_time_to_quality),
                        ("thin-lens comparison", part_thin_lens),
                        ("640×480 bar", part_bar_640),
-                       ("options comparison", part_options)):
+                       ("options comparison", part_options),
+                       ("one-thread comparison", part_threads)):
         if common.over_budget():
             parts.append(f"**{what}:** {SKIPPED}.\n")
             continue
