@@ -18,9 +18,9 @@ def find_cli():
     candidates = [Path(sys.executable).parent / "defocusmatte-cli", shutil.which("defocusmatte-cli")]
     root = Path(__file__).resolve().parents[1]
     candidates += sorted(glob.glob(str(root / "build" / "*" / "defocusmatte-cli")))
-    for c in candidates:
-        if c and Path(c).is_file() and os.access(c, os.X_OK):
-            return str(c)
+    found = [Path(c) for c in candidates if c and Path(c).is_file() and os.access(c, os.X_OK)]
+    if found:  # the newest build: an installed copy and several build folders may coexist
+        return str(max(found, key=lambda c: c.stat().st_mtime))
     if os.environ.get("CI"):
         pytest.fail("defocusmatte-cli is not installed")
     pytest.skip("defocusmatte-cli not built")

@@ -111,3 +111,60 @@ def test_matting_laplacian_prior_helps_over_a_smooth_background():
     assert error(prior) < 0.5 * error(plain)
     with pytest.raises(ValueError, match="matrix-free"):
         solver.solve(*images, trimap, 6.7, 6.7, dict(matting_laplacian=0.01, path="ceres"))
+
+
+# --- the matrix-free objective's products ------------------------------------
+
+ROWS = dict(alpha_coherence=0.05, foreground_coherence=0.05, background_coherence=0.05,
+            background_frequency=0.05)
+
+
+def small_problem(r=2.5, seed=4):
+    scene = synth.make_scene("hair", 24, 32, seed=seed)
+    images = simulate_sensors(scene.alpha, scene.foreground, scene.background, r, r)
+    trimap, _ = true_trimap(scene.alpha, grow=2)
+    return scene, images, trimap
+
+
+def test_matrix_free_gradient_matches_the_ceres_problem(rng):
+    """Both paths build the same rows; the Ceres gradient is checked against the reference."""
+    from defocusmatte import _core
+
+    scene, images, trimap = small_problem()
+    point = (rng.random(trimap.shape).astype(np.float32), rng.random(images[0].shape).astype(np.float32),
+             rng.random(images[0].shape).astype(np.float32))
+    options = solver.make_options(dict(ROWS, discrimination=0.05))
+    cost, gradient, _ = _core.matrix_free_check(*images, trimap, 2.5, 2.5, options, *point, direction=point)
+    ceres_cost, *ceres_gradient, _ = _core.ceres_check(*images, trimap, 2.5, 2.5, options, *point)
+    # Ceres leaves out the data rows that touch no free entry (constants), so its cost is lower
+    assert ceres_cost <= cost
+    for ours, theirs in zip(gradient, ceres_gradient):
+        nonzero = theirs != 0
+        np.testing.assert_allclose(ours[nonzero], theirs[nonzero], rtol=1e-3,
+                                   atol=1e-5 * np.abs(theirs).max())
+
+
+@pytest.mark.parametrize("laplacian", [0.0, 0.3])
+def test_normal_times_is_the_gauss_newton_product(rng, laplacian):
+    """At the truth of noise-free own data the data residuals vanish, and every
+    regularisation row used here is linear, so J^T J d is the derivative of the
+    gradient along d: compare with central differences.  (F coherence is left
+    out: its weights switch with |grad alpha| between the two points.)"""
+    from defocusmatte import _core
+
+    scene, images, trimap = small_problem()
+    options = solver.make_options(dict(ROWS, foreground_coherence=0.0, matting_laplacian=laplacian))
+    truth = (scene.alpha, scene.foreground, scene.background)
+    direction = tuple(rng.standard_normal(a.shape).astype(np.float32) for a in truth)
+    _, _, normal_times = _core.matrix_free_check(*images, trimap, 2.5, 2.5, options, *truth, direction=direction)
+    eps = 1e-2
+
+    def gradient_at(sign):
+        moved = tuple((a + sign * eps * d).astype(np.float32) for a, d in zip(truth, direction))
+        return _core.matrix_free_check(*images, trimap, 2.5, 2.5, options, *moved, direction=direction)[1]
+
+    plus, minus = gradient_at(+1), gradient_at(-1)
+    for ours, p, m in zip(normal_times, plus, minus):
+        finite = (p - m) / (2 * eps)
+        assert np.abs(ours).max() > 0
+        np.testing.assert_allclose(ours, finite, rtol=0, atol=2e-3 * np.abs(finite).max())

@@ -5,6 +5,7 @@
 
 #include "bindings/arrays.h"
 #include "solver/ceres_path.h"
+#include "solver/levenberg_marquardt.h"
 #include "solver/initial.h"
 #include "solver/options.h"
 #include "solver/problem.h"
@@ -71,15 +72,27 @@ py::dict Solve(const py::handle& pinhole, const py::handle& foreground, const py
   return out;
 }
 
-// The Ceres problem at a given point (alpha, F, B), for testing its Jacobian
-// blocks: (cost, g_alpha, g_fg, g_bg, worst GradientChecker relative error).
-py::tuple CeresCheck(const py::handle& pinhole, const py::handle& foreground, const py::handle& background,
-                     const py::handle& trimap, double rf, double rb, const SolveOptions& options,
-                     const py::handle& alpha, const py::handle& fg, const py::handle& bg, int max_blocks) {
-  FloatArray p = CheckedArray(pinhole, "pinhole", 3, {});
-  const py::ssize_t H = p.shape(0), W = p.shape(1), C = p.shape(2);
-  FloatArray f = CheckedArray(foreground, "foreground", 3, {H, W, C});
-  FloatArray b = CheckedArray(background, "background", 3, {H, W, C});
+// The problem of a check binding: the three images, the trimap and a point
+// (alpha, F, B) whose free entries the unknowns take (known ones keep what the
+// trimap fixes).  Owns the arrays the input points into.
+struct CheckProblem {
+  FloatArray p, f, b;
+  TrimapArray t;
+  MattingInput input;
+  Unknowns u;
+  py::ssize_t H = 0, W = 0, C = 0;
+};
+
+CheckProblem MakeCheckProblem(const py::handle& pinhole, const py::handle& foreground,
+                              const py::handle& background, const py::handle& trimap, double rf,
+                              double rb, const SolveOptions& options, const py::handle& alpha,
+                              const py::handle& fg, const py::handle& bg) {
+  CheckProblem out;
+  out.p = CheckedArray(pinhole, "pinhole", 3, {});
+  const py::ssize_t H = out.p.shape(0), W = out.p.shape(1), C = out.p.shape(2);
+  out.H = H, out.W = W, out.C = C;
+  out.f = CheckedArray(foreground, "foreground", 3, {H, W, C});
+  out.b = CheckedArray(background, "background", 3, {H, W, C});
   FloatArray a0 = CheckedArray(alpha, "alpha", 2, {H, W});
   FloatArray f0 = CheckedArray(fg, "F", 3, {H, W, C});
   FloatArray b0 = CheckedArray(bg, "B", 3, {H, W, C});
@@ -87,33 +100,75 @@ py::tuple CeresCheck(const py::handle& pinhole, const py::handle& foreground, co
   if (!t_any.dtype().is(py::dtype::of<uint8_t>()) || t_any.ndim() != 2 || t_any.shape(0) != H ||
       t_any.shape(1) != W)
     throw py::value_error("trimap must be uint8 H x W");
-  TrimapArray t = TrimapArray::ensure(t_any);
+  out.t = TrimapArray::ensure(t_any);
   options.Check();
-  MattingInput input = ThreeSensorInput(p.data(), f.data(), b.data(), t.data(), static_cast<int>(H),
-                                        static_cast<int>(W), static_cast<int>(C), rf, rb, options);
-  input.Check();
-  Unknowns u = InitialUnknowns(input, options);
-  const size_t n = u.layout.pixels();
-  // the free entries take the given point; known ones keep what the trimap fixes
+  out.input = ThreeSensorInput(out.p.data(), out.f.data(), out.b.data(), out.t.data(), static_cast<int>(H),
+                               static_cast<int>(W), static_cast<int>(C), rf, rb, options);
+  out.input.Check();
+  out.u = InitialUnknowns(out.input, options);
+  const size_t n = out.u.layout.pixels();
   const float* given[3] = {a0.data(), f0.data(), b0.data()};
   const size_t offsets[3] = {0, n, n * (1 + C)}, sizes[3] = {n, n * C, n * C};
   for (int plane = 0; plane < 3; ++plane)
     for (size_t k = 0; k < sizes[plane]; ++k)
-      if (u.free[offsets[plane] + k]) u.values[offsets[plane] + k] = given[plane][k];
+      if (out.u.free[offsets[plane] + k]) out.u.values[offsets[plane] + k] = given[plane][k];
+  return out;
+}
+
+// A vector in the layout of the unknowns as (alpha H x W, F H x W x C, B H x W x C).
+template <typename T>
+py::tuple SplitPlanes(const std::vector<T>& v, py::ssize_t H, py::ssize_t W, py::ssize_t C) {
+  const size_t n = static_cast<size_t>(H * W);
+  FloatArray ga = NewArray({H, W}), gf = NewArray({H, W, C}), gb = NewArray({H, W, C});
+  for (size_t i = 0; i < n; ++i) ga.mutable_data()[i] = static_cast<float>(v[i]);
+  for (size_t i = 0; i < n * C; ++i) {
+    gf.mutable_data()[i] = static_cast<float>(v[n + i]);
+    gb.mutable_data()[i] = static_cast<float>(v[n * (1 + C) + i]);
+  }
+  return py::make_tuple(ga, gf, gb);
+}
+
+// The Ceres problem at a given point (alpha, F, B), for testing its Jacobian
+// blocks: (cost, g_alpha, g_fg, g_bg, worst GradientChecker relative error).
+py::tuple CeresCheck(const py::handle& pinhole, const py::handle& foreground, const py::handle& background,
+                     const py::handle& trimap, double rf, double rb, const SolveOptions& options,
+                     const py::handle& alpha, const py::handle& fg, const py::handle& bg, int max_blocks) {
+  CheckProblem problem = MakeCheckProblem(pinhole, foreground, background, trimap, rf, rb, options,
+                                          alpha, fg, bg);
   std::vector<double> g;
   double cost, worst;
   {
     py::gil_scoped_release release;
-    cost = CeresCostAndGradient(input, options, u, &g);
-    worst = CheckCeresJacobians(input, options, u, max_blocks);
+    cost = CeresCostAndGradient(problem.input, options, problem.u, &g);
+    worst = CheckCeresJacobians(problem.input, options, problem.u, max_blocks);
   }
-  FloatArray ga = NewArray({H, W}), gf = NewArray({H, W, C}), gb = NewArray({H, W, C});
-  for (size_t i = 0; i < n; ++i) ga.mutable_data()[i] = static_cast<float>(g[i]);
-  for (size_t i = 0; i < n * C; ++i) {
-    gf.mutable_data()[i] = static_cast<float>(g[n + i]);
-    gb.mutable_data()[i] = static_cast<float>(g[n * (1 + C) + i]);
+  py::tuple planes = SplitPlanes(g, problem.H, problem.W, problem.C);
+  return py::make_tuple(cost, planes[0], planes[1], planes[2], worst);
+}
+
+// The matrix-free objective at a given point: (cost, (g_alpha, g_fg, g_bg),
+// (J^T J d)_alpha, _fg, _bg) for a direction d = (d_alpha, d_fg, d_bg).
+py::tuple MatrixFreeCheck(const py::handle& pinhole, const py::handle& foreground, const py::handle& background,
+                          const py::handle& trimap, double rf, double rb, const SolveOptions& options,
+                          const py::handle& alpha, const py::handle& fg, const py::handle& bg,
+                          const py::sequence& direction) {
+  CheckProblem problem = MakeCheckProblem(pinhole, foreground, background, trimap, rf, rb, options,
+                                          alpha, fg, bg);
+  if (py::len(direction) != 3) throw py::value_error("direction must be (alpha, foreground, background)");
+  const py::ssize_t H = problem.H, W = problem.W, C = problem.C;
+  FloatArray da = CheckedArray(direction[0], "direction alpha", 2, {H, W});
+  FloatArray df = CheckedArray(direction[1], "direction foreground", 3, {H, W, C});
+  FloatArray db = CheckedArray(direction[2], "direction background", 3, {H, W, C});
+  std::vector<float> d;
+  d.insert(d.end(), da.data(), da.data() + H * W);
+  d.insert(d.end(), df.data(), df.data() + H * W * C);
+  d.insert(d.end(), db.data(), db.data() + H * W * C);
+  ObjectiveProbe probe;
+  {
+    py::gil_scoped_release release;
+    probe = ProbeObjective(problem.input, options, problem.u, d);
   }
-  return py::make_tuple(cost, ga, gf, gb, worst);
+  return py::make_tuple(probe.cost, SplitPlanes(probe.gradient, H, W, C), SplitPlanes(probe.normal_times, H, W, C));
 }
 
 }  // namespace
@@ -155,6 +210,7 @@ void RegisterSolver(py::module_& m) {
       .def_readwrite("max_cg_iterations", &SolveOptions::max_cg_iterations)
       .def_readwrite("cg_tolerance", &SolveOptions::cg_tolerance)
       .def_readwrite("adaptive_cg", &SolveOptions::adaptive_cg)
+      .def_readwrite("log_iterations", &SolveOptions::log_iterations)
       .def_readwrite("function_tolerance", &SolveOptions::function_tolerance)
       .def_readwrite("step_tolerance", &SolveOptions::step_tolerance)
       .def_readwrite("initial_damping", &SolveOptions::initial_damping)
@@ -166,6 +222,9 @@ void RegisterSolver(py::module_& m) {
   m.def("ceres_check", &CeresCheck, py::arg("pinhole"), py::arg("foreground"), py::arg("background"),
         py::arg("trimap"), py::arg("rf"), py::arg("rb"), py::arg("options"), py::arg("alpha"),
         py::arg("fg"), py::arg("bg"), py::arg("max_blocks") = 50);
+  m.def("matrix_free_check", &MatrixFreeCheck, py::arg("pinhole"), py::arg("foreground"),
+        py::arg("background"), py::arg("trimap"), py::arg("rf"), py::arg("rb"), py::arg("options"),
+        py::arg("alpha"), py::arg("fg"), py::arg("bg"), py::arg("direction"));
   m.def("solve", &Solve, py::arg("pinhole"), py::arg("foreground"), py::arg("background"),
         py::arg("trimap"), py::arg("rf"), py::arg("rb"), py::arg("options"),
         py::arg("initial") = py::none());

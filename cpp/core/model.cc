@@ -14,7 +14,7 @@ double KernelKey(double r) { return r < 0.5 ? 0.0 : r; }
 
 // Element-wise loops are memory-bound and short: below a few million values a
 // parallel region costs more than it saves (and far more on a loaded machine).
-bool ParallelWorth(size_t pixels, size_t channels) { return pixels * (channels + 1) >= (size_t{1} << 22); }
+bool ParallelWorth(size_t pixels, size_t channels) { return pixels * (channels + 1) >= (size_t{1} << 16); }
 
 }  // namespace
 

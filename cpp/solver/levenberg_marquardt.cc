@@ -5,7 +5,10 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <chrono>
+#include <cstdio>
 
+#include "core/check.h"
 #include "core/convolve.h"
 #include "core/model.h"
 #include "core/parallel.h"
@@ -206,57 +209,93 @@ class LevelObjective {
   std::vector<float> reg_rows_, reg_jp_;
 };
 
-// Inverts each pixel's block restricted to the active variables (identity elsewhere).
-void InvertBlocks(const UnknownLayout& L, const std::vector<uint8_t>& active, double mu,
-                  const std::vector<float>& diag, std::vector<float>* blocks, int threads) {
-  const int K = L.block_size();
-  const long long n = static_cast<long long>(L.pixels());
+// The block-Jacobi preconditioner: for each pixel with an active variable, the
+// inverse of its block restricted to the active variables, stored as the upper
+// triangle (K (K + 1) / 2 floats); inactive rows and columns are zero.
+class BlockPreconditioner {
+ public:
+  void Build(const UnknownLayout& L, const std::vector<uint8_t>& active, double mu,
+             const std::vector<float>& diag, const std::vector<float>& blocks, int threads) {
+    layout_ = L;
+    threads_ = threads;
+    const int K = L.block_size(), T = K * (K + 1) / 2;
+    pixels_.clear();
+    for (size_t i = 0; i < L.pixels(); ++i) {
+      bool any = false;
+      for (int k = 0; k < K && !any; ++k) any = active[L.block_var(i, k)];
+      if (any) pixels_.push_back(static_cast<unsigned>(i));
+    }
+    inverse_.resize(pixels_.size() * T);
+    const long long m = static_cast<long long>(pixels_.size());
 #pragma omp parallel for num_threads(threads) schedule(static)
-  for (long long i = 0; i < n; ++i) {
-    float* blk = blocks->data() + i * K * K;
-    Eigen::MatrixXd m(K, K);
-    bool any = false;
-    for (int r = 0; r < K; ++r) {
-      const bool ar = active[L.block_var(i, r)];
-      any = any || ar;
-      for (int c = 0; c < K; ++c) {
-        const bool ac = active[L.block_var(i, c)];
-        m(r, c) = (ar && ac) ? blk[r * K + c] : (r == c ? 1.0 : 0.0);
+    for (long long j = 0; j < m; ++j) {
+      const size_t i = pixels_[j];
+      const float* blk = blocks.data() + i * K * K;
+      Eigen::MatrixXd a(K, K);
+      for (int r = 0; r < K; ++r) {
+        const bool ar = active[L.block_var(i, r)];
+        for (int c = 0; c < K; ++c) {
+          const bool ac = active[L.block_var(i, c)];
+          a(r, c) = (ar && ac) ? blk[r * K + c] : (r == c ? 1.0 : 0.0);
+        }
+        if (ar) a(r, r) += mu * diag[L.block_var(i, r)] + 1e-9;
       }
+      const Eigen::MatrixXd inv = Eigen::LDLT<Eigen::MatrixXd>(a).solve(Eigen::MatrixXd::Identity(K, K));
+      float* out = inverse_.data() + j * T;
+      for (int r = 0, t = 0; r < K; ++r)
+        for (int c = r; c < K; ++c, ++t) {
+          const bool keep = active[L.block_var(i, r)] && active[L.block_var(i, c)];
+          out[t] = keep && std::isfinite(inv(r, c)) ? static_cast<float>(inv(r, c)) : 0.0f;
+        }
     }
-    if (!any) {
-      for (int k = 0; k < K * K; ++k) blk[k] = 0.0f;
-      continue;
-    }
-    for (int k = 0; k < K; ++k)
-      if (active[L.block_var(i, k)]) m(k, k) += mu * diag[L.block_var(i, k)] + 1e-9;
-    Eigen::LDLT<Eigen::MatrixXd> ldlt(m);
-    Eigen::MatrixXd inv = ldlt.solve(Eigen::MatrixXd::Identity(K, K));
-    for (int r = 0; r < K; ++r)
-      for (int c = 0; c < K; ++c) {
-        const bool keep = active[L.block_var(i, r)] && active[L.block_var(i, c)];
-        blk[r * K + c] = keep && std::isfinite(inv(r, c)) ? static_cast<float>(inv(r, c)) : 0.0f;
-      }
   }
-}
 
-void ApplyBlocks(const UnknownLayout& L, const std::vector<float>& inv, const std::vector<float>& r,
-                 std::vector<float>* z, int threads) {
-  const int K = L.block_size();
-  const long long n = static_cast<long long>(L.pixels());
-  z->assign(r.size(), 0.0f);
-  (void)threads;
-  for (long long i = 0; i < n; ++i) {
-    const float* blk = inv.data() + i * K * K;
-    float rv[64];
-    for (int k = 0; k < K; ++k) rv[k] = r[L.block_var(i, k)];
-    for (int a = 0; a < K; ++a) {
-      float sum = 0.0f;
-      for (int b = 0; b < K; ++b) sum += blk[a * K + b] * rv[b];
-      (*z)[L.block_var(i, a)] = sum;
+  // z = M r on the preconditioned pixels (z is left as is elsewhere, where
+  // it must already be zero); returns r . z.
+  double Apply(const std::vector<float>& r, std::vector<float>* z) const {
+    const int K = layout_.block_size(), T = K * (K + 1) / 2, C = layout_.channels;
+    const size_t n = layout_.pixels();
+    const long long m = static_cast<long long>(pixels_.size());
+    const float* rp = r.data();
+    float* zp = z->data();
+    double rz = 0.0;
+#pragma omp parallel for num_threads(threads_) schedule(static) reduction(+ : rz)
+    for (long long j = 0; j < m; ++j) {
+      const size_t i = pixels_[j];
+      const size_t index[3] = {i, n + i * C, n * (1 + C) + i * C};
+      float rv[33], zv[33];
+      rv[0] = rp[index[0]];
+      for (int c = 0; c < C; ++c) {
+        rv[1 + c] = rp[index[1] + c];
+        rv[1 + C + c] = rp[index[2] + c];
+      }
+      for (int k = 0; k < K; ++k) zv[k] = 0.0f;
+      const float* blk = inverse_.data() + j * T;
+      for (int a = 0, t = 0; a < K; ++a) {
+        zv[a] += blk[t++] * rv[a];
+        for (int b = a + 1; b < K; ++b, ++t) {
+          zv[a] += blk[t] * rv[b];
+          zv[b] += blk[t] * rv[a];
+        }
+      }
+      float dot = 0.0f;
+      for (int k = 0; k < K; ++k) dot += zv[k] * rv[k];
+      rz += dot;
+      zp[index[0]] = zv[0];
+      for (int c = 0; c < C; ++c) {
+        zp[index[1] + c] = zv[1 + c];
+        zp[index[2] + c] = zv[1 + C + c];
+      }
     }
+    return rz;
   }
-}
+
+ private:
+  UnknownLayout layout_;
+  int threads_ = 1;
+  std::vector<unsigned> pixels_;
+  std::vector<float> inverse_;
+};
 
 }  // namespace
 
@@ -268,8 +307,26 @@ TermCosts EvaluateTerms(const MattingInput& input, const SolveOptions& options, 
   return terms;
 }
 
+ObjectiveProbe ProbeObjective(const MattingInput& input, const SolveOptions& options, const Unknowns& u,
+                              const std::vector<float>& direction) {
+  DM_CHECK(direction.size() == u.layout.size(), "the direction must have one entry per unknown");
+  LevelObjective objective(input, options, u);
+  objective.RebuildRegularization(u);
+  ObjectiveProbe probe;
+  probe.cost = objective.Evaluate(u.values, nullptr);
+  objective.Gradient(u.values, &probe.gradient);
+  std::vector<float> d(direction);
+  for (size_t k = 0; k < d.size(); ++k) d[k] = u.free[k] ? d[k] : 0.0f;
+  objective.NormalTimes(u.values, d, &probe.normal_times);
+  for (size_t k = 0; k < d.size(); ++k)
+    if (!u.free[k]) probe.gradient[k] = probe.normal_times[k] = 0.0f;
+  return probe;
+}
+
 void MinimizeLevel(const MattingInput& input, const SolveOptions& options, Unknowns* u,
                    SolveSummary* summary) {
+  using Clock = std::chrono::steady_clock;
+  const auto level_start = Clock::now();
   LevelObjective objective(input, options, *u);
   const int threads = objective.threads();
   const UnknownLayout& L = u->layout;
@@ -279,6 +336,7 @@ void MinimizeLevel(const MattingInput& input, const SolveOptions& options, Unkno
   summary->cost_history.push_back(cost);
   double mu = options.initial_damping, nu = 2.0;
   std::vector<float> g, blocks, x, r, z, p, q, trial(size), diag(size);
+  BlockPreconditioner preconditioner;
   std::vector<uint8_t> active(size);
   summary->termination = "max_iterations";
   int accepted_since_rebuild = 0, small_steps = 0;
@@ -319,15 +377,17 @@ void MinimizeLevel(const MattingInput& input, const SolveOptions& options, Unkno
           diag[L.block_var(i, k)] = std::max(blocks[(i * K + k) * K + k], floor);
         }
     }
-    InvertBlocks(L, active, mu, diag, &blocks, threads);
+    preconditioner.Build(L, active, mu, diag, blocks, threads);
 
     // PCG on (J^T J + mu D) x = -g over the active variables.
+    const long long count = static_cast<long long>(size);
+    const float mu_f = static_cast<float>(mu);
     x.assign(size, 0.0f);
     r.resize(size);
     for (size_t k = 0; k < size; ++k) r[k] = -g[k];
-    ApplyBlocks(L, blocks, r, &z, threads);
+    z.assign(size, 0.0f);
+    double rz = preconditioner.Apply(r, &z);
     p = z;
-    double rz = Dot(r, z, threads);
     const double r0 = std::sqrt(Dot(r, r, threads));
     // Inexact Newton (Eisenstat-Walker style): loose inner solves while the
     // gradient is large, down to cg_tolerance as it vanishes.
@@ -338,20 +398,27 @@ void MinimizeLevel(const MattingInput& input, const SolveOptions& options, Unkno
     for (int k = 0; k < options.max_cg_iterations; ++k) {
       ++summary->cg_iterations;
       objective.NormalTimes(u->values, p, &q);
-      for (size_t j = 0; j < size; ++j) q[j] = active[j] ? q[j] + static_cast<float>(mu) * diag[j] * p[j] : 0.0f;
-      const double pq = Dot(p, q, threads);
-      if (!(pq > 0)) break;
-      const double step = rz / pq;
-      for (size_t j = 0; j < size; ++j) {
-        x[j] += static_cast<float>(step) * p[j];
-        r[j] -= static_cast<float>(step) * q[j];
+      double pq = 0.0;
+#pragma omp parallel for num_threads(threads) schedule(static) reduction(+ : pq)
+      for (long long j = 0; j < count; ++j) {
+        q[j] = active[j] ? q[j] + mu_f * diag[j] * p[j] : 0.0f;
+        pq += double(p[j]) * q[j];
       }
-      if (std::sqrt(Dot(r, r, threads)) < forcing * r0) break;
-      ApplyBlocks(L, blocks, r, &z, threads);
-      const double rz_next = Dot(r, z, threads);
-      const double beta = rz_next / rz;
+      if (!(pq > 0)) break;
+      const float step = static_cast<float>(rz / pq);
+      double rr = 0.0;
+#pragma omp parallel for num_threads(threads) schedule(static) reduction(+ : rr)
+      for (long long j = 0; j < count; ++j) {
+        x[j] += step * p[j];
+        r[j] -= step * q[j];
+        rr += double(r[j]) * r[j];
+      }
+      if (std::sqrt(rr) < forcing * r0) break;
+      const double rz_next = preconditioner.Apply(r, &z);
+      const float beta = static_cast<float>(rz_next / rz);
       rz = rz_next;
-      for (size_t j = 0; j < size; ++j) p[j] = z[j] + static_cast<float>(beta) * p[j];
+#pragma omp parallel for num_threads(threads) schedule(static)
+      for (long long j = 0; j < count; ++j) p[j] = z[j] + beta * p[j];
     }
 
     // Projected trial point and the model's predicted decrease.
@@ -368,6 +435,15 @@ void MinimizeLevel(const MattingInput& input, const SolveOptions& options, Unkno
     }
     const double trial_cost = objective.Evaluate(trial, nullptr);
     const double actual = cost - trial_cost;
+    if (options.log_iterations) {
+      double alpha_step = 0.0;
+      for (size_t i = 0; i < L.pixels(); ++i) alpha_step = std::max(alpha_step, double(std::abs(x[i])));
+      std::fprintf(stderr,
+                   "[%dx%d] step %d  %.2f s  cost %.5e -> %.5e (predicted decrease %.3e)  mu %.2e  cg %d  "
+                   "max |d alpha| %.4f  max |d u| %.4f\n",
+                   L.width, L.height, iteration, std::chrono::duration<double>(Clock::now() - level_start).count(),
+                   cost, trial_cost, predicted, mu, summary->cg_iterations, alpha_step, largest_change);
+    }
     if (actual > 0 && std::isfinite(trial_cost)) {
       const double rho = predicted > 0 ? actual / predicted : 1.0;
       u->values.swap(trial);

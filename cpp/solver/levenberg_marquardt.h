@@ -1,6 +1,8 @@
 // Matrix-free projected Levenberg-Marquardt on the data and regularisation rows.
 #pragma once
 
+#include <vector>
+
 #include "solver/problem.h"
 #include "solver/unknowns.h"
 
@@ -14,6 +16,16 @@ namespace dm {
 // term costs, termination).
 void MinimizeLevel(const MattingInput& input, const SolveOptions& options, Unknowns* u,
                    SolveSummary* summary);
+
+// The matrix-free objective at `u`, for tests: total cost, gradient J^T r and
+// J^T J d for a direction d (all rows: data, regularisation, Laplacian), each
+// in the layout of u; entries that are not free are zero.
+struct ObjectiveProbe {
+  double cost = 0.0;
+  std::vector<float> gradient, normal_times;
+};
+ObjectiveProbe ProbeObjective(const MattingInput& input, const SolveOptions& options, const Unknowns& u,
+                              const std::vector<float>& direction);
 
 // Cost of every term at `u` (data rows per sensor + regularisation terms).
 TermCosts EvaluateTerms(const MattingInput& input, const SolveOptions& options, const Unknowns& u);

@@ -52,6 +52,7 @@ struct SolveOptions {
   int max_cg_iterations = 100;         // inner preconditioned CG iterations
   double cg_tolerance = 1e-3;          // relative residual at which CG stops
   bool adaptive_cg = false;            // loosen it while far from the minimum (inexact Newton)
+  bool log_iterations = false;         // one line per LM step on stderr (cost, damping, CG, step)
   double function_tolerance = 1e-3;    // stop when 3 accepted steps in a row lower the cost by less (0.1%)
   double step_tolerance = 1e-6;        // stop when the largest change of a variable is below
   double initial_damping = 1e-3;       // LM damping, relative to the block diagonal

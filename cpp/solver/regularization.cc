@@ -34,17 +34,22 @@ void Regularization::Build(const Unknowns& u, const float* pinhole, const float*
   pairs_.clear();
   singles_.clear();
   const UnknownLayout& L = u.layout;
+  layout_ = L;
+  right_w2_.assign(L.size(), 0.0f);
+  down_w2_.assign(L.size(), 0.0f);
   const int H = L.height, W = L.width, C = L.channels;
   const float* alpha = u.alpha();
+  int dir = 0;  // 0: b is a's right neighbour, 1: its lower one
   auto add_pair = [&](size_t a, size_t b, double weight, float target, Term term) {
     if (weight <= 0 || (!u.free[a] && !u.free[b])) return;
+    (dir == 0 ? right_w2_ : down_w2_)[a] += static_cast<float>(weight * weight);
     pairs_.push_back(PairRow{static_cast<unsigned>(a), static_cast<unsigned>(b),
                              static_cast<float>(weight), target, static_cast<unsigned char>(term)});
   };
   for (int y = 0; y < H; ++y) {
     for (int x = 0; x < W; ++x) {
       const size_t i = static_cast<size_t>(y) * W + x;
-      for (int dir = 0; dir < 2; ++dir) {
+      for (dir = 0; dir < 2; ++dir) {
         const int nx = x + (dir == 0), ny = y + (dir == 1);
         if (nx >= W || ny >= H) continue;
         const size_t j = static_cast<size_t>(ny) * W + nx;
@@ -119,15 +124,46 @@ void Regularization::AddJacobianTransposeTimes(const std::vector<float>& v,
   }
 }
 
+namespace {
+
+// Calls visit(begin, end, x_stride, y_stride) for each image row of each plane
+// of the layout: entries [begin, end) of one row, neighbours x_stride / y_stride apart.
+template <typename Visit>
+void ForEachPlaneRow(const UnknownLayout& L, int threads, Visit visit) {
+  const long long H = L.height;
+  const size_t n = L.pixels(), C = L.channels;
+  const size_t offsets[3] = {0, n, n * (1 + C)};
+  const size_t widths[3] = {1, C, C};
+#pragma omp parallel for num_threads(threads) schedule(static) collapse(2)
+  for (int plane = 0; plane < 3; ++plane)
+    for (long long y = 0; y < H; ++y) {
+      const size_t row = widths[plane] * L.width;
+      const size_t begin = offsets[plane] + static_cast<size_t>(y) * row;
+      visit(begin, begin + row, widths[plane], row, static_cast<int>(y));
+    }
+}
+
+}  // namespace
+
 void Regularization::AddNormalTimes(const std::vector<float>& v, const std::vector<float>& p,
                                     std::vector<float>* out) const {
   float* o = out->data();
   const float* pp = p.data();
-  for (const PairRow& r : pairs_) {
-    const float t = r.weight * r.weight * (pp[r.b] - pp[r.a]);
-    o[r.b] += t;
-    o[r.a] -= t;
-  }
+  const float* rw = right_w2_.data();
+  const float* dw = down_w2_.data();
+  const int H = layout_.height;
+  ForEachPlaneRow(layout_, threads_, [&](size_t begin, size_t end, size_t sx, size_t sy, int y) {
+    for (size_t k = begin; k < end; ++k) {
+      float sum = 0.0f;
+      const float pk = pp[k];
+      // x neighbours: the right one exists when its weight is set; the left one when k - sx is in the row
+      sum += rw[k] * (pk - (k + sx < end ? pp[k + sx] : pk));
+      if (k >= begin + sx) sum += rw[k - sx] * (pk - pp[k - sx]);
+      if (y + 1 < H) sum += dw[k] * (pk - pp[k + sy]);
+      if (y > 0) sum += dw[k - sy] * (pk - pp[k - sy]);
+      o[k] += sum;
+    }
+  });
   for (const SingleRow& r : singles_) {
     const float d = r.weight * (1.0f - 2.0f * v[r.a]);
     o[r.a] += d * d * pp[r.a];
@@ -135,14 +171,20 @@ void Regularization::AddNormalTimes(const std::vector<float>& v, const std::vect
 }
 
 void Regularization::AddDiagonal(const std::vector<float>& v, std::vector<float>* diag) const {
-  for (const PairRow& r : pairs_) {
-    const float w2 = r.weight * r.weight;
-    (*diag)[r.a] += w2;
-    (*diag)[r.b] += w2;
-  }
+  float* o = diag->data();
+  const float* rw = right_w2_.data();
+  const float* dw = down_w2_.data();
+  ForEachPlaneRow(layout_, threads_, [&](size_t begin, size_t end, size_t sx, size_t sy, int y) {
+    for (size_t k = begin; k < end; ++k) {
+      float sum = rw[k] + dw[k];
+      if (k >= begin + sx) sum += rw[k - sx];
+      if (y > 0) sum += dw[k - sy];
+      o[k] += sum;
+    }
+  });
   for (const SingleRow& r : singles_) {
     const float d = r.weight * (1.0f - 2.0f * v[r.a]);
-    (*diag)[r.a] += d * d;
+    o[r.a] += d * d;
   }
 }
 

@@ -58,6 +58,11 @@ class Regularization {
 
   std::vector<PairRow> pairs_;
   std::vector<SingleRow> singles_;
+  // The pair rows again as stencils (each pair joins an entry to its right or
+  // lower neighbour of the same kind): summed squared weights per entry, so
+  // that J^T J p is a gather that runs in parallel.
+  UnknownLayout layout_;
+  std::vector<float> right_w2_, down_w2_;
   int threads_ = 1;
 };
 
