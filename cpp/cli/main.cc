@@ -35,11 +35,13 @@ void PrintUsage() {
 }  // namespace
 
 int main(int argc, char** argv) {
-  // OpenMP threads should sleep between parallel regions (spinning threads
-  // slow everything down on a loaded machine).  libgomp reads the policy when
-  // it loads, so set it and start again once; an explicit setting wins.
-  if (std::getenv("OMP_WAIT_POLICY") == nullptr) {
-    setenv("OMP_WAIT_POLICY", "PASSIVE", 1);
+  // OpenMP threads should spin only briefly between parallel regions, then
+  // sleep (libgomp's 300 ms default steals the cores on a loaded machine;
+  // sleeping at once costs a wake-up per region), as the Python package sets
+  // it.  libgomp reads it when it loads, so set it and start again once; an
+  // explicit setting of either variable wins.
+  if (std::getenv("OMP_WAIT_POLICY") == nullptr && std::getenv("GOMP_SPINCOUNT") == nullptr) {
+    setenv("GOMP_SPINCOUNT", "50000", 1);
     execv("/proc/self/exe", argv);  // on failure just go on with the default
   }
   if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h")) {

@@ -9,11 +9,15 @@ from __future__ import annotations
 import importlib
 import os
 
-# The core's OpenMP threads sleep between parallel regions instead of spinning:
-# on a loaded machine spinning threads steal the cores that do the work
-# (measured 2.5-4x slower solves; BENCHMARKS.md).  Must be set before the
-# extension loads libgomp; an explicit user setting wins.
-os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
+# The core's OpenMP threads spin about half a millisecond between parallel
+# regions, then sleep: on an idle machine that measured 27% faster than
+# sleeping at once (OMP_WAIT_POLICY=PASSIVE) and 7% faster than libgomp's
+# 300 ms spin; with another busy process on the cores PASSIVE is best (2.3x
+# faster than this), so set OMP_WAIT_POLICY=PASSIVE or num_threads=1 there
+# (benchmarks/adhoc/openmp_wait.py).  Must be set before the extension loads
+# libgomp; an explicit user setting of either variable wins.
+if "OMP_WAIT_POLICY" not in os.environ and "GOMP_SPINCOUNT" not in os.environ:
+    os.environ["GOMP_SPINCOUNT"] = "50000"
 
 __version__ = "0.1.0"
 
