@@ -34,8 +34,8 @@ def test_recovers_alpha_on_own_data(kind, r):
         assert a.dtype == np.float32 and a.min() >= 0 and a.max() <= 1
     total = lambda costs: sum(costs.values())  # noqa: E731
     assert total(result.final_costs) < 1e-2 * total(result.initial_costs)
-    assert result.termination in ("function_tolerance", "step_tolerance", "gradient_tolerance",
-                                  "max_iterations")
+    assert result.termination in ("function_tolerance", "alpha_tolerance", "step_tolerance",
+                                  "gradient_tolerance", "max_iterations")
     assert result.iterations > 0 and result.seconds["total"] > 0
 
 

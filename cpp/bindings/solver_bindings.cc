@@ -211,6 +211,8 @@ void RegisterSolver(py::module_& m) {
       .def_readwrite("cg_tolerance", &SolveOptions::cg_tolerance)
       .def_readwrite("adaptive_cg", &SolveOptions::adaptive_cg)
       .def_readwrite("log_iterations", &SolveOptions::log_iterations)
+      .def_readwrite("alpha_tolerance", &SolveOptions::alpha_tolerance)
+      .def_readwrite("coarse_tolerance_scale", &SolveOptions::coarse_tolerance_scale)
       .def_readwrite("function_tolerance", &SolveOptions::function_tolerance)
       .def_readwrite("step_tolerance", &SolveOptions::step_tolerance)
       .def_readwrite("initial_damping", &SolveOptions::initial_damping)

@@ -323,7 +323,7 @@ ObjectiveProbe ProbeObjective(const MattingInput& input, const SolveOptions& opt
   return probe;
 }
 
-void MinimizeLevel(const MattingInput& input, const SolveOptions& options, Unknowns* u,
+void MinimizeLevel(const MattingInput& input, const SolveOptions& options, int level, Unknowns* u,
                    SolveSummary* summary) {
   using Clock = std::chrono::steady_clock;
   const auto level_start = Clock::now();
@@ -340,6 +340,8 @@ void MinimizeLevel(const MattingInput& input, const SolveOptions& options, Unkno
   std::vector<uint8_t> active(size);
   summary->termination = "max_iterations";
   int accepted_since_rebuild = 0, small_steps = 0;
+  const size_t free_alpha = std::count(u->free.begin(), u->free.begin() + L.pixels(), uint8_t{1});
+  const double alpha_tolerance = options.alpha_tolerance * std::pow(options.coarse_tolerance_scale, level);
   double first_gradient_norm = -1.0;
   for (int iteration = 0; iteration < options.max_iterations; ++iteration) {
     ++summary->iterations;
@@ -433,6 +435,9 @@ void MinimizeLevel(const MattingInput& input, const SolveOptions& options, Unkno
       summary->termination = "step_tolerance";
       break;
     }
+    double alpha_change = 0.0;  // mean |d alpha| over the free alpha
+    for (size_t i = 0; i < L.pixels(); ++i) alpha_change += std::abs(x[i]);
+    alpha_change /= static_cast<double>(std::max<size_t>(free_alpha, 1));
     const double trial_cost = objective.Evaluate(trial, nullptr);
     const double actual = cost - trial_cost;
     if (options.log_iterations) {
@@ -440,9 +445,10 @@ void MinimizeLevel(const MattingInput& input, const SolveOptions& options, Unkno
       for (size_t i = 0; i < L.pixels(); ++i) alpha_step = std::max(alpha_step, double(std::abs(x[i])));
       std::fprintf(stderr,
                    "[%dx%d] step %d  %.2f s  cost %.5e -> %.5e (predicted decrease %.3e)  mu %.2e  cg %d  "
-                   "max |d alpha| %.4f  max |d u| %.4f\n",
+                   "mean / max |d alpha| %.5f / %.4f  max |d u| %.4f\n",
                    L.width, L.height, iteration, std::chrono::duration<double>(Clock::now() - level_start).count(),
-                   cost, trial_cost, predicted, mu, summary->cg_iterations, alpha_step, largest_change);
+                   cost, trial_cost, predicted, mu, summary->cg_iterations, alpha_change,
+                   alpha_step, largest_change);
     }
     if (actual > 0 && std::isfinite(trial_cost)) {
       const double rho = predicted > 0 ? actual / predicted : 1.0;
@@ -461,6 +467,10 @@ void MinimizeLevel(const MattingInput& input, const SolveOptions& options, Unkno
       small_steps = relative < options.function_tolerance ? small_steps + 1 : 0;
       if (small_steps >= 3) {
         summary->termination = "function_tolerance";
+        break;
+      }
+      if (alpha_change < alpha_tolerance) {
+        summary->termination = "alpha_tolerance";
         break;
       }
     } else {

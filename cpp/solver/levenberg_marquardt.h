@@ -13,8 +13,9 @@ namespace dm {
 // preconditioned with the 7x7 (1 + 2C) block of every pixel, using only the
 // model's products J v and J^T w; variables at a bound whose gradient pushes
 // outward are held for that step.  Adds to `summary` (iterations, history,
-// term costs, termination).
-void MinimizeLevel(const MattingInput& input, const SolveOptions& options, Unknowns* u,
+// term costs, termination).  `level` counts pyramid levels above the full
+// size (0 = full size): coarser levels stop at a looser alpha_tolerance.
+void MinimizeLevel(const MattingInput& input, const SolveOptions& options, int level, Unknowns* u,
                    SolveSummary* summary);
 
 // The matrix-free objective at `u`, for tests: total cost, gradient J^T r and

@@ -22,6 +22,9 @@ void SolveOptions::Check() const {
   DM_CHECK(std::isfinite(cg_tolerance) && cg_tolerance > 0 && cg_tolerance < 1, "cg_tolerance must be in (0, 1)");
   DM_CHECK(finite_nonneg(function_tolerance), "function_tolerance must be >= 0");
   DM_CHECK(finite_nonneg(step_tolerance), "step_tolerance must be >= 0");
+  DM_CHECK(finite_nonneg(alpha_tolerance), "alpha_tolerance must be >= 0");
+  DM_CHECK(std::isfinite(coarse_tolerance_scale) && coarse_tolerance_scale >= 1 && coarse_tolerance_scale <= 100,
+           "coarse_tolerance_scale must be in [1, 100]");
   DM_CHECK(std::isfinite(initial_damping) && initial_damping > 0, "initial_damping must be > 0");
   DM_CHECK(std::isfinite(damping_floor) && damping_floor >= 0, "damping_floor must be >= 0");
   DM_CHECK(ceres_linear_solver == "cgnr" || ceres_linear_solver == "sparse_normal_cholesky",

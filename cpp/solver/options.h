@@ -55,9 +55,11 @@ struct SolveOptions {
   bool log_iterations = false;         // one line per LM step on stderr (cost, damping, CG, step)
   double function_tolerance = 1e-3;    // stop when 3 accepted steps in a row lower the cost by less (0.1%)
   double step_tolerance = 1e-6;        // stop when the largest change of a variable is below
+  double alpha_tolerance = 3e-4;       // stop when a step moves alpha by less on average over the free pixels
+  double coarse_tolerance_scale = 4.0; // alpha_tolerance grows by this factor per coarser level
   double initial_damping = 1e-3;       // LM damping, relative to the block diagonal
   double damping_floor = 0.0;          // D >= this share of the mean diagonal of alpha / F / B
-  int levels = 2;                      // coarse-to-fine levels (1 = the full size only)
+  int levels = 3;                      // coarse-to-fine levels (1 = the full size only)
   int min_level_size = 48;             // no level smaller than this (pixels, shorter side)
   int num_threads = 0;                 // <= 0: all cores
 

@@ -195,7 +195,7 @@ MattingResult SolveMatte(const MattingInput& input, const SolveOptions& options)
       MinimizeLevelCeres(level, options, &u, &level_summary);
       summary.level_paths.insert(summary.level_paths.begin(), "ceres");
     } else {
-      MinimizeLevel(level, options, &u, &level_summary);
+      MinimizeLevel(level, options, k, &u, &level_summary);
       summary.level_paths.insert(summary.level_paths.begin(), "matrix_free");
     }
     summary.seconds["solve_level" + std::to_string(k)] = Seconds(t0);
