@@ -411,31 +411,40 @@ def test_propagated_trimap_keeps_pixels_well_inside(radii):
     assert paper[50, 25] == 0 and paper[50, 62] == 255 and paper[50, 32] == 128 and paper[33, 62] == 128
 
 
-def test_solve_from_rebuilds_the_core_pyramid(camera, radii):
+def test_solve_from_seeds_every_level_of_the_core_pyramid(camera, radii):
     frame = next(iter(synth.render_clip(1, 96, 128, camera, seed=5, renderer="filter")))
     rf, rb = radii
     tri = video.trimap_module.trimap_from_defocus(*frame.sensors, rf, rb)
-    # no iterations: the emulated pyramid's start is the core's own (coarse estimate, prolonged)
-    core = video.solver.solve(*frame.sensors, tri, rf, rb, {"max_iterations": 0})
-    emulated = video.solve_from(frame.sensors, tri, rf, rb, {"max_iterations": 0})
-    for x, y in ((core.alpha, emulated.alpha), (core.background, emulated.background)):
-        assert np.allclose(x, y, atol=1e-6)
-    opts = {"max_iterations": 4}
-    start = video.estimate(frame.sensors, tri, rf, rb, opts)
+    # no start and no fill: the core's own solve
+    core = video.solver.solve(*frame.sensors, tri, rf, rb, {"max_iterations": 2})
+    same = video.solve_from(frame.sensors, tri, rf, rb, {"max_iterations": 2})
+    np.testing.assert_array_equal(core.alpha, same.alpha)
+    # with a start and no iterations, every level is the start averaged down,
+    # so the prolonged corrections vanish and the start comes back (away from
+    # known pixels, whose fixed values the coarse levels average differently)
+    start = tuple(np.clip(a + 0.1 * np.sin(np.arange(a.size).reshape(a.shape)), 0, 1).astype(np.float32)
+                  for a in (frame.scene.alpha, frame.scene.foreground, frame.scene.background))
+    kept = video.solve_from(frame.sensors, tri, rf, rb, {"max_iterations": 0}, start)
+    free = tri == 128
+    deep = cv2.erode(free.astype(np.uint8), np.ones((7, 7), np.uint8)).astype(bool)
+    assert deep.sum() > 500
+    np.testing.assert_allclose(kept.alpha[deep], start[0][deep], atol=1e-6)
+    np.testing.assert_allclose(kept.foreground[deep], start[1][deep], atol=1e-6)
+    opts = {"max_iterations": 4, "alpha_tolerance": 0.0, "function_tolerance": 0.0}
     pyramid = video.solve_from(frame.sensors, tri, rf, rb, opts, start)
     flat = video.solve_from(frame.sensors, tri, rf, rb, opts, start, coarse_to_fine=False)
-    assert pyramid.iterations == 8 and flat.iterations == 4  # the coarse level ran too
-    default = video.solver.solve(*frame.sensors, tri, rf, rb, opts)
-    assert metrics.sad(pyramid.alpha, frame.scene.alpha) < 1.3 * metrics.sad(default.alpha, frame.scene.alpha) + 0.05
-    # a fill reaches both levels
+    assert pyramid.iterations == 8 and flat.iterations == 4  # the coarse level (48 x 64) ran too
+    assert metrics.sad(pyramid.alpha, frame.scene.alpha) < metrics.sad(start[0], frame.scene.alpha)
+    # the caller's options are not changed
+    given = video.solver.make_options(opts)
+    video.solve_from(frame.sensors, tri, rf, rb, given, start)
+    assert given.start_at_every_level is False
+    # a fill reaches every level
     fill = (np.zeros(tri.shape, bool), np.full(frame.sensors[0].shape, 0.5, np.float32))
     fill[0][40:60, 40:80] = True
     filled = video.solve_from(frame.sensors, tri, rf, rb, {"max_iterations": 0}, fill=fill)
-    inside = np.zeros(tri.shape, bool)
-    inside[44:56, 44:76] = True  # (at the edge of the fill the prolonged coarse correction blends)
-    deep = cv2.erode((tri == 128).astype(np.uint8), np.ones((7, 7), np.uint8)).astype(bool)
-    free = inside & deep  # (next to known pixels, whose values the solver keeps, it blends too)
-    assert free.sum() > 50 and np.allclose(filled.background[free], 0.5, atol=1e-5)
+    inside = fill[0] & deep
+    assert inside.sum() > 50 and np.allclose(filled.background[inside], 0.5, atol=1e-5)
 
 
 def test_option_checks():

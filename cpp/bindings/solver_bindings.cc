@@ -196,6 +196,7 @@ void RegisterSolver(py::module_& m) {
       .value("ceres", SolverPath::kCeres);
   py::class_<SolveOptions>(m, "SolveOptions")
       .def(py::init<>())
+      .def(py::init<const SolveOptions&>(), py::arg("other"), "A copy of `other`.")
       .def_readwrite("path", &SolveOptions::path)
       .def_readwrite("ceres_linear_solver", &SolveOptions::ceres_linear_solver)
       .def_readwrite("ceres_dogleg", &SolveOptions::ceres_dogleg)
@@ -211,6 +212,7 @@ void RegisterSolver(py::module_& m) {
       .def_readwrite("cg_tolerance", &SolveOptions::cg_tolerance)
       .def_readwrite("adaptive_cg", &SolveOptions::adaptive_cg)
       .def_readwrite("log_iterations", &SolveOptions::log_iterations)
+      .def_readwrite("start_at_every_level", &SolveOptions::start_at_every_level)
       .def_readwrite("alpha_tolerance", &SolveOptions::alpha_tolerance)
       .def_readwrite("coarse_tolerance_scale", &SolveOptions::coarse_tolerance_scale)
       .def_readwrite("function_tolerance", &SolveOptions::function_tolerance)

@@ -60,6 +60,7 @@ struct SolveOptions {
   double initial_damping = 1e-3;       // LM damping, relative to the block diagonal
   double damping_floor = 0.0;          // D >= this share of the mean diagonal of alpha / F / B
   int levels = 3;                      // coarse-to-fine levels (1 = the full size only)
+  bool start_at_every_level = false;   // a given start seeds every level (averaged down), not only the full size
   int min_level_size = 48;             // no level smaller than this (pixels, shorter side)
   int num_threads = 0;                 // <= 0: all cores
 

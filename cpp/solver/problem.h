@@ -24,7 +24,8 @@ struct MattingInput {
   const uint8_t* trimap = nullptr;
   // Optional starting point for the free entries (e.g. the previous video
   // frame's matte): H x W alpha and H x W x C F and B, used at the finest
-  // level instead of the estimate.  All null or all set.
+  // level instead of the estimate (with SolveOptions::start_at_every_level,
+  // averaged down to seed every coarser level too).  All null or all set.
   const float* initial_alpha = nullptr;
   const float* initial_fg = nullptr;
   const float* initial_bg = nullptr;

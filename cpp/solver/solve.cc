@@ -24,11 +24,15 @@ struct Level {
   MattingInput input;
   std::vector<std::vector<float>> images;
   std::vector<uint8_t> trimap;
+  std::vector<float> start[3];  // alpha, F, B averaged down from a given start (else empty)
 
   void Bind() {
     input.images.clear();
     for (auto& image : images) input.images.push_back(image.data());
     input.trimap = trimap.data();
+    input.initial_alpha = start[0].empty() ? nullptr : start[0].data();
+    input.initial_fg = start[1].empty() ? nullptr : start[1].data();
+    input.initial_bg = start[2].empty() ? nullptr : start[2].data();
   }
 };
 
@@ -36,8 +40,9 @@ cv::Mat Wrap(const float* data, int H, int W, int C) {
   return cv::Mat(H, W, CV_32FC(C), const_cast<float*>(data));
 }
 
-// Half size: images averaged, a trimap pixel known only if all its sources agree.
-Level Downsample(const MattingInput& in) {
+// Half size: images averaged, a trimap pixel known only if all its sources
+// agree; with `start`, the level's start is that (the finer level's) averaged.
+Level Downsample(const MattingInput& in, const Unknowns* start) {
   Level out;
   const int H = in.height / 2, W = in.width / 2, C = in.channels;
   out.input = in;
@@ -47,12 +52,18 @@ Level Downsample(const MattingInput& in) {
     s.fg_radius /= 2;
     s.bg_radius /= 2;
   }
-  for (const float* image : in.images) {
-    std::vector<float> small(static_cast<size_t>(H) * W * C);
-    cv::Mat dst(H, W, CV_32FC(C), small.data());
-    cv::resize(Wrap(image, in.height, in.width, C)(cv::Rect(0, 0, 2 * W, 2 * H)), dst, cv::Size(W, H), 0, 0,
-               cv::INTER_AREA);
-    out.images.push_back(std::move(small));
+  auto half = [&](const float* image, int channels) {
+    std::vector<float> small(static_cast<size_t>(H) * W * channels);
+    cv::Mat dst(H, W, CV_32FC(channels), small.data());
+    cv::resize(Wrap(image, in.height, in.width, channels)(cv::Rect(0, 0, 2 * W, 2 * H)), dst, cv::Size(W, H),
+               0, 0, cv::INTER_AREA);
+    return small;
+  };
+  for (const float* image : in.images) out.images.push_back(half(image, C));
+  if (start) {
+    out.start[0] = half(start->alpha(), 1);
+    out.start[1] = half(start->fg(), C);
+    out.start[2] = half(start->bg(), C);
   }
   out.trimap.resize(static_cast<size_t>(H) * W);
   for (int y = 0; y < H; ++y)
@@ -97,6 +108,21 @@ void Prolong(const Unknowns& coarse, Unknowns* fine) {
   }
 }
 
+// A level's start: the initial estimate with the level's given start (if any) on the free entries.
+Unknowns StartOf(const MattingInput& level, const SolveOptions& options) {
+  Unknowns u = InitialUnknowns(level, options);
+  if (!level.initial_alpha) return u;
+  const size_t n = u.layout.pixels(), C = u.layout.channels;
+  for (size_t i = 0; i < n; ++i) {
+    if (u.free[u.layout.alpha(i)]) u.values[u.layout.alpha(i)] = std::clamp(level.initial_alpha[i], 0.0f, 1.0f);
+    for (size_t c = 0; c < C; ++c) {
+      if (u.free[u.layout.fg(i, c)]) u.values[u.layout.fg(i, c)] = std::clamp(level.initial_fg[i * C + c], 0.0f, 1.0f);
+      if (u.free[u.layout.bg(i, c)]) u.values[u.layout.bg(i, c)] = std::clamp(level.initial_bg[i * C + c], 0.0f, 1.0f);
+    }
+  }
+  return u;
+}
+
 bool UseCeres(const MattingInput& level, const SolveOptions& options, const Unknowns& u) {
   const double bytes = EstimatedJacobianBytes(level, u);
   if (options.path == SolverPath::kMatrixFree) return false;
@@ -128,6 +154,11 @@ void MattingInput::Check() const {
     DM_CHECK(image != nullptr, "image data must not be null");
     for (size_t k = 0; k < n * channels; ++k) DM_CHECK(std::isfinite(image[k]), "images hold non-finite values");
   }
+  if (initial_alpha) {
+    for (size_t k = 0; k < n; ++k) DM_CHECK(std::isfinite(initial_alpha[k]), "the start holds non-finite values");
+    for (size_t k = 0; k < n * channels; ++k)
+      DM_CHECK(std::isfinite(initial_fg[k]) && std::isfinite(initial_bg[k]), "the start holds non-finite values");
+  }
   size_t unknown = 0;
   for (size_t i = 0; i < n; ++i) unknown += trimap[i] != kTrimapForeground && trimap[i] != kTrimapBackground;
   DM_CHECK(unknown > 0, "the trimap has no unknown pixels");
@@ -156,37 +187,35 @@ MattingResult SolveMatte(const MattingInput& input, const SolveOptions& options)
   SolveSummary& summary = result.summary;
 
   // The pyramid: level 0 is the input; each further level halves the size.
+  // A start seeding every level is averaged down level by level from the
+  // finer level's start (its estimate with the start on the free entries).
+  const bool seed_levels = input.initial_alpha && options.start_at_every_level;
+  const int levels = input.initial_alpha && !seed_levels ? 1 : options.levels;  // else a start replaces the pyramid
   std::vector<Level> coarse;
+  std::vector<Unknowns> starts;  // per level when seed_levels
   const MattingInput* finer = &input;
-  const int levels = input.initial_alpha ? 1 : options.levels;  // a given start replaces the pyramid
+  auto t_start = Clock::now();
+  if (seed_levels) starts.push_back(StartOf(input, options));
   for (int k = 1; k < levels; ++k) {
     if (std::min(finer->height, finer->width) / 2 < options.min_level_size) break;
-    Level level = Downsample(*finer);
+    Level level = Downsample(*finer, seed_levels ? &starts.back() : nullptr);
     size_t unknown = 0;
     for (uint8_t t : level.trimap) unknown += t != kTrimapForeground && t != kTrimapBackground;
     if (unknown == 0) break;
     coarse.push_back(std::move(level));
     coarse.back().Bind();
     finer = &coarse.back().input;
+    if (seed_levels) starts.push_back(StartOf(*finer, options));
   }
+  const double start_seconds = Seconds(t_start);
 
   Unknowns solution;
   for (int k = static_cast<int>(coarse.size()); k >= 0; --k) {
     const MattingInput& level = k == 0 ? input : coarse[k - 1].input;
     auto t0 = Clock::now();
-    Unknowns u = InitialUnknowns(level, options);
-    if (k == 0 && input.initial_alpha) {
-      const size_t n = u.layout.pixels(), C = u.layout.channels;
-      for (size_t i = 0; i < n; ++i) {
-        if (u.free[u.layout.alpha(i)]) u.values[u.layout.alpha(i)] = std::clamp(input.initial_alpha[i], 0.0f, 1.0f);
-        for (size_t c = 0; c < C; ++c) {
-          if (u.free[u.layout.fg(i, c)]) u.values[u.layout.fg(i, c)] = std::clamp(input.initial_fg[i * C + c], 0.0f, 1.0f);
-          if (u.free[u.layout.bg(i, c)]) u.values[u.layout.bg(i, c)] = std::clamp(input.initial_bg[i * C + c], 0.0f, 1.0f);
-        }
-      }
-    } else if (k < static_cast<int>(coarse.size())) {
-      Prolong(solution, &u);
-    }
+    Unknowns u = seed_levels ? std::move(starts[k]) : StartOf(level, options);
+    if (k < static_cast<int>(coarse.size())) Prolong(solution, &u);  // start + up(coarse - down(start))
+    if (seed_levels && k == 0) summary.seconds["seed_levels"] = start_seconds;
     summary.seconds["initial_level" + std::to_string(k)] = Seconds(t0);
     t0 = Clock::now();
     SolveSummary level_summary;

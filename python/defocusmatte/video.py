@@ -50,9 +50,8 @@ Temporal help (`TemporalOptions`, all off by default, all measured in
     of those frames' pinhole values.  This assumes a static camera and a
     static background (pixel (x, y) shows the same background point in every
     frame); with a moving camera it is wrong.  The solver starts from its
-    own estimate (alpha0, F0 and, elsewhere, B0) with that B0; since the
-    core skips its coarse-to-fine levels when given a start, `solve_from`
-    rebuilds them around it (each level's start filled the same way).
+    own estimate (alpha0, F0 and, elsewhere, B0) with that B0, seeding every
+    coarse-to-fine level (`solve_from`, the core's ``start_at_every_level``).
     *Start from the previous frame* (§10): the solve starts from the previous
     frame's raw solve (alpha, F, B), through `solve_from` as well.
     *Trimap propagation* (§8.3): pixels at least ``propagate_margin`` (10)
@@ -733,38 +732,15 @@ def propagated_trimap(previous_alpha, own_trimap, rf, rb, temporal=None, trimap_
     return merged
 
 
-def _half(image):
-    """2 x 2 average (odd last row / column dropped), as the core's pyramid."""
-    h, w = image.shape[0] // 2, image.shape[1] // 2
-    return cv2.resize(np.ascontiguousarray(image[:2 * h, :2 * w]), (w, h), interpolation=cv2.INTER_AREA)
-
-
-def _half_trimap(tri):
-    """A coarse pixel is known only where its four fine pixels agree on a known class."""
-    h, w = tri.shape[0] // 2, tri.shape[1] // 2
-    blocks = np.asarray(tri)[:2 * h, :2 * w].reshape(h, 2, w, 2)
-    first = blocks[:, :1, :, :1]
-    known = (first[:, 0, :, 0] == trimap_module.BACKGROUND) | (first[:, 0, :, 0] == trimap_module.FOREGROUND)
-    same = (blocks == first).all(axis=(1, 3)) & known
-    return np.where(same, first[:, 0, :, 0], trimap_module.UNKNOWN).astype(np.uint8)
-
-
 def solve_from(images, tri, rf, rb, solve_options=None, start=None, *, fill=None, coarse_to_fine=True):
     """`defocusmatte.solver.solve` from a given start, keeping coarse-to-fine.
 
-    The core skips its coarse levels when it is given a start; here the
-    pyramid is rebuilt around the start as the core builds it (images 2 x 2
-    averaged, radii halved, a coarse pixel known where its four agree, no
-    level shorter than ``min_level_size``, at most ``levels``).  Each level
-    starts from `start` averaged down to its size (None: the core's own
-    estimate at that size), with ``fill`` applied, plus the upsampled
-    correction of the coarser level's solve (the core's prolongation:
-    ``start + up(coarse - down(start))``).  So with ``start=None`` and no
-    ``fill`` this is the core's default solve: with ``max_iterations=0`` the
-    two agree to 1e-7; after iterations they agree in quality, not bit for
-    bit, because the solve amplifies rounding-level differences of its start
-    (measured at 128 x 96: 1e-7 noise on the start moved alpha by up to 0.8
-    after one iteration).
+    The start (None: the solver's own estimate at full size) with ``fill``
+    applied to its background goes to the core with
+    ``start_at_every_level``: the core averages it down to seed every
+    pyramid level and lays each coarser level's solve onto it (its
+    prolongation, ``start + up(coarse - down(start))``).  With neither a
+    start nor a fill this is `defocusmatte.solver.solve` itself.
 
     Parameters
     ----------
@@ -773,48 +749,25 @@ def solve_from(images, tri, rf, rb, solve_options=None, start=None, *, fill=None
     start : (alpha, F, B), optional
         Full-size start (e.g. the previous frame's matte).
     fill : (mask, values), optional
-        Background values that replace B0 where ``mask`` (`background_fill`);
-        a coarse pixel takes them where all four of its pixels have them.
+        Background values that replace B0 where ``mask`` (`background_fill`).
     coarse_to_fine : bool
-        False: the full size only (what the core does with a start).
+        False: the full size only (what the core does with a plain start).
 
     Returns
     -------
     SolveResult
-        The finest level's, with iterations summed over the levels.
+        With iterations summed over the levels.
     """
-    opts = solver.make_options(solve_options)
-    if start is not None:
-        start = tuple(np.ascontiguousarray(a, np.float32) for a in start)
-    if fill is not None:
-        fill = (np.asarray(fill[0], bool), np.ascontiguousarray(fill[1], np.float32))
-    return _solve_levels(tuple(images), np.asarray(tri, np.uint8), rf, rb, solve_options, start, fill,
-                         opts.levels if coarse_to_fine else 1, opts.min_level_size)
-
-
-def _solve_levels(images, tri, rf, rb, solve_options, start, fill, levels, min_size):
-    coarse = None
-    if levels > 1 and min(tri.shape) // 2 >= min_size:
-        small_tri = _half_trimap(tri)
-        if (small_tri == trimap_module.UNKNOWN).any():
-            small_start = None if start is None else tuple(_half(a) for a in start)
-            small_fill = None if fill is None else (_half(fill[0].astype(np.float32)) > 0.999, _half(fill[1]))
-            coarse = _solve_levels(tuple(_half(i) for i in images), small_tri, rf / 2, rb / 2, solve_options,
-                                   small_start, small_fill, levels - 1, min_size)
+    if start is None and fill is None:
+        return solver.solve(*images, tri, rf, rb, solve_options)
     own = start if start is not None else estimate(images, tri, rf, rb, solve_options)
     own = tuple(np.array(a, np.float32, copy=True) for a in own)
     if fill is not None:
-        own[2][fill[0]] = fill[1][fill[0]]
-    if coarse is not None:
-        shape = tri.shape[1], tri.shape[0]
-        own = tuple(np.clip(a + cv2.resize(c - _half(a), shape, interpolation=cv2.INTER_LINEAR), 0.0, 1.0)
-                    .astype(np.float32)
-                    for a, c in zip(own, (coarse.alpha, coarse.foreground, coarse.background)))
-    result = solver.solve(*images, tri, rf, rb, solve_options, initial=own)
-    if coarse is not None:
-        result.iterations += coarse.iterations
-        result.cg_iterations += coarse.cg_iterations
-    return result
+        mask = np.asarray(fill[0], bool)
+        own[2][mask] = np.asarray(fill[1], np.float32)[mask]
+    options = solver.SolveOptions(solver.make_options(solve_options))  # a copy: the caller's stays as it was
+    options.start_at_every_level = bool(coarse_to_fine)
+    return solver.solve(*images, tri, rf, rb, options, initial=own)
 
 
 def _pull_given(images, rf, rb, tri, source, opts, solve_options, start, fill, coarse_to_fine):
