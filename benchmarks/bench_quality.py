@@ -57,6 +57,11 @@ def _score(alpha, alpha_gt, trimap, seconds):
     return row
 
 
+def _options_text(options):
+    return ", ".join(f"{key} = {value:.3g}" if isinstance(value, float) else f"{key} = {value}"
+                     for key, value in options.items())
+
+
 def run(quick=False):
     import alphamatting
 
@@ -70,6 +75,9 @@ def run(quick=False):
     size = (160, 120) if quick else (320, 240)
     names = alphamatting.SCENES[:2] if quick else alphamatting.SCENES
     rf, rb, camera = common.camera_radii_for(RADIUS)
+    from defocusmatte import pipeline
+    camera_options = {"pinhole_bg_radius": float(camera.pinhole_background_radius())}
+    ours_options = pipeline.real_camera_solve_options(camera_options)
     log("quality: warming up the peers")
     has_info_flow = peers.warm_up()
     peer_names = [name for name in peers.PEERS if name != "info_flow" or has_info_flow]
@@ -92,10 +100,11 @@ def run(quick=False):
         gt = loaded.alpha_gt
         trimaps = {USER: loaded.trimap, BAND: common.true_trimap(gt, 4)}
 
-        # our solve and the pull, one after the other in fresh processes
-        jobs = [dict(images=sensors, trimap=trimaps[USER], rf=rf, rb=rb)]
+        # our solve and the pull, one after the other in fresh processes, both with the options
+        # pull uses for camera data (and the pinhole's background blur this camera has)
+        jobs = [dict(images=sensors, trimap=trimaps[USER], rf=rf, rb=rb, options=ours_options)]
         if with_pull:
-            jobs.append(dict(images=sensors, trimap=None, rf=rf, rb=rb, mode="pull"))
+            jobs.append(dict(images=sensors, trimap=None, rf=rf, rb=rb, mode="pull", options=camera_options))
         log(f"quality: {name}: {len(jobs)} solve(s)")
         outcomes = common.run_jobs(jobs)
         for key, outcome in zip((USER,), outcomes):
@@ -135,7 +144,7 @@ def run(quick=False):
                     notes.append(f"{name}: closed_form (auto): {_first_line(error)}")
 
     return _report(size, names, methods, results, trimap_rows, notes, renderers, rf, rb,
-                   with_pull, pull_error, has_info_flow)
+                   with_pull, pull_error, has_info_flow, ours_options)
 
 
 def _first_line(error):
@@ -155,7 +164,7 @@ def _mean(values):
 
 
 def _report(size, names, methods, results, trimap_rows, notes, renderers, rf, rb, with_pull,
-            pull_error, has_info_flow):
+            pull_error, has_info_flow, ours_options):
     out = [
         f"Six scenes of the alpha matting benchmark (Rhemann et al. 2009, low-resolution "
         f"training set{'; the first two in --quick' if len(names) < 6 else ''}) at "
@@ -165,8 +174,9 @@ def _report(size, names, methods, results, trimap_rows, notes, renderers, rf, rb
         f"(shot {common.MILD_NOISE['shot_noise']}, read {common.MILD_NOISE['read_noise']}, "
         "pinhole twice as noisy). Trimaps: **user** = the benchmark's Trimap1; **band** = the "
         "ground truth's mixed pixels grown by 4 px; **auto** = the automatic trimap of "
-        "`pipeline.pull` (trimap=None). Ours: `solver.solve` with default options and the "
-        "user trimap on the three images; peers "
+        "`pipeline.pull` (trimap=None). Ours: `solver.solve` with the options `pull` uses for "
+        f"camera data (`pipeline.real_camera_solve_options`: {_options_text(ours_options)}) and the "
+        "user trimap on the three images; pull gets the same pinhole blur; peers "
         "(`benchmarks/peers.py`), one at a time: single-image matting on the "
         "sRGB-encoded pinhole image. Metrics: `metrics.all_metrics` over the unknown region "
         "of the trimap each method used (SAD and gradient /1000, MSE mean); 'frame SAD' is "

@@ -26,7 +26,8 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from common import RESULTS_DIR, fmt, log, now, provenance, table  # noqa: E402
+import common  # noqa: E402
+from common import RESULTS_DIR, SKIPPED, fmt, log, now, provenance, table  # noqa: E402
 
 from defocusmatte import io, metrics, pipeline, synth, trimap, video  # noqa: E402
 
@@ -110,6 +111,9 @@ def run(quick=False, n_frames=None, max_iterations=None):
         configs = [("1 process, all cores per frame", {"jobs": 1}),
                    (f"2 local processes ({max(1, cores // 2)} thread each)", {"jobs": 2})]
         for label, kw in configs:
+            if common.over_budget():
+                rows.append((f"{label}: {SKIPPED}", n_frames, None, None, None, None, None))
+                continue
             log(f"video: {label}")
             result, wall = _run(patterns, tmp / f"out{len(results)}", radii, solve, **kw)
             results[label] = result
@@ -118,6 +122,12 @@ def run(quick=False, n_frames=None, max_iterations=None):
                          float(np.mean(_sads(result, frames)))))
         log("video: LocalCluster(n_workers=2, threads_per_worker=1)")
         from dask.distributed import LocalCluster
+        base_label = configs[1][0]
+        if common.over_budget() or base_label not in results:
+            lines += [table(["run", "frames", "wall s", "frames/min", "solve s per frame", "iterations per frame",
+                             "mean SAD"], rows), "", f"- Dask cluster and background-from-neighbours runs: "
+                      f"{SKIPPED}.", ""]
+            return "\n".join(lines) + "\n"
         with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
                           dashboard_address=None) as cluster:
             label = f"Dask LocalCluster, 2 workers × 1 task ({max(1, cores // 2)} solver thread each)"
@@ -127,7 +137,6 @@ def run(quick=False, n_frames=None, max_iterations=None):
             rows.append((label, n_frames, wall, result.report["frames_per_minute"],
                          result.report["solve_seconds_per_frame"], result.report["iterations"]["mean"],
                          float(np.mean(_sads(result, frames)))))
-        base_label = configs[1][0]
         same = all(np.array_equal(results[label].read_alpha(n), results[base_label].read_alpha(n))
                    for n in range(n_frames))
         lines += [table(["run", "frames", "wall s", "frames/min", "solve s per frame", "iterations per frame",
@@ -141,13 +150,16 @@ def run(quick=False, n_frames=None, max_iterations=None):
                      f"here ({best:.2f} frames/min), not run: about {minutes_30:.1f} min on this machine.")
         lines.append("")
 
+        if common.over_budget():
+            lines.append(f"- Background from adjacent frames: {SKIPPED}.")
+            return "\n".join(lines) + "\n"
         log("video: background from adjacent frames")
         result, wall = _run(patterns, tmp / "outb", radii, solve, jobs=2,
                             temporal=video.TemporalOptions(background_frames=k))
         with_bg = _sads(result, frames)
         without = _sads(results[base_label], frames)
         b0 = _b0_errors(frames, radii, k, solve)
-        # the option's code path (the pyramid rebuilt around a given start) with nothing filled: how much
+        # the option's code path (a given start seeding every level) with nothing filled: how much
         # of the difference is the path itself (the solve amplifies rounding-level changes of its start)
         log("video: the same path with nothing filled")
         temporal = video.TemporalOptions(background_frames=k)
@@ -165,8 +177,8 @@ def run(quick=False, n_frames=None, max_iterations=None):
                   f"t−{k}..t+{k} saw definite background (their automatic trimap says 0), the mean of their "
                   "pinhole values. 'B0 error' = mean |B0 − B_gt| over the frame's unknown region; 'filled' = "
                   "share of the unknown region filled from neighbours. SAD: the default run above; the option's own "
-                  "code path (`video.solve_from`: the core's coarse-to-fine levels rebuilt around a given "
-                  "start) with nothing filled, one frame at a time in this process; the option (2 processes). "
+                  "code path (`video.solve_from`: a given start seeding every coarse-to-fine level, "
+                  "`start_at_every_level`) with nothing filled, one frame at a time in this process; the option (2 processes). "
                   "The middle column shows how much of a difference is noise: the solve amplifies "
                   "rounding-level changes of its start.", ""]
         b0_rows = [(n, a, b, s, w, y, x)

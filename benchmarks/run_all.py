@@ -26,13 +26,14 @@ SECTIONS = {
     "model": ("bench_model", "Forward model and gradient"),
     "solver": ("bench_solver", "Solver: time, memory, quality on synthetic scenes"),
     "quality": ("bench_quality", "Quality on real ground-truth mattes against single-image peers"),
+    "video": ("bench_video", "Video: frames per minute, local workers and a Dask cluster"),
 }
 OUTPUT = REPO_ROOT / "BENCHMARKS.md"
 #: Time budget of a whole run in minutes (full, quick), shared among the sections
 #: run in proportion to their weights; a section that runs out skips its
 #: remaining parts (and says so), unused time passes to the next.
-TOTAL_MIN = (28.0, 4.6)
-WEIGHTS = {"model": 1.5, "solver": 19.5, "quality": 7.0}
+TOTAL_MIN = (36.0, 6.0)
+WEIGHTS = {"model": 1.5, "solver": 17.0, "quality": 9.0, "video": 8.5}
 
 
 def _command(argv):

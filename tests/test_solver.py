@@ -168,3 +168,15 @@ def test_normal_times_is_the_gauss_newton_product(rng, laplacian):
         finite = (p - m) / (2 * eps)
         assert np.abs(ours).max() > 0
         np.testing.assert_allclose(ours, finite, rtol=0, atol=2e-3 * np.abs(finite).max())
+
+
+def test_log_iterations_writes_one_line_per_step(capfd):
+    scene, images, trimap = small_problem()
+    result = solver.solve(*images, trimap, 2.5, 2.5, dict(log_iterations=True, max_iterations=3, levels=1,
+                                                         alpha_tolerance=0.0))
+    lines = [line for line in capfd.readouterr().err.splitlines() if line.startswith("[32x24] step")]
+    assert len(lines) == result.iterations == 3
+    first_cost = float(lines[0].split("cost ")[1].split(" ")[0])
+    assert first_cost == pytest.approx(sum(result.initial_costs.values()), rel=1e-4)
+    quiet = solver.solve(*images, trimap, 2.5, 2.5, dict(max_iterations=1, levels=1))
+    assert "step" not in capfd.readouterr().err and quiet.iterations == 1
