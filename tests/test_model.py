@@ -96,6 +96,10 @@ def test_model_matches_reference(rng, rig, channels):
     for g, gr in zip(m.jacobian_transpose_times(ys),
                      reference.jacobian_transpose_times(alpha, fg, bg, rig, ys)):
         close(g, gr)
+    # J^T J v, fused in the core, against the reference's two products
+    jv_ref = reference.jacobian_times(alpha, fg, bg, rig, *d)
+    for g, gr in zip(m.normal_times(*d), reference.jacobian_transpose_times(alpha, fg, bg, rig, jv_ref)):
+        close(g, gr)
 
 
 def test_simulate_sensors_is_the_default_rig(rng):

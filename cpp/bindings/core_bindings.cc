@@ -115,6 +115,21 @@ class PyModel {
     return py::make_tuple(ga, gf, gb);
   }
 
+  py::tuple NormalTimes(const py::handle& d_alpha, const py::handle& d_fg, const py::handle& d_bg) {
+    RequireScene();
+    const int H = model_.height(), W = model_.width(), C = model_.channels();
+    FloatArray a = CheckedArray(d_alpha, "d_alpha", 2, {H, W});
+    FloatArray f = CheckedArray(d_fg, "d_foreground", 3, {H, W, C});
+    FloatArray b = CheckedArray(d_bg, "d_background", 3, {H, W, C});
+    FloatArray ga = NewArray({H, W}), gf = NewArray(ColourShape()), gb = NewArray(ColourShape());
+    float *pa = ga.mutable_data(), *pf = gf.mutable_data(), *pb = gb.mutable_data();
+    {
+      py::gil_scoped_release release;
+      model_.NormalTimes(a.data(), f.data(), b.data(), pa, pf, pb);
+    }
+    return py::make_tuple(ga, gf, gb);
+  }
+
   py::tuple Gradient(const py::sequence& images) {
     py::tuple r = Residuals(images);
     py::tuple g = JacobianTransposeTimes(r[1].cast<py::sequence>());
@@ -216,7 +231,9 @@ void RegisterCore(py::module_& m) {
       .def("gradient", &PyModel::Gradient, py::arg("images"))
       .def("jacobian_times", &PyModel::JacobianTimes, py::arg("d_alpha"), py::arg("d_foreground"),
            py::arg("d_background"))
-      .def("jacobian_transpose_times", &PyModel::JacobianTransposeTimes, py::arg("y"));
+      .def("jacobian_transpose_times", &PyModel::JacobianTransposeTimes, py::arg("y"))
+      .def("normal_times", &PyModel::NormalTimes, py::arg("d_alpha"), py::arg("d_foreground"),
+           py::arg("d_background"));
 }
 
 }  // namespace dm::py_bind

@@ -101,11 +101,9 @@ double CompositeModel::Residuals(const float* const* images, float* const* resid
   return 0.5 * total;
 }
 
-void CompositeModel::JacobianTimes(const float* d_alpha, const float* d_fg, const float* d_bg,
-                                   float* const* out) const {
-  DM_CHECK(!alpha_.empty(), "SetScene must be called first");
+void CompositeModel::FilterStep(const float* d_alpha, const float* d_fg, const float* d_bg,
+                                std::vector<const float*>* dp, std::vector<const float*>* db) const {
   const size_t n = pixels(), C = channels_, P = C + 1;
-  // d(alpha F) and d(alpha), packed, then filtered once per distinct kernel.
   std::vector<float>& packed = packed_;
   packed.resize(n * P);
 #pragma omp parallel for num_threads(threads_) schedule(static) if (ParallelWorth(n, C))
@@ -114,26 +112,38 @@ void CompositeModel::JacobianTimes(const float* d_alpha, const float* d_fg, cons
       packed[i * P + c] = d_alpha[i] * fg_[i * C + c] + alpha_[i] * d_fg[i * C + c];
     packed[i * P + C] = d_alpha[i];
   }
-  std::vector<std::vector<float>>& dp = work_h_;
-  std::vector<std::vector<float>>& db = work_g_;
-  dp.resize(fg_blurs_.size());
-  db.resize(bg_blurs_.size());
+  work_h_.resize(fg_blurs_.size());
+  work_g_.resize(bg_blurs_.size());
+  dp->assign(fg_blurs_.size(), packed.data());
+  db->assign(bg_blurs_.size(), d_bg);
   for (size_t k = 0; k < fg_blurs_.size(); ++k) {
-    dp[k].resize(n * P);
+    if (fg_blurs_[k].kernel.IsIdentity()) continue;
+    work_h_[k].resize(n * P);
     DiskFilter(ConstImageView(packed.data(), height_, width_, P), fg_blurs_[k].kernel,
-               ImageView{dp[k].data(), height_, width_, static_cast<int>(P)}, threads_);
+               ImageView{work_h_[k].data(), height_, width_, static_cast<int>(P)}, threads_);
+    (*dp)[k] = work_h_[k].data();
   }
   for (size_t k = 0; k < bg_blurs_.size(); ++k) {
-    db[k].resize(n * C);
+    if (bg_blurs_[k].kernel.IsIdentity()) continue;
+    work_g_[k].resize(n * C);
     DiskFilter(ConstImageView(d_bg, height_, width_, C), bg_blurs_[k].kernel,
-               ImageView{db[k].data(), height_, width_, channels_}, threads_);
+               ImageView{work_g_[k].data(), height_, width_, channels_}, threads_);
+    (*db)[k] = work_g_[k].data();
   }
+}
+
+void CompositeModel::JacobianTimes(const float* d_alpha, const float* d_fg, const float* d_bg,
+                                   float* const* out) const {
+  DM_CHECK(!alpha_.empty(), "SetScene must be called first");
+  const size_t n = pixels(), C = channels_, P = C + 1;
+  std::vector<const float*> dp, db;
+  FilterStep(d_alpha, d_fg, d_bg, &dp, &db);
   for (int s = 0; s < num_sensors(); ++s) {
     const float w = static_cast<float>(rig_.sensors[s].weight);
     const float* ph = fg_blurs_[fg_index_[s]].filtered.data();
     const float* bgf = bg_blurs_[bg_index_[s]].filtered.data();
-    const float* dps = dp[fg_index_[s]].data();
-    const float* dbs = db[bg_index_[s]].data();
+    const float* dps = dp[fg_index_[s]];
+    const float* dbs = db[bg_index_[s]];
     float* o = out[s];
 #pragma omp parallel for num_threads(threads_) schedule(static) if (ParallelWorth(n, C))
     for (long long i = 0; i < static_cast<long long>(n); ++i) {
@@ -145,24 +155,25 @@ void CompositeModel::JacobianTimes(const float* d_alpha, const float* d_fg, cons
   }
 }
 
+void CompositeModel::ResetAccumulators() const {
+  const size_t n = pixels(), C = channels_, P = C + 1;
+  acc_h_.resize(fg_blurs_.size());
+  acc_g_.resize(bg_blurs_.size());
+  for (auto& a : acc_h_) a.assign(n * P, 0.0f);
+  for (auto& a : acc_g_) a.assign(n * C, 0.0f);
+}
+
 void CompositeModel::JacobianTransposeTimes(const float* const* y, float* g_alpha, float* g_fg,
                                             float* g_bg) const {
   DM_CHECK(!alpha_.empty(), "SetScene must be called first");
   const size_t n = pixels(), C = channels_, P = C + 1;
-  // Gather, per distinct kernel, what its adjoint is applied to:
-  //   h: [sum_s w_s y_s, sum_s w_s <y_s, B (x) g_s>]     g: sum_s w_s y_s (1 - alpha (x) h_s)
-  std::vector<std::vector<float>>& acc_h = work_h_;
-  std::vector<std::vector<float>>& acc_g = work_g_;
-  acc_h.resize(fg_blurs_.size());
-  acc_g.resize(bg_blurs_.size());
-  for (auto& a : acc_h) a.assign(n * P, 0.0f);
-  for (auto& a : acc_g) a.assign(n * C, 0.0f);
+  ResetAccumulators();
   for (int s = 0; s < num_sensors(); ++s) {
     const float w = static_cast<float>(rig_.sensors[s].weight);
     const float* ph = fg_blurs_[fg_index_[s]].filtered.data();
     const float* bgf = bg_blurs_[bg_index_[s]].filtered.data();
-    float* ah = acc_h[fg_index_[s]].data();
-    float* ag = acc_g[bg_index_[s]].data();
+    float* ah = acc_h_[fg_index_[s]].data();
+    float* ag = acc_g_[bg_index_[s]].data();
     const float* ys = y[s];
 #pragma omp parallel for num_threads(threads_) schedule(static) if (ParallelWorth(n, C))
     for (long long i = 0; i < static_cast<long long>(n); ++i) {
@@ -177,31 +188,78 @@ void CompositeModel::JacobianTransposeTimes(const float* const* y, float* g_alph
       ah[i * P + C] += dot;
     }
   }
-  std::memset(g_alpha, 0, sizeof(float) * n);
-  std::memset(g_fg, 0, sizeof(float) * n * C);
-  std::memset(g_bg, 0, sizeof(float) * n * C);
-  std::vector<float>& t = adjoint_h_;
-  t.resize(n * P);
-  for (size_t k = 0; k < fg_blurs_.size(); ++k) {
-    DiskFilterAdjoint(ConstImageView(acc_h[k].data(), height_, width_, P), fg_blurs_[k].kernel,
-                      ImageView{t.data(), height_, width_, static_cast<int>(P)}, threads_);
+  ApplyAdjoints(g_alpha, g_fg, g_bg);
+}
+
+void CompositeModel::NormalTimes(const float* d_alpha, const float* d_fg, const float* d_bg,
+                                 float* out_alpha, float* out_fg, float* out_bg) const {
+  DM_CHECK(!alpha_.empty(), "SetScene must be called first");
+  const size_t n = pixels(), C = channels_, P = C + 1;
+  std::vector<const float*> dp, db;
+  FilterStep(d_alpha, d_fg, d_bg, &dp, &db);
+  ResetAccumulators();
+  const int S = num_sensors();
+  // per pixel: y_s = J_s v for every sensor, straight into the adjoint inputs
 #pragma omp parallel for num_threads(threads_) schedule(static) if (ParallelWorth(n, C))
-    for (long long i = 0; i < static_cast<long long>(n); ++i) {
-      float ga = -t[i * P + C];
+  for (long long i = 0; i < static_cast<long long>(n); ++i) {
+    for (int s = 0; s < S; ++s) {
+      const float w = static_cast<float>(rig_.sensors[s].weight);
+      const float* ph = fg_blurs_[fg_index_[s]].filtered.data() + i * P;
+      const float* bgf = bg_blurs_[bg_index_[s]].filtered.data() + i * C;
+      const float* dps = dp[fg_index_[s]] + i * P;
+      const float* dbs = db[bg_index_[s]] + i * C;
+      float* ah = acc_h_[fg_index_[s]].data() + i * P;
+      float* ag = acc_g_[bg_index_[s]].data() + i * C;
+      const float open = 1.0f - ph[C], d_coverage = dps[C];
+      float dot = 0.0f;
       for (size_t c = 0; c < C; ++c) {
-        g_fg[i * C + c] += alpha_[i] * t[i * P + c];
-        ga += fg_[i * C + c] * t[i * P + c];
+        const float v = w * w * (dps[c] - d_coverage * bgf[c] + open * dbs[c]);
+        ah[c] += v;
+        dot += v * bgf[c];
+        ag[c] += v * open;
       }
-      g_alpha[i] += ga;
+      ah[C] += dot;
     }
   }
-  std::vector<float>& tb = adjoint_g_;
-  tb.resize(n * C);
+  ApplyAdjoints(out_alpha, out_fg, out_bg);
+}
+
+void CompositeModel::ApplyAdjoints(float* g_alpha, float* g_fg, float* g_bg) const {
+  const size_t n = pixels(), C = channels_, P = C + 1;
+  // the adjoint of every kernel (an identity kernel's is its input itself)
+  std::vector<const float*> th(fg_blurs_.size()), tg(bg_blurs_.size());
+  adjoint_h_.resize(fg_blurs_.size());
+  adjoint_g_.resize(bg_blurs_.size());
+  for (size_t k = 0; k < fg_blurs_.size(); ++k) {
+    th[k] = acc_h_[k].data();
+    if (fg_blurs_[k].kernel.IsIdentity()) continue;
+    adjoint_h_[k].resize(n * P);
+    DiskFilterAdjoint(ConstImageView(acc_h_[k].data(), height_, width_, P), fg_blurs_[k].kernel,
+                      ImageView{adjoint_h_[k].data(), height_, width_, static_cast<int>(P)}, threads_);
+    th[k] = adjoint_h_[k].data();
+  }
   for (size_t k = 0; k < bg_blurs_.size(); ++k) {
-    DiskFilterAdjoint(ConstImageView(acc_g[k].data(), height_, width_, C), bg_blurs_[k].kernel,
-                      ImageView{tb.data(), height_, width_, channels_}, threads_);
+    tg[k] = acc_g_[k].data();
+    if (bg_blurs_[k].kernel.IsIdentity()) continue;
+    adjoint_g_[k].resize(n * C);
+    DiskFilterAdjoint(ConstImageView(acc_g_[k].data(), height_, width_, C), bg_blurs_[k].kernel,
+                      ImageView{adjoint_g_[k].data(), height_, width_, channels_}, threads_);
+    tg[k] = adjoint_g_[k].data();
+  }
+  const size_t H = th.size(), G = tg.size();
 #pragma omp parallel for num_threads(threads_) schedule(static) if (ParallelWorth(n, C))
-    for (long long i = 0; i < static_cast<long long>(n * C); ++i) g_bg[i] += tb[i];
+  for (long long i = 0; i < static_cast<long long>(n); ++i) {
+    float ga = 0.0f;
+    for (size_t c = 0; c < C; ++c) {
+      float t = 0.0f, b = 0.0f;
+      for (size_t k = 0; k < H; ++k) t += th[k][i * P + c];
+      for (size_t k = 0; k < G; ++k) b += tg[k][i * C + c];
+      g_fg[i * C + c] = alpha_[i] * t;
+      ga += fg_[i * C + c] * t;
+      g_bg[i * C + c] = b;
+    }
+    for (size_t k = 0; k < H; ++k) ga -= th[k][i * P + C];
+    g_alpha[i] = ga;
   }
 }
 

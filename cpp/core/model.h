@@ -53,6 +53,11 @@ class CompositeModel {
   void JacobianTransposeTimes(const float* const* y, float* g_alpha, float* g_fg,
                               float* g_bg) const;
 
+  // (out_alpha, out_fg, out_bg) = J^T J v for a step v = (d_alpha, d_fg, d_bg):
+  // JacobianTimes then JacobianTransposeTimes, fused (J v is never stored).
+  void NormalTimes(const float* d_alpha, const float* d_fg, const float* d_bg, float* out_alpha,
+                   float* out_fg, float* out_bg) const;
+
  private:
   struct Blur {
     DiskKernel kernel;
@@ -61,6 +66,15 @@ class CompositeModel {
 
   size_t pixels() const { return static_cast<size_t>(height_) * width_; }
   static int FindOrAdd(std::vector<Blur>* blurs, double radius);
+  // The step's packed [d(alpha F), d alpha] and d_bg filtered by every kernel:
+  // pointers per fg / bg blur (to the inputs themselves for an identity kernel).
+  void FilterStep(const float* d_alpha, const float* d_fg, const float* d_bg,
+                  std::vector<const float*>* dp, std::vector<const float*>* db) const;
+  // Zeroed accumulators of the adjoint inputs, one per fg / bg blur.
+  void ResetAccumulators() const;
+  // J^T from the accumulated adjoint inputs (acc_h_: [sum w y, sum w <y, B (x) g>]
+  // per fg blur; acc_g_: sum w y (1 - alpha (x) h) per bg blur).
+  void ApplyAdjoints(float* g_alpha, float* g_fg, float* g_bg) const;
 
   Rig rig_;
   int height_, width_, channels_, threads_;
@@ -69,8 +83,8 @@ class CompositeModel {
   std::vector<int> fg_index_, bg_index_;  // per sensor
   std::vector<float> alpha_, fg_, bg_;
   // Workspace reused across calls (allocating it each time costs page faults).
-  mutable std::vector<float> packed_, adjoint_h_, adjoint_g_;
-  mutable std::vector<std::vector<float>> work_h_, work_g_;
+  mutable std::vector<float> packed_;
+  mutable std::vector<std::vector<float>> work_h_, work_g_, acc_h_, acc_g_, adjoint_h_, adjoint_g_;
 };
 
 }  // namespace dm

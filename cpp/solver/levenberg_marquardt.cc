@@ -86,14 +86,10 @@ class LevelObjective {
 
   // out = J^T J p (data and regularisation rows) at the current point.
   void NormalTimes(const std::vector<float>& values, const std::vector<float>& p, std::vector<float>* out) {
-    const size_t n = layout_.pixels();
-    std::vector<float*> jp;
-    for (auto& v : jp_) jp.push_back(v.data());
-    model_.JacobianTimes(p.data(), p.data() + n, p.data() + n * (1 + layout_.channels), jp.data());
+    const size_t n = layout_.pixels(), C = layout_.channels;
     out->resize(layout_.size());
-    std::vector<const float*> cjp(jp.begin(), jp.end());
-    model_.JacobianTransposeTimes(cjp.data(), out->data(), out->data() + n,
-                                  out->data() + n * (1 + layout_.channels));
+    model_.NormalTimes(p.data(), p.data() + n, p.data() + n * (1 + C), out->data(), out->data() + n,
+                       out->data() + n * (1 + C));
     reg_.AddNormalTimes(values, p, out);
     if (laplacian_weight() > 0) laplacian_.AddTimes(p.data(), laplacian_weight(), out->data());
   }

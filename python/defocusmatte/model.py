@@ -51,8 +51,9 @@ class Model(_core.Model):
     Call ``set_scene(alpha, foreground, background)`` first; then
     ``composites()``, ``residuals(images) -> (Q, [e_s])``,
     ``gradient(images) -> (Q, g_alpha, g_fg, g_bg)``,
-    ``jacobian_times(d_alpha, d_fg, d_bg) -> [J_s v]`` and
-    ``jacobian_transpose_times([y_s]) -> (g_alpha, g_fg, g_bg)``.
+    ``jacobian_times(d_alpha, d_fg, d_bg) -> [J_s v]``,
+    ``jacobian_transpose_times([y_s]) -> (g_alpha, g_fg, g_bg)`` and
+    ``normal_times(d_alpha, d_fg, d_bg) -> J^T J v`` (the two fused).
     All arrays are float32; the GIL is released while the core works.
     """
 
