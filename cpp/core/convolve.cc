@@ -7,12 +7,6 @@
 #include "core/check.h"
 #include "core/parallel.h"
 
-#if defined(__GNUC__) && defined(__x86_64__) && !defined(__clang__)
-#define DM_MULTIVERSION __attribute__((target_clones("arch=haswell", "default")))
-#else
-#define DM_MULTIVERSION
-#endif
-
 namespace dm {
 namespace {
 

@@ -199,21 +199,34 @@ void CompositeModel::NormalTimes(const float* d_alpha, const float* d_fg, const 
   FilterStep(d_alpha, d_fg, d_bg, &dp, &db);
   ResetAccumulators();
   const int S = num_sensors();
+  struct SensorPlanes {
+    float w2;
+    const float *ph, *bgf, *dp, *db;
+    float *ah, *ag;
+  };
+  std::vector<SensorPlanes> planes(S);
+  for (int s = 0; s < S; ++s) {
+    const double w = rig_.sensors[s].weight;
+    planes[s] = {static_cast<float>(w * w), fg_blurs_[fg_index_[s]].filtered.data(),
+                 bg_blurs_[bg_index_[s]].filtered.data(), dp[fg_index_[s]], db[bg_index_[s]],
+                 acc_h_[fg_index_[s]].data(), acc_g_[bg_index_[s]].data()};
+  }
+  const SensorPlanes* sp = planes.data();
   // per pixel: y_s = J_s v for every sensor, straight into the adjoint inputs
 #pragma omp parallel for num_threads(threads_) schedule(static) if (ParallelWorth(n, C))
   for (long long i = 0; i < static_cast<long long>(n); ++i) {
     for (int s = 0; s < S; ++s) {
-      const float w = static_cast<float>(rig_.sensors[s].weight);
-      const float* ph = fg_blurs_[fg_index_[s]].filtered.data() + i * P;
-      const float* bgf = bg_blurs_[bg_index_[s]].filtered.data() + i * C;
-      const float* dps = dp[fg_index_[s]] + i * P;
-      const float* dbs = db[bg_index_[s]] + i * C;
-      float* ah = acc_h_[fg_index_[s]].data() + i * P;
-      float* ag = acc_g_[bg_index_[s]].data() + i * C;
+      const float w2 = sp[s].w2;
+      const float* ph = sp[s].ph + i * P;
+      const float* bgf = sp[s].bgf + i * C;
+      const float* dps = sp[s].dp + i * P;
+      const float* dbs = sp[s].db + i * C;
+      float* ah = sp[s].ah + i * P;
+      float* ag = sp[s].ag + i * C;
       const float open = 1.0f - ph[C], d_coverage = dps[C];
       float dot = 0.0f;
       for (size_t c = 0; c < C; ++c) {
-        const float v = w * w * (dps[c] - d_coverage * bgf[c] + open * dbs[c]);
+        const float v = w2 * (dps[c] - d_coverage * bgf[c] + open * dbs[c]);
         ah[c] += v;
         dot += v * bgf[c];
         ag[c] += v * open;

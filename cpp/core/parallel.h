@@ -1,5 +1,13 @@
-// Thread-count helpers shared by the core and the solver.
+// Thread-count and vectorisation helpers shared by the core and the solver.
 #pragma once
+
+// Compiles a hot function twice, for AVX2 (Haswell and later) and for any
+// x86-64, and picks one when the library loads.
+#if defined(__GNUC__) && defined(__x86_64__) && !defined(__clang__)
+#define DM_MULTIVERSION __attribute__((target_clones("arch=haswell", "default")))
+#else
+#define DM_MULTIVERSION
+#endif
 
 namespace dm {
 

@@ -205,9 +205,35 @@ class LevelObjective {
   std::vector<float> reg_rows_, reg_jp_;
 };
 
+constexpr int kLanes = 8;         // pixels per group of the preconditioner (one AVX register)
+constexpr int kMaxBlock = 1 + 2 * 16;  // 16 channels at most (MattingInput::Check)
+
+// z = M r for one group of kLanes pixels: `blk` holds the upper triangle of
+// each pixel's block entry by entry, the lanes innermost; rv / zv are
+// [variable][lane].  Returns r . z over the group.
+DM_MULTIVERSION float ApplyGroup(const float* blk, int K, const float (*rv)[kLanes], float (*zv)[kLanes]) {
+  for (int k = 0; k < K; ++k)
+    for (int l = 0; l < kLanes; ++l) zv[k][l] = 0.0f;
+  for (int a = 0, t = 0; a < K; ++a) {
+    for (int l = 0; l < kLanes; ++l) zv[a][l] += blk[t * kLanes + l] * rv[a][l];
+    ++t;
+    for (int b = a + 1; b < K; ++b, ++t)
+      for (int l = 0; l < kLanes; ++l) {
+        zv[a][l] += blk[t * kLanes + l] * rv[b][l];
+        zv[b][l] += blk[t * kLanes + l] * rv[a][l];
+      }
+  }
+  float dot[kLanes] = {};
+  for (int k = 0; k < K; ++k)
+    for (int l = 0; l < kLanes; ++l) dot[l] += zv[k][l] * rv[k][l];
+  float sum = 0.0f;
+  for (int l = 0; l < kLanes; ++l) sum += dot[l];
+  return sum;
+}
+
 // The block-Jacobi preconditioner: for each pixel with an active variable, the
-// inverse of its block restricted to the active variables, stored as the upper
-// triangle (K (K + 1) / 2 floats); inactive rows and columns are zero.
+// inverse of its block restricted to the active variables (inactive rows and
+// columns zero), its upper triangle stored for groups of kLanes pixels.
 class BlockPreconditioner {
  public:
   void Build(const UnknownLayout& L, const std::vector<uint8_t>& active, double mu,
@@ -221,13 +247,15 @@ class BlockPreconditioner {
       for (int k = 0; k < K && !any; ++k) any = active[L.block_var(i, k)];
       if (any) pixels_.push_back(static_cast<unsigned>(i));
     }
-    inverse_.resize(pixels_.size() * T);
     const long long m = static_cast<long long>(pixels_.size());
+    const long long groups = (m + kLanes - 1) / kLanes;
+    inverse_.assign(static_cast<size_t>(groups) * T * kLanes, 0.0f);
+    using Block = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxBlock, kMaxBlock>;
 #pragma omp parallel for num_threads(threads) schedule(static)
     for (long long j = 0; j < m; ++j) {
       const size_t i = pixels_[j];
       const float* blk = blocks.data() + i * K * K;
-      Eigen::MatrixXd a(K, K);
+      Block a(K, K);
       for (int r = 0; r < K; ++r) {
         const bool ar = active[L.block_var(i, r)];
         for (int c = 0; c < K; ++c) {
@@ -236,12 +264,12 @@ class BlockPreconditioner {
         }
         if (ar) a(r, r) += mu * diag[L.block_var(i, r)] + 1e-9;
       }
-      const Eigen::MatrixXd inv = Eigen::LDLT<Eigen::MatrixXd>(a).solve(Eigen::MatrixXd::Identity(K, K));
-      float* out = inverse_.data() + j * T;
+      const Block inv = Eigen::LDLT<Block>(a).solve(Block::Identity(K, K));
+      float* out = inverse_.data() + (j / kLanes) * T * kLanes + j % kLanes;
       for (int r = 0, t = 0; r < K; ++r)
         for (int c = r; c < K; ++c, ++t) {
           const bool keep = active[L.block_var(i, r)] && active[L.block_var(i, c)];
-          out[t] = keep && std::isfinite(inv(r, c)) ? static_cast<float>(inv(r, c)) : 0.0f;
+          out[t * kLanes] = keep && std::isfinite(inv(r, c)) ? static_cast<float>(inv(r, c)) : 0.0f;
         }
     }
   }
@@ -252,35 +280,34 @@ class BlockPreconditioner {
     const int K = layout_.block_size(), T = K * (K + 1) / 2, C = layout_.channels;
     const size_t n = layout_.pixels();
     const long long m = static_cast<long long>(pixels_.size());
+    const long long groups = (m + kLanes - 1) / kLanes;
     const float* rp = r.data();
     float* zp = z->data();
     double rz = 0.0;
 #pragma omp parallel for num_threads(threads_) schedule(static) reduction(+ : rz)
-    for (long long j = 0; j < m; ++j) {
-      const size_t i = pixels_[j];
-      const size_t index[3] = {i, n + i * C, n * (1 + C) + i * C};
-      float rv[33], zv[33];
-      rv[0] = rp[index[0]];
-      for (int c = 0; c < C; ++c) {
-        rv[1 + c] = rp[index[1] + c];
-        rv[1 + C + c] = rp[index[2] + c];
-      }
-      for (int k = 0; k < K; ++k) zv[k] = 0.0f;
-      const float* blk = inverse_.data() + j * T;
-      for (int a = 0, t = 0; a < K; ++a) {
-        zv[a] += blk[t++] * rv[a];
-        for (int b = a + 1; b < K; ++b, ++t) {
-          zv[a] += blk[t] * rv[b];
-          zv[b] += blk[t] * rv[a];
+    for (long long g = 0; g < groups; ++g) {
+      float rv[kMaxBlock][kLanes], zv[kMaxBlock][kLanes];
+      const int lanes = static_cast<int>(std::min<long long>(kLanes, m - g * kLanes));
+      for (int l = 0; l < kLanes; ++l) {
+        if (l >= lanes) {
+          for (int k = 0; k < K; ++k) rv[k][l] = 0.0f;
+          continue;
+        }
+        const size_t i = pixels_[g * kLanes + l];
+        rv[0][l] = rp[i];
+        for (int c = 0; c < C; ++c) {
+          rv[1 + c][l] = rp[n + i * C + c];
+          rv[1 + C + c][l] = rp[n * (1 + C) + i * C + c];
         }
       }
-      float dot = 0.0f;
-      for (int k = 0; k < K; ++k) dot += zv[k] * rv[k];
-      rz += dot;
-      zp[index[0]] = zv[0];
-      for (int c = 0; c < C; ++c) {
-        zp[index[1] + c] = zv[1 + c];
-        zp[index[2] + c] = zv[1 + C + c];
+      rz += ApplyGroup(inverse_.data() + g * T * kLanes, K, rv, zv);
+      for (int l = 0; l < lanes; ++l) {
+        const size_t i = pixels_[g * kLanes + l];
+        zp[i] = zv[0][l];
+        for (int c = 0; c < C; ++c) {
+          zp[n + i * C + c] = zv[1 + c][l];
+          zp[n * (1 + C) + i * C + c] = zv[1 + C + c][l];
+        }
       }
     }
     return rz;

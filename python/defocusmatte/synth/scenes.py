@@ -276,13 +276,14 @@ def _strand(rng, start, heading, length):
     return np.stack([x, y], axis=-1)
 
 
-def _hair_shapes(rng, height, width):
-    """An opaque head (ellipse at the bottom) and many tapering strands growing from it."""
+def _hair_shapes(rng, height, width, strands=None):
+    """An opaque head (ellipse at the bottom) and many tapering strands growing from it
+    (`strands` of them; None: 240 per 320 x 240 pixels)."""
     centre = (width * rng.uniform(0.45, 0.55), height * rng.uniform(0.82, 0.9))
     axes = (0.21 * width, 0.33 * height)
     shapes = [_Shape("ellipse", np.array(centre), axes)]
     size = min(height, width)
-    count = max(24, int(round(240 * height * width / (320 * 240))))
+    count = max(24, int(round(240 * height * width / (320 * 240)))) if strands is None else int(strands)
     for _ in range(count):
         t = rng.uniform(1.03 * math.pi, 1.97 * math.pi)  # the upper half of the head
         start = (centre[0] + 0.93 * axes[0] * math.cos(t), centre[1] + 0.93 * axes[1] * math.sin(t))
@@ -317,7 +318,7 @@ def _background_for(rng, height, width, kind):
     return _smooth_texture(rng, height, width, mean_colour)
 
 
-def hair_scene(height=240, width=320, *, seed=0, background="texture"):
+def hair_scene(height=240, width=320, *, seed=0, background="texture", strands=None):
     """Hair: many thin curved strands and an opaque head over a background plane.
 
     Strands are random smooth curves 0.5–2 px wide (tapering, anti-aliased), so
@@ -332,6 +333,8 @@ def hair_scene(height=240, width=320, *, seed=0, background="texture"):
         Seed; the same seed gives the same scene.
     background : {"texture", "smooth"}
         Textured (multi-octave coloured noise, strong high frequencies) or smooth.
+    strands : int, optional
+        How many strands (default: 240 per 320 × 240 pixels, at least 24).
 
     Returns
     -------
@@ -339,7 +342,10 @@ def hair_scene(height=240, width=320, *, seed=0, background="texture"):
     """
     height, width = _check_size(height, width)
     _check_background_kind(background)
-    shapes, foreground, background_rng = _hair_layer(seed, height, width)
+    if strands is not None and (not isinstance(strands, (int, np.integer)) or isinstance(strands, bool)
+                                or not 0 <= strands <= 100000):
+        raise ValueError(f"strands must be an integer in [0, 100000], got {strands!r}")
+    shapes, foreground, background_rng = _hair_layer(seed, height, width, strands)
     alpha = _rasterise(shapes, height, width)
     back = _background_for(background_rng, height, width, background)
     return Scene("hair", alpha, foreground.astype(np.float32), back.astype(np.float32), seed)
@@ -373,10 +379,11 @@ def _noise_layer(seed, height, width):
     return shapes, foreground, mean_colour, background_rng
 
 
-def _hair_layer(seed, height, width):
+def _hair_layer(seed, height, width, strands=None):
     """Shapes, foreground colour and the background's generator for the hair scene."""
     shape_rng, colour_rng, background_rng = _rngs(seed, 3)
-    return _hair_shapes(shape_rng, height, width), _hair_colour(colour_rng, height, width), background_rng
+    return (_hair_shapes(shape_rng, height, width, strands), _hair_colour(colour_rng, height, width),
+            background_rng)
 
 
 def foreground_layer(name, height=240, width=320, *, seed=0):
