@@ -23,12 +23,27 @@ BAR_640_MB = 2048.0
 BAR_640_TIMEOUT_S = 120.0
 TTQ_ITERATIONS = (0, 2, 5, 10, 20, 40, 80)
 STRONG = {"alpha_coherence": 0.01, "foreground_coherence": 0.01}
+#: The smooth-background table: the defaults, the matting Laplacian prior, stronger coherence.
+SMOOTH_VARIANTS = (("default", {}), ("Laplacian", {"matting_laplacian": 0.1}), ("strong coherence", STRONG))
 
 
 def _scene(kind, height, width, seed=0, background="texture"):
     from defocusmatte import synth
 
     return synth.make_scene(kind, height, width, seed=seed, background=background)
+
+
+#: Strands of the bar scene per 320 x 240 pixels: its 4-px band makes about 41% of
+#: the frame unknown, the share the bars name (the default hair scene's 240 make 60%).
+BAR_STRANDS = 60
+
+
+def _bar_scene(height, width):
+    """The hair scene of the bars: seed 0, BAR_STRANDS per 320 x 240 pixels."""
+    from defocusmatte import synth
+
+    strands = max(1, int(round(BAR_STRANDS * height * width / (320 * 240))))
+    return synth.hair_scene(height, width, seed=0, strands=strands), strands
 
 
 def _own_data(scene, rf, rb):
@@ -82,7 +97,9 @@ def _default_options():
             "pinhole_weight": float(defaults.pinhole_weight),
             "max_iterations": int(defaults.max_iterations),
             "alpha_coherence": float(defaults.regularization.alpha_coherence),
-            "foreground_coherence": float(defaults.regularization.foreground_coherence)}
+            "foreground_coherence": float(defaults.regularization.foreground_coherence),
+            "matting_laplacian": float(defaults.regularization.matting_laplacian),
+            "discrimination": float(defaults.regularization.discrimination)}
 
 
 # --------------------------------------------------------------------------
@@ -93,36 +110,44 @@ def part_bars(quick):
     cases = ([(160, 120, 3.0), (160, 120, 6.7), (160, 120, 13.0)] if quick else
              [(320, 240, 3.0), (320, 240, 6.7), (320, 240, 13.0)])
     rows, results = [], {}
-    for width, height, r in cases:
-        log(f"solver: hair {width}x{height} r={r}")
+    dense_case = cases[1] + ("dense",)  # the default (denser) hair scene once, for reference
+    for case in cases + [dense_case]:
+        width, height, r = case[:3]
+        dense = len(case) > 3
+        if common.over_budget():
+            rows.append([f"{width}×{height}", None, None, None, None, SKIPPED] + [None] * 8)
+            continue
+        log(f"solver: hair {width}x{height} r={r}{' (default scene)' if dense else ''}")
         rf, rb, _ = common.camera_radii_for(r)
-        scene = _scene("hair", height, width)
+        scene, strands = (_scene("hair", height, width), None) if dense else _bar_scene(height, width)
         images = _own_data(scene, rf, rb)
         trimap, grow, share = common.trimap_for_share(scene.alpha, 0.40)
-        _BAR_RESULTS[(width, height, r)] = (images, trimap, rf, rb, scene.alpha, None)
         stats = _measure(images, trimap, rf, rb, scene.alpha)
-        results[(width, height, r)] = stats
-        _BAR_RESULTS[(width, height, r)] = _BAR_RESULTS[(width, height, r)][:5] + (stats,)
-        rows.append([f"{width}×{height}", f"{rf:.2f} / {rb:.2f}", f"{100 * share:.0f}%", grow]
+        if not dense:
+            results[(width, height, r)] = stats
+            _BAR_RESULTS[(width, height, r)] = (images, trimap, rf, rb, scene.alpha, stats)
+        label = "default (240 per 320×240)" if dense else f"{strands}"
+        rows.append([f"{width}×{height}", label, f"{rf:.2f} / {rb:.2f}", f"{100 * share:.0f}%", grow]
                     + _cells(stats, "iterations", "termination", "wall_s", "cpu_s", "peak_rss_mb",
                              "solve_peak_mb", "solve_own_mb", "band", "sad"))
     ok = [s for s in results.values() if not isinstance(s, Exception)]
     before = float(np.median([s["rss_before_mb"] for s in ok])) if ok else float("nan")
     out = ["### Time and memory on the hair scene\n",
-           "Hair scene (`synth.hair_scene`, seed 0), own data: the three images made by the "
-           "filter model (`simulate_sensors`), noise-free; r_F from `camera_for_radius(r)`, r_B "
-           "what that camera gives. Trimap: mixed pixels (0.004 < α < 0.996) grown by the "
-           "smallest g ≥ 4 px (a (2g+1)² square) that makes ≥ 40% of the frame unknown. On the "
-           "hair scene the 4-px band alone already covers about 60% of the frame (its strands "
-           "spread over most of it), so these solves carry more unknowns than the ~40% the "
-           "bars were set for. Default options, all cores, one solve at a time. Band error = "
+           f"Hair scene (`synth.hair_scene`, seed 0, `strands` = {BAR_STRANDS} per 320×240 pixels, "
+           "so that the unknown region is the ≈ 40% of the frame the bars name), own data: the three "
+           "images made by the filter model (`simulate_sensors`), noise-free; r_F from "
+           "`camera_for_radius(r)`, r_B what that camera gives. Trimap: mixed pixels "
+           "(0.004 < α < 0.996) grown by the smallest g ≥ 4 px (a (2g+1)² square) that makes ≥ 40% "
+           "of the frame unknown. The last row is the default hair scene (240 strands, whose 4-px "
+           "band alone covers about 60% of the frame) for reference. Default options, all cores, "
+           "one solve at a time. Band error = "
            "mean |α − α_gt| over the unknown region; SAD over the frame, /1000. 'CPU s' = CPU "
            "time of all the solve's threads; wall time well above CPU time / 2 means threads "
            "waited. Memory (MiB, resident): 'process peak' = ru_maxrss of the solve's own "
            "fresh process (from wait4, its whole life); 'peak in solve' = its VmHWM, reset "
            "just before the solve; 'solve's own' = that minus the resident size before the "
            f"solve (interpreter, imports, inputs: {before:.0f} MiB here).\n",
-           table(["size", "r_F / r_B (px)", "unknown", "grow (px)", "iterations", "stopped by",
+           table(["size", "strands", "r_F / r_B (px)", "unknown", "grow (px)", "iterations", "stopped by",
                   "seconds", "CPU s", "process peak (MiB)", "peak in solve (MiB)",
                   "solve's own (MiB)", "band error", "SAD"], rows), ""]
     bar = results.get((320, 240, 6.7))
@@ -168,12 +193,13 @@ def part_bar_640(quick):
         return "### 640×480\n\n- Bar: 640×480 in ≤ 40 s within 2 GB: not measured in --quick.\n"
     log("solver: hair 640x480 r=6.7")
     rf, rb, _ = common.camera_radii_for(6.7)
-    scene = _scene("hair", 480, 640)
+    scene, strands = _bar_scene(480, 640)
     images = _own_data(scene, rf, rb)
     trimap, grow, share = common.trimap_for_share(scene.alpha, 0.40)
     stats = _measure(images, trimap, rf, rb, scene.alpha, timeout=BAR_640_TIMEOUT_S)
     out = ["### 640×480\n",
-           f"Hair scene at 640×480 (seed 0), r = 6.7, own data, trimap as above ({100 * share:.0f}% "
+           f"The bar's hair scene at 640×480 (seed 0, {strands} strands), r = 6.7, own data, trimap as "
+           f"above ({100 * share:.0f}% "
            f"unknown), default options, all cores, alone; stopped after {BAR_640_TIMEOUT_S:.0f} s "
            f"({BAR_640_TIMEOUT_S / BAR_640_S:.1f}× the bar) to leave time for the rest.\n"]
     if isinstance(stats, dict):
@@ -204,7 +230,7 @@ def part_time_to_quality(quick):
 
     width, height = (160, 120) if quick else (320, 240)
     rf, rb, _ = common.camera_radii_for(6.7)
-    scene = _scene("hair", height, width)
+    scene, _ = _bar_scene(height, width)
     images = _own_data(scene, rf, rb)
     trimap, grow, share = common.trimap_for_share(scene.alpha, 0.40)
     rows, points = [], []
@@ -235,7 +261,7 @@ def part_time_to_quality(quick):
     plt.close(figure)
     return "\n".join([
         "### Time to quality\n",
-        f"Hair {width}×{height}, r = 6.7, own data, the trimap above ({100 * share:.0f}% "
+        f"The bar's hair scene, {width}×{height}, r = 6.7, own data, the trimap above ({100 * share:.0f}% "
         "unknown); `max_iterations` (per coarse-to-fine level) capped, everything else "
         "default; one solve at a time, all cores. 'iterations' counts accepted and rejected "
         "LM steps over all levels.\n",
@@ -254,7 +280,8 @@ def _variants():
                      ("neutral", "estimate", "noise"))
     variants = [("defaults", "—", {})]
     for key, values in (("initial", initials), ("levels", (1, 2, 3)),
-                        ("pinhole_weight", (0.25, 1.0))):
+                        ("pinhole_weight", (0.25, 1.0)), ("matting_laplacian", (0.1,)),
+                        ("discrimination", (0.03,))):
         for value in values:
             if value != defaults[key]:
                 variants.append((key, value, {key: value}))
@@ -281,7 +308,7 @@ def part_options(quick):
             scene, images, trimap = scenes[(kind, "texture")]
             plan.append(("options", (key, value), (kind, "texture"), options))
     for kind in ("hair", "noise"):
-        for label, options in (("default", {}), ("strong", STRONG)):
+        for label, options in SMOOTH_VARIANTS:
             plan.append(("smooth", label, (kind, "smooth"), options))
     for _, _, scene_key, options in plan:
         scene, images, trimap = scenes[scene_key]
@@ -301,7 +328,7 @@ def part_options(quick):
     smooth_rows = []
     for kind in ("hair", "noise"):
         row = [kind]
-        for label in ("default", "strong"):
+        for label, _ in SMOOTH_VARIANTS:
             row += _cells(scored[("smooth", label, kind)], "band", "sad", "wall_s")
         smooth_rows.append(row)
     share = {kind: float(np.mean(common.unknown_of(scenes[(kind, "texture")][2])))
@@ -317,12 +344,14 @@ def part_options(quick):
                "noise SAD", "noise s"], rows),
         "",
         "Smooth background (`background=\"smooth\"`): little high-frequency background to "
-        "separate α from F and B, so the priors decide. Default regularisation against "
-        f"stronger (alpha_coherence = foreground_coherence = 0.01; defaults "
+        "separate α from F and B, so the priors decide. Default regularisation against the "
+        f"stronger prior, the closed-form matting Laplacian (matting_laplacian = "
+        f"{SMOOTH_VARIANTS[1][1]['matting_laplacian']:g}; default 0), and against stronger "
+        f"coherence (alpha_coherence = foreground_coherence = 0.01; defaults "
         f"{defaults['alpha_coherence']:g} / {defaults['foreground_coherence']:g}); same "
         "conditions as the table above.\n",
-        table(["scene", "default band error", "default SAD", "default s", "strong band error",
-               "strong SAD", "strong s"], smooth_rows),
+        table(["scene"] + [f"{label} {what}" for label, _ in SMOOTH_VARIANTS
+                           for what in ("band error", "SAD", "s")], smooth_rows),
         ""])
 
 
@@ -332,6 +361,9 @@ def part_thin_lens(quick):
 
     width, height = (160, 120) if quick else (320, 240)
     rf, rb, camera = common.camera_radii_for(6.7)
+    from defocusmatte import pipeline
+    camera_options = pipeline.real_camera_solve_options(
+        {"pinhole_bg_radius": float(camera.pinhole_background_radius())})
     cases = [("hair", "texture"), ("noise", "texture")]
     if not quick:
         cases += [("hair", "smooth"), ("noise", "smooth")]
@@ -344,15 +376,17 @@ def part_thin_lens(quick):
         trimap = common.true_trimap(scene.alpha, 4)
         prepared.append((kind, background, scene, sensors, trimap))
         jobs.append(_job(sensors, trimap, rf, rb))
+        jobs.append(_job(sensors, trimap, rf, rb, camera_options))
     log(f"solver: {len(jobs)} thin-lens solves")
     outcomes = common.run_jobs(jobs)
     rows = []
-    for (kind, background, scene, sensors, trimap), outcome in zip(prepared, outcomes):
+    for index, (kind, background, scene, sensors, trimap) in enumerate(prepared):
         region = common.unknown_of(trimap)
-        stats = _scored(outcome, scene.alpha, trimap)
+        plain = _scored(outcomes[2 * index], scene.alpha, trimap)
+        tuned = _scored(outcomes[2 * index + 1], scene.alpha, trimap)
         alpha, seconds = peers.closed_form(sensors[0], trimap)
         rows.append([f"{kind} / {background}", f"{100 * region.mean():.0f}%"]
-                    + _cells(stats, "band", "sad", "wall_s")
+                    + _cells(plain, "band", "sad") + _cells(tuned, "band", "sad", "wall_s")
                     + [metrics.band_error(alpha, scene.alpha, region),
                        metrics.sad(alpha, scene.alpha), seconds])
     return "\n".join([
@@ -362,11 +396,14 @@ def part_thin_lens(quick):
         f"the background by {camera.pinhole_background_radius():.2f} px), then mild noise "
         f"(`DegradeOptions(shot_noise={common.MILD_NOISE['shot_noise']}, "
         f"read_noise={common.MILD_NOISE['read_noise']})`, pinhole twice as noisy). Both "
-        "methods get the true trimap (mixed pixels grown by 4 px). Ours: default options. "
+        "methods get the true trimap (mixed pixels grown by 4 px). Ours, default: the solver's "
+        "defaults (tuned on the model's own data); ours, camera: the options `pull` uses for camera "
+        "data (`pipeline.real_camera_solve_options`: "
+        + ", ".join(f"{k} = {v:.3g}" for k, v in camera_options.items()) + "). "
         "Closed form: pymatting's `estimate_alpha_cf` on the sRGB-encoded pinhole image "
         "(`benchmarks/peers.py`).\n",
-        table(["scene", "unknown", "ours band error", "ours SAD", "ours s", "closed-form band error",
-               "closed-form SAD", "closed-form s"], rows),
+        table(["scene", "unknown", "ours, default: band error", "SAD", "ours, camera: band error", "SAD",
+               "s", "closed-form band error", "closed-form SAD", "closed-form s"], rows),
         ""])
 
 
@@ -380,10 +417,71 @@ def _tiny_case():
     return image, trimap
 
 
+#: Paths compared in part_paths: label -> options.
+PATHS = (("matrix-free LM (default)", {"path": "matrix_free"}),
+         ("Ceres LM, CGNR + block Jacobi", {"path": "ceres"}))
+PATH_ITERATIONS = (1, 2, 5, 10, 20, 40)
+
+
+def part_paths(quick):
+    """SAD against seconds for each path on a frame small enough for Ceres' explicit Jacobian."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    width, height, r = 64, 48, 3.0
+    iterations = PATH_ITERATIONS[:4] if quick else PATH_ITERATIONS
+    rf, rb, _ = common.camera_radii_for(r)
+    scene, strands = _bar_scene(height, width)
+    images = _own_data(scene, rf, rb)
+    trimap = common.true_trimap(scene.alpha, 4)
+    rows, curves = [], {}
+    for label, options in PATHS:
+        for cap in iterations:
+            if common.over_budget():
+                rows.append([label, cap, SKIPPED] + [None] * 4)
+                continue
+            log(f"solver: path {label}, max_iterations={cap}")
+            stats = _measure(images, trimap, rf, rb, scene.alpha,
+                             {**options, "max_iterations": cap, "levels": 1}, timeout=300)
+            rows.append([label, cap] + _cells(stats, "iterations", "termination", "wall_s", "band", "sad"))
+            if isinstance(stats, dict):
+                curves.setdefault(label, []).append((stats["wall_s"], stats["sad"]))
+    figure, axes = plt.subplots(figsize=(6, 4))
+    for label, points in curves.items():
+        xs, ys = zip(*points)
+        axes.plot(xs, ys, "o-", label=label)
+    axes.set_xscale("log")
+    axes.set_yscale("log")
+    axes.set_xlabel("solve wall time (s)")
+    axes.set_ylabel("SAD (/1000, whole frame)")
+    axes.set_title(f"hair {width}×{height}, r = {r:g}, own data; points: max_iterations", fontsize=10)
+    axes.grid(True, which="both", alpha=0.3)
+    axes.legend(fontsize=8)
+    figure.tight_layout()
+    common.PLOTS_DIR.mkdir(parents=True, exist_ok=True)
+    figure.savefig(common.PLOTS_DIR / "solver_paths.png", dpi=110)
+    plt.close(figure)
+    share = float(common.unknown_of(trimap).mean())
+    return "\n".join([
+        "### SAD against seconds for each path\n",
+        f"The bar's hair scene at {width}×{height} ({strands} strands), r = {r:g}, own data, true trimap "
+        f"({100 * share:.0f}% unknown), one level (no coarse-to-fine, so both paths solve the same "
+        "problem), `max_iterations` capped, everything else default; a frame this small because "
+        "the Ceres path's explicit Jacobian grows as r² per pixel (`ceres_memory_limit_mb`). "
+        "`path=\"auto\"` picks the matrix-free path.\n",
+        table(["path", "max_iterations", "iterations", "stopped by", "seconds", "band error", "SAD"], rows),
+        "",
+        "![SAD against seconds per path](benchmarks/plots/solver_paths.png)",
+        ""])
+
+
 def run(quick=False):
     parts = []
     for what, part in (("solver time and memory", part_bars),
                        ("time to quality", part_time_to_quality),
+                       ("SAD against seconds per path", part_paths),
                        ("thin-lens comparison", part_thin_lens),
                        ("640×480 bar", part_bar_640),
                        ("options comparison", part_options),

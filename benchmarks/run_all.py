@@ -32,8 +32,8 @@ OUTPUT = REPO_ROOT / "BENCHMARKS.md"
 #: Time budget of a whole run in minutes (full, quick), shared among the sections
 #: run in proportion to their weights; a section that runs out skips its
 #: remaining parts (and says so), unused time passes to the next.
-TOTAL_MIN = (36.0, 6.0)
-WEIGHTS = {"model": 1.5, "solver": 17.0, "quality": 9.0, "video": 8.5}
+TOTAL_MIN = (29.0, 4.8)
+WEIGHTS = {"model": 1.5, "solver": 12.5, "quality": 8.0, "video": 7.0}
 
 
 def _command(argv):
