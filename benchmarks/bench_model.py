@@ -16,7 +16,9 @@ import json
 import os
 import shutil
 import subprocess
+import sys
 import time
+from pathlib import Path
 
 import numpy as np
 
@@ -30,16 +32,13 @@ GOAL_MS = 5.0     # three-sensor composite + gradient, 320x240, r = 6.7, this ma
 
 
 def find_cli():
-    """The defocusmatte-cli binary: PATH, then build/dev, then any build/*."""
-    found = shutil.which("defocusmatte-cli")
-    if found:
-        return found
-    dev = REPO_ROOT / "build" / "dev" / "defocusmatte-cli"
-    if dev.is_file():
-        return str(dev)
-    for candidate in sorted(glob.glob(str(REPO_ROOT / "build" / "*" / "defocusmatte-cli"))):
-        return candidate
-    return None
+    """The defocusmatte-cli binary: the newest of the one installed beside this
+    Python, the one on PATH and any build/*/ (an editable install leaves the
+    installed copy stale)."""
+    candidates = [Path(sys.executable).parent / "defocusmatte-cli", shutil.which("defocusmatte-cli")]
+    candidates += glob.glob(str(REPO_ROOT / "build" / "*" / "defocusmatte-cli"))
+    found = [Path(c) for c in candidates if c and Path(c).is_file() and os.access(c, os.X_OK)]
+    return str(max(found, key=lambda c: c.stat().st_mtime)) if found else None
 
 
 def cli_ms(cli, width, height, radius, threads, repeats=21):

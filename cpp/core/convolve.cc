@@ -52,16 +52,15 @@ void FilterBlock(ConstImageView in, const DiskKernel& k, bool zero_border, int m
   for (int yi = y_begin - margin - R; yi < y_end - margin + R; ++yi) {
     if (zero_border && (yi < 0 || yi >= H)) continue;
     const float* src = in.data + static_cast<size_t>(std::clamp(yi, 0, H - 1)) * W * C;
-    for (int jx = 0; jx < out_w + 2 * pad; ++jx) {
-      const int x = jx - pad - margin;
-      float* dst = padded.data() + static_cast<size_t>(jx) * C;
-      if (zero_border && (x < 0 || x >= W)) {
-        for (int c = 0; c < C; ++c) dst[c] = 0.0f;
-      } else {
-        const float* p = src + static_cast<size_t>(std::clamp(x, 0, W - 1)) * C;
-        for (int c = 0; c < C; ++c) dst[c] = p[c];
-      }
-    }
+    // the row at x = jx - pad - margin: the image row itself in [0, W), then
+    // zeros or the edge pixel repeated
+    const int first = pad + margin;  // jx of x = 0
+    std::memcpy(padded.data() + static_cast<size_t>(first) * C, src, sizeof(float) * W * C);
+    for (int jx = 0; jx < first; ++jx)
+      for (int c = 0; c < C; ++c) padded[static_cast<size_t>(jx) * C + c] = zero_border ? 0.0f : src[c];
+    for (int jx = first + W; jx < out_w + 2 * pad; ++jx)
+      for (int c = 0; c < C; ++c)
+        padded[static_cast<size_t>(jx) * C + c] = zero_border ? 0.0f : src[static_cast<size_t>(W - 1) * C + c];
     BoxSums(padded.data(), n, C, pad, max_a, box.data());
     for (int dy = 0; dy <= R; ++dy) {
       const DiskKernel::Row& row = k.rows[dy];
