@@ -119,7 +119,10 @@ void DiskFilterAdjoint(ConstImageView in, const DiskKernel& kernel, ImageView ou
   const float* ext = ext_storage.data();  // (thread_local names differ inside the workers)
   FilterParallel(in, kernel, /*zero_border=*/true, /*margin=*/R,
                  ImageView{ext_storage.data(), EH, EW, C}, num_threads);
-  // Fold: every extended pixel goes to the input pixel its clamped index names.
+  // Fold: every extended pixel goes to the input pixel its clamped index names
+  // (each output row gathers its own extended rows, so rows run in parallel).
+  const int threads = std::min(ResolveThreads(num_threads), H);
+#pragma omp parallel for num_threads(threads) schedule(static)
   for (int y = 0; y < H; ++y) {
     const int row_begin = y == 0 ? 0 : y + R;
     const int row_end = y == H - 1 ? EH : y + R + 1;

@@ -197,7 +197,10 @@ void CompositeModel::NormalTimes(const float* d_alpha, const float* d_fg, const 
   const size_t n = pixels(), C = channels_, P = C + 1;
   std::vector<const float*> dp, db;
   FilterStep(d_alpha, d_fg, d_bg, &dp, &db);
-  ResetAccumulators();
+  acc_h_.resize(fg_blurs_.size());
+  acc_g_.resize(bg_blurs_.size());
+  for (auto& a : acc_h_) a.resize(n * P);  // zeroed per pixel in the loop below
+  for (auto& a : acc_g_) a.resize(n * C);
   const int S = num_sensors();
   struct SensorPlanes {
     float w2;
@@ -212,9 +215,19 @@ void CompositeModel::NormalTimes(const float* d_alpha, const float* d_fg, const 
                  acc_h_[fg_index_[s]].data(), acc_g_[bg_index_[s]].data()};
   }
   const SensorPlanes* sp = planes.data();
+  std::vector<float*> acc_h(acc_h_.size()), acc_g(acc_g_.size());
+  for (size_t k = 0; k < acc_h.size(); ++k) acc_h[k] = acc_h_[k].data();
+  for (size_t k = 0; k < acc_g.size(); ++k) acc_g[k] = acc_g_[k].data();
+  const size_t AH = acc_h.size(), AG = acc_g.size();
+  float* const* ah_all = acc_h.data();
+  float* const* ag_all = acc_g.data();
   // per pixel: y_s = J_s v for every sensor, straight into the adjoint inputs
 #pragma omp parallel for num_threads(threads_) schedule(static) if (ParallelWorth(n, C))
   for (long long i = 0; i < static_cast<long long>(n); ++i) {
+    for (size_t k = 0; k < AH; ++k)
+      for (size_t c = 0; c < P; ++c) ah_all[k][i * P + c] = 0.0f;
+    for (size_t k = 0; k < AG; ++k)
+      for (size_t c = 0; c < C; ++c) ag_all[k][i * C + c] = 0.0f;
     for (int s = 0; s < S; ++s) {
       const float w2 = sp[s].w2;
       const float* ph = sp[s].ph + i * P;

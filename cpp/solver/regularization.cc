@@ -134,7 +134,7 @@ void ForEachPlaneRow(const UnknownLayout& L, int threads, Visit visit) {
   const size_t n = L.pixels(), C = L.channels;
   const size_t offsets[3] = {0, n, n * (1 + C)};
   const size_t widths[3] = {1, C, C};
-#pragma omp parallel for num_threads(threads) schedule(static) collapse(2)
+#pragma omp parallel for num_threads(threads) schedule(dynamic, 16) collapse(2)  // alpha rows are C times shorter
   for (int plane = 0; plane < 3; ++plane)
     for (long long y = 0; y < H; ++y) {
       const size_t row = widths[plane] * L.width;
@@ -153,16 +153,13 @@ void Regularization::AddNormalTimes(const std::vector<float>& v, const std::vect
   const float* dw = down_w2_.data();
   const int H = layout_.height;
   ForEachPlaneRow(layout_, threads_, [&](size_t begin, size_t end, size_t sx, size_t sy, int y) {
-    for (size_t k = begin; k < end; ++k) {
-      float sum = 0.0f;
-      const float pk = pp[k];
-      // x neighbours: the right one exists when its weight is set; the left one when k - sx is in the row
-      sum += rw[k] * (pk - (k + sx < end ? pp[k + sx] : pk));
-      if (k >= begin + sx) sum += rw[k - sx] * (pk - pp[k - sx]);
-      if (y + 1 < H) sum += dw[k] * (pk - pp[k + sy]);
-      if (y > 0) sum += dw[k - sy] * (pk - pp[k - sy]);
-      o[k] += sum;
-    }
+    // right, left, lower and upper neighbour in turn (branch-free loops that vectorise)
+    for (size_t k = begin; k + sx < end; ++k) o[k] += rw[k] * (pp[k] - pp[k + sx]);
+    for (size_t k = begin + sx; k < end; ++k) o[k] += rw[k - sx] * (pp[k] - pp[k - sx]);
+    if (y + 1 < H)
+      for (size_t k = begin; k < end; ++k) o[k] += dw[k] * (pp[k] - pp[k + sy]);
+    if (y > 0)
+      for (size_t k = begin; k < end; ++k) o[k] += dw[k - sy] * (pp[k] - pp[k - sy]);
   });
   for (const SingleRow& r : singles_) {
     const float d = r.weight * (1.0f - 2.0f * v[r.a]);
