@@ -36,6 +36,8 @@ def _scene(kind, height, width, seed=0, background="texture"):
 #: Strands of the bar scene per 320 x 240 pixels: its 4-px band makes about 41% of
 #: the frame unknown, the share the bars name (the default hair scene's 240 make 60%).
 BAR_STRANDS = 60
+#: The 320 x 240, r = 6.7 bar case is solved this many times; its median counts.
+BAR_REPEATS = 3
 
 
 def _bar_scene(height, width):
@@ -70,8 +72,16 @@ def _scored(outcome, alpha_gt, trimap):
     return outcome
 
 
-def _measure(images, trimap, rf, rb, alpha_gt, options=None, timeout=900):
-    outcome = common.run_jobs([_job(images, trimap, rf, rb, options, timeout)])[0]
+def _measure(images, trimap, rf, rb, alpha_gt, options=None, timeout=900, repeats=1):
+    """Stats of one solve in a fresh process; with repeats > 1 the run of median
+    wall time out of that many (its 'wall_runs' lists them all)."""
+    outcomes = common.run_jobs([_job(images, trimap, rf, rb, options, timeout)] * repeats)
+    done = [o for o in outcomes if not isinstance(o, Exception)]
+    if not done:
+        return _scored(outcomes[0], alpha_gt, trimap)
+    done.sort(key=lambda o: o["wall_s"])
+    outcome = done[(len(done) - 1) // 2]
+    outcome["wall_runs"] = [o["wall_s"] for o in done]
     return _scored(outcome, alpha_gt, trimap)
 
 
@@ -122,7 +132,8 @@ def part_bars(quick):
         scene, strands = (_scene("hair", height, width), None) if dense else _bar_scene(height, width)
         images = _own_data(scene, rf, rb)
         trimap, grow, share = common.trimap_for_share(scene.alpha, 0.40)
-        stats = _measure(images, trimap, rf, rb, scene.alpha)
+        is_bar = (width, height, r) == (320, 240, 6.7) and not dense
+        stats = _measure(images, trimap, rf, rb, scene.alpha, repeats=BAR_REPEATS if is_bar else 1)
         if not dense:
             results[(width, height, r)] = stats
             _BAR_RESULTS[(width, height, r)] = (images, trimap, rf, rb, scene.alpha, stats)
@@ -152,7 +163,9 @@ def part_bars(quick):
                   "solve's own (MiB)", "band error", "SAD"], rows), ""]
     bar = results.get((320, 240, 6.7))
     if isinstance(bar, dict):
-        out.append(f"- Bar: 320×240, r = 6.7 in ≤ {BAR_320_S:g} s: {bar['wall_s']:.1f} s → "
+        runs = ", ".join(f"{t:.2f}" for t in bar["wall_runs"])
+        out.append(f"- Bar: 320×240, r = 6.7 in ≤ {BAR_320_S:g} s: {bar['wall_s']:.2f} s, the median of "
+                   f"{len(bar['wall_runs'])} solves in fresh processes ({runs} s; the table shows that run) → "
                    f"{verdict(bar['wall_s'] <= BAR_320_S)} (band error {bar['band']:.4f}, "
                    f"{100 * bar['unknown_share']:.0f}% unknown).")
     else:
@@ -433,7 +446,7 @@ def part_paths(quick):
     width, height, r = 64, 48, 3.0
     iterations = PATH_ITERATIONS[:4] if quick else PATH_ITERATIONS
     rf, rb, _ = common.camera_radii_for(r)
-    scene, strands = _bar_scene(height, width)
+    scene = _scene("hair", height, width)
     images = _own_data(scene, rf, rb)
     trimap = common.true_trimap(scene.alpha, 4)
     rows, curves = [], {}
@@ -466,7 +479,8 @@ def part_paths(quick):
     share = float(common.unknown_of(trimap).mean())
     return "\n".join([
         "### SAD against seconds for each path\n",
-        f"The bar's hair scene at {width}×{height} ({strands} strands), r = {r:g}, own data, true trimap "
+        f"The hair scene (seed 0, the default 24 strands at this size) at {width}×{height}, r = {r:g}, "
+        "own data, true trimap "
         f"({100 * share:.0f}% unknown), one level (no coarse-to-fine, so both paths solve the same "
         "problem), `max_iterations` capped, everything else default; a frame this small because "
         "the Ceres path's explicit Jacobian grows as r² per pixel (`ceres_memory_limit_mb`). "
