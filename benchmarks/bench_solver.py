@@ -431,9 +431,10 @@ def _tiny_case():
 
 
 #: Paths compared in part_paths: label -> options.
-PATHS = (("matrix-free LM (default)", {"path": "matrix_free"}),
-         ("Ceres LM, CGNR + block Jacobi", {"path": "ceres"}))
-PATH_ITERATIONS = (1, 2, 5, 10, 20, 40)
+PATHS = (("matrix-free LM (default)", {"path": "matrix_free"}, (1, 2, 5, 10, 20, 40)),
+         ("Ceres LM, CGNR + block Jacobi", {"path": "ceres"}, (1, 2, 5, 10, 20, 40)),
+         ("paper §7.1 projected gradient", {"path": "projected_gradient", "function_tolerance": 0.0},
+          (10, 40, 160, 640)))
 
 
 def part_paths(quick):
@@ -444,14 +445,13 @@ def part_paths(quick):
     import matplotlib.pyplot as plt
 
     width, height, r = 64, 48, 3.0
-    iterations = PATH_ITERATIONS[:4] if quick else PATH_ITERATIONS
     rf, rb, _ = common.camera_radii_for(r)
     scene = _scene("hair", height, width)
     images = _own_data(scene, rf, rb)
     trimap = common.true_trimap(scene.alpha, 4)
     rows, curves = [], {}
-    for label, options in PATHS:
-        for cap in iterations:
+    for label, options, caps in PATHS:
+        for cap in caps[:3] if quick else caps:
             if common.over_budget():
                 rows.append([label, cap, SKIPPED] + [None] * 4)
                 continue
@@ -484,8 +484,13 @@ def part_paths(quick):
         f"({100 * share:.0f}% unknown), one level (no coarse-to-fine, so both paths solve the same "
         "problem), `max_iterations` capped, everything else default; a frame this small because "
         "the Ceres path's explicit Jacobian grows as r² per pixel (`ceres_memory_limit_mb`). "
-        "`path=\"auto\"` picks the matrix-free path.\n",
+        "The paper's projected gradient runs without its 0.1% stop (function_tolerance = 0) so that "
+        "the cap decides. `path=\"auto\"` picks the matrix-free LM.\n",
         table(["path", "max_iterations", "iterations", "stopped by", "seconds", "band error", "SAD"], rows),
+        "",
+        "- Lowest SAD per path: " + "; ".join(
+            f"{label}: {min(points, key=lambda p: p[1])[1]:.3g} after {min(points, key=lambda p: p[1])[0]:.2f} s"
+            for label, points in curves.items()) + ".",
         "",
         "![SAD against seconds per path](benchmarks/plots/solver_paths.png)",
         ""])

@@ -180,3 +180,22 @@ def test_log_iterations_writes_one_line_per_step(capfd):
     assert first_cost == pytest.approx(sum(result.initial_costs.values()), rel=1e-4)
     quiet = solver.solve(*images, trimap, 2.5, 2.5, dict(max_iterations=1, levels=1))
     assert "step" not in capfd.readouterr().err and quiet.iterations == 1
+
+
+def test_projected_gradient_path_descends():
+    """The paper's §7.1 minimiser: every accepted step lowers the cost, bounds and known pixels hold."""
+    scene, images, trimap, band = own_data("noise", 3.0)
+    start = solver.solve(*images, trimap, 3.0, 3.0, dict(max_iterations=0, levels=1))
+    result = solver.solve(*images, trimap, 3.0, 3.0, dict(path="projected_gradient", max_iterations=40, levels=1,
+                                                         function_tolerance=0.0))
+    assert result.level_paths == ["projected_gradient"]
+    costs = np.array(result.cost_history)
+    assert len(costs) > 10 and np.all(np.diff(costs) < 0)
+    assert sum(result.final_costs.values()) < 0.5 * sum(result.initial_costs.values())
+    # (40 plain gradient steps lower the cost mostly through F and B: alpha itself
+    # gets no better yet; BENCHMARKS.md compares the paths' SAD against time)
+    assert not np.array_equal(result.alpha, start.alpha)
+    assert np.all(result.alpha[trimap == 255] == 1) and np.all(result.alpha[trimap == 0] == 0)
+    assert result.alpha.min() >= 0 and result.alpha.max() <= 1
+    with pytest.raises(ValueError, match="alpha_step_weight"):
+        solver.solve(*images, trimap, 3.0, 3.0, dict(path="projected_gradient", alpha_step_weight=0.0))

@@ -193,7 +193,8 @@ void RegisterSolver(py::module_& m) {
   py::enum_<SolverPath>(m, "SolverPath")
       .value("auto", SolverPath::kAuto)
       .value("matrix_free", SolverPath::kMatrixFree)
-      .value("ceres", SolverPath::kCeres);
+      .value("ceres", SolverPath::kCeres)
+      .value("projected_gradient", SolverPath::kProjectedGradient);
   py::class_<SolveOptions>(m, "SolveOptions")
       .def(py::init<>())
       .def(py::init<const SolveOptions&>(), py::arg("other"), "A copy of `other`.")
@@ -212,6 +213,7 @@ void RegisterSolver(py::module_& m) {
       .def_readwrite("cg_tolerance", &SolveOptions::cg_tolerance)
       .def_readwrite("adaptive_cg", &SolveOptions::adaptive_cg)
       .def_readwrite("log_iterations", &SolveOptions::log_iterations)
+      .def_readwrite("alpha_step_weight", &SolveOptions::alpha_step_weight)
       .def_readwrite("start_at_every_level", &SolveOptions::start_at_every_level)
       .def_readwrite("alpha_tolerance", &SolveOptions::alpha_tolerance)
       .def_readwrite("coarse_tolerance_scale", &SolveOptions::coarse_tolerance_scale)

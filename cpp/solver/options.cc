@@ -9,6 +9,7 @@ namespace dm {
 void SolveOptions::Check() const {
   auto finite_nonneg = [](double v) { return std::isfinite(v) && v >= 0; };
   DM_CHECK(finite_nonneg(pinhole_weight), "pinhole_weight must be >= 0");
+  DM_CHECK(std::isfinite(alpha_step_weight) && alpha_step_weight > 0, "alpha_step_weight must be > 0");
   DM_CHECK(finite_nonneg(pinhole_bg_radius) && pinhole_bg_radius <= 1024, "pinhole_bg_radius must be in [0, 1024]");
   const RegularizationWeights& r = regularization;
   for (double w : {r.alpha_coherence, r.foreground_coherence, r.background_coherence,

@@ -35,6 +35,7 @@ enum class SolverPath {
   kAuto,        // measured choice per problem (see SolveOptions::ceres_max_radius)
   kMatrixFree,  // Levenberg-Marquardt on J v and J^T w products (any radius, bounded memory)
   kCeres,       // explicit residual blocks with analytic Jacobian blocks in Ceres
+  kProjectedGradient,  // the paper's §7.1: projected gradient, step doubling / halving (matrix-free)
 };
 
 struct SolveOptions {
@@ -43,6 +44,7 @@ struct SolveOptions {
   bool ceres_dogleg = false;           // dogleg instead of LM (needs sparse_normal_cholesky)
   double ceres_max_radius = 0.0;       // kAuto uses Ceres only up to this blur (0: never, measured slower)
   double ceres_memory_limit_mb = 1500; // and only while its Jacobian fits in this
+  double alpha_step_weight = 3.0;      // beta_alpha: alpha's share of a projected-gradient step (paper: 3)
   double pinhole_weight = 1.0;         // beta_P: residual weight of the pinhole rows (paper: 1/4)
   double pinhole_bg_radius = 0.0;      // blur of the background in the pinhole image (a real f/12 lens)
   RegularizationWeights regularization;

@@ -8,6 +8,7 @@
 #include "solver/ceres_path.h"
 #include "solver/initial.h"
 #include "solver/levenberg_marquardt.h"
+#include "solver/projected_gradient.h"
 #include "solver/problem.h"
 
 namespace dm {
@@ -220,7 +221,10 @@ MattingResult SolveMatte(const MattingInput& input, const SolveOptions& options)
     t0 = Clock::now();
     SolveSummary level_summary;
     if (k == 0) summary.initial_costs = EvaluateTerms(level, options, u);
-    if (UseCeres(level, options, u)) {
+    if (options.path == SolverPath::kProjectedGradient) {
+      MinimizeLevelProjectedGradient(level, options, &u, &level_summary);
+      summary.level_paths.insert(summary.level_paths.begin(), "projected_gradient");
+    } else if (UseCeres(level, options, u)) {
       MinimizeLevelCeres(level, options, &u, &level_summary);
       summary.level_paths.insert(summary.level_paths.begin(), "ceres");
     } else {

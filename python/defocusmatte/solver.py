@@ -84,9 +84,10 @@ def make_options(options=None):
                 raise ValueError("initial must be 'neutral', 'defocus', 'estimate' or 'noise'")
         elif key == "path":
             value = {"auto": SolverPath.auto, "matrix_free": SolverPath.matrix_free,
-                     "ceres": SolverPath.ceres}.get(value, value)
+                     "ceres": SolverPath.ceres,
+                     "projected_gradient": SolverPath.projected_gradient}.get(value, value)
             if not isinstance(value, SolverPath):
-                raise ValueError("path must be 'auto', 'matrix_free' or 'ceres'")
+                raise ValueError("path must be 'auto', 'matrix_free', 'ceres' or 'projected_gradient'")
         elif not hasattr(out, key):
             raise ValueError(f"unknown solver option {key!r}")
         setattr(out, key, value)
