@@ -90,7 +90,7 @@ def reference_ms(width, height, radius, repeats):
 
 
 def run(quick=False):
-    rounds = 1 if quick else 2
+    rounds = 1 if quick else 5  # the machine is shared: more rounds, a steadier median
     py_repeats = 5 if quick else 21
     ref_repeats = 1 if quick else 3
     cli = find_cli()

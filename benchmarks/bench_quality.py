@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 import common
-from common import fmt, log, table
+from common import fmt, log, table, verdict
 
 RADIUS = 6.7
 #: (label, trimap key) of every method, in table order.
@@ -143,8 +143,55 @@ def run(quick=False):
                 except Exception as error:  # noqa: BLE001
                     notes.append(f"{name}: closed_form (auto): {_first_line(error)}")
 
-    return _report(size, names, methods, results, trimap_rows, notes, renderers, rf, rb,
+    body = _report(size, names, methods, results, trimap_rows, notes, renderers, rf, rb,
                    with_pull, pull_error, has_info_flow, ours_options)
+    if with_pull:
+        body += "\n" + (f"### Procedural scenes\n\n{common.SKIPPED}.\n" if common.over_budget()
+                        else _procedural(size, camera, rf, rb, camera_options))
+    return body
+
+
+#: Procedural scenes of the unassisted comparison: (kind, background, seed).
+PROCEDURAL = (("noise", "texture", 11), ("hair", "texture", 12))
+NOISE_BAR = 3.0  # pull (auto) at least this many times lower SAD than closed form on noise-on-noise
+
+
+def _procedural(size, camera, rf, rb, camera_options):
+    """pull with its automatic trimap against closed form with the true band
+    trimap (the stand-in for a user's) on ray-traced procedural scenes."""
+    import peers
+    from defocusmatte import metrics, synth
+
+    rows, ratio = [], {}
+    for kind, background, seed in PROCEDURAL:
+        log(f"quality: procedural {kind}/{background}")
+        scene = synth.make_scene(kind, size[1], size[0], seed=seed, background=background)
+        sensors = common.mild_noise(common.render_thin_lens(scene, camera, seed=seed), seed=seed)
+        band = common.true_trimap(scene.alpha, 4)
+        outcome = common.run_jobs([dict(images=sensors, trimap=None, rf=rf, rb=rb, mode="pull",
+                                        options=camera_options)])[0]
+        alpha_cf, seconds_cf = peers.closed_form(sensors[0], band)
+        cf = metrics.sad(alpha_cf, scene.alpha)
+        if isinstance(outcome, Exception):
+            rows.append([f"{kind} / {background}", _first_line(outcome), None, None, None, cf, seconds_cf, None])
+            continue
+        ours = metrics.sad(outcome["alpha"], scene.alpha)
+        errors = metrics.trimap_errors(outcome["trimap"], scene.alpha)
+        ratio[kind] = cf / ours if ours > 0 else float("inf")
+        rows.append([f"{kind} / {background}", ours, errors["known_wrong"], errors["unknown_share"],
+                     outcome["wall_s"], cf, seconds_cf, ratio[kind]])
+    out = ["### Procedural scenes\n",
+           f"`synth.make_scene` at {size[0]}×{size[1]}, ray-traced through the same thin-lens camera with "
+           "the same mild noise. `pull` with its automatic trimap (the camera options above) against "
+           "closed-form matting given the true band trimap (mixed pixels grown by 4 px), the stand-in "
+           "for a user's trimap. SAD over the whole frame (/1000).\n",
+           table(["scene", "pull (auto) SAD", "auto trimap known wrong", "auto unknown share", "pull s",
+                  "closed_form (band) SAD", "closed_form s", "closed_form SAD / pull SAD"], rows), ""]
+    if "noise" in ratio:
+        out.append(f"- Bar: on noise-on-noise at least {NOISE_BAR:g}× lower SAD than closed form: "
+                   f"{ratio['noise']:.2f}× → {verdict(ratio['noise'] >= NOISE_BAR)}.")
+        out.append("")
+    return "\n".join(out)
 
 
 def _first_line(error):
@@ -215,13 +262,22 @@ def _report(size, names, methods, results, trimap_rows, notes, renderers, rf, rb
             table(["method (trimap)", "SAD", "MSE", "gradient", "connectivity", "frame SAD",
                    "seconds", "scenes"], rows), ""]
 
+    pull_sad = _mean([(results.get((n, "pull", AUTO)) or {}).get("frame_sad") for n in names])
+    peer_sad = _mean([(results.get((n, "closed_form", USER)) or {}).get("frame_sad") for n in names])
+    if pull_sad is not None and peer_sad is not None:
+        out += [f"- Bar: `pull` (automatic trimap) lower mean SAD than closed form with the user trimap "
+                f"(frame SAD, the fair measure across trimaps): {pull_sad:.3g} against {peer_sad:.3g} → "
+                f"{verdict(pull_sad < peer_sad)}.", ""]
     if trimap_rows:
         means = ["**mean**"] + [_mean([r[i] for r in trimap_rows]) for i in range(1, 6)]
         out += ["### The automatic trimap\n",
                 "Wrong known pixels (`metrics.trimap_errors`): called foreground where "
                 "α_gt < 0.95, or background where α_gt > 0.05, as a share of the known pixels.\n",
                 table(["scene", "known wrong", "fg wrong", "bg wrong", "unknown share (auto)",
-                       "unknown share (user)"], trimap_rows + [means]), ""]
+                       "unknown share (user)"], trimap_rows + [means]), "",
+                f"- Bar: at most 2% wrong pixels in the automatic trimap's known regions: mean "
+                f"{100 * means[1]:.2f}%, worst scene {100 * max(r[1] for r in trimap_rows):.2f}% → "
+                f"{verdict(max(r[1] for r in trimap_rows) <= 0.02)}.", ""]
     if notes:
         out += ["Failures:\n"] + [f"- {note}" for note in notes] + [""]
     return "\n".join(out)

@@ -105,6 +105,7 @@ def _default_options():
     defaults = solver.make_options(None)
     return {"initial": defaults.initial.name, "levels": int(defaults.levels),
             "pinhole_weight": float(defaults.pinhole_weight),
+            "block_preconditioner": bool(defaults.block_preconditioner),
             "max_iterations": int(defaults.max_iterations),
             "alpha_coherence": float(defaults.regularization.alpha_coherence),
             "foreground_coherence": float(defaults.regularization.foreground_coherence),
@@ -293,7 +294,8 @@ def _variants():
                      ("neutral", "estimate", "noise"))
     variants = [("defaults", "—", {})]
     for key, values in (("initial", initials), ("levels", (1, 2, 3)),
-                        ("pinhole_weight", (0.25, 1.0)), ("matting_laplacian", (0.1,)),
+                        ("pinhole_weight", (0.25, 1.0)), ("block_preconditioner", (False,)),
+                        ("matting_laplacian", (0.1,)),
                         ("discrimination", (0.03,))):
         for value in values:
             if value != defaults[key]:

@@ -33,7 +33,7 @@ OUTPUT = REPO_ROOT / "BENCHMARKS.md"
 #: run in proportion to their weights; a section that runs out skips its
 #: remaining parts (and says so), unused time passes to the next.
 TOTAL_MIN = (29.0, 4.8)
-WEIGHTS = {"model": 1.5, "solver": 12.5, "quality": 8.0, "video": 7.0}
+WEIGHTS = {"model": 3.0, "solver": 11.0, "quality": 8.0, "video": 7.0}
 
 
 def _command(argv):

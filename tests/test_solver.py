@@ -199,3 +199,12 @@ def test_projected_gradient_path_descends():
     assert result.alpha.min() >= 0 and result.alpha.max() <= 1
     with pytest.raises(ValueError, match="alpha_step_weight"):
         solver.solve(*images, trimap, 3.0, 3.0, dict(path="projected_gradient", alpha_step_weight=0.0))
+
+
+def test_block_preconditioner_needs_fewer_cg_iterations_than_scalar_jacobi():
+    _, images, trimap, _ = own_data("hair", 3.0)
+    options = dict(max_iterations=4, levels=1, alpha_tolerance=0.0, function_tolerance=0.0)
+    block = solver.solve(*images, trimap, 3.0, 3.0, options)
+    scalar = solver.solve(*images, trimap, 3.0, 3.0, dict(options, block_preconditioner=False))
+    assert block.iterations == scalar.iterations == 4
+    assert block.cg_iterations < scalar.cg_iterations

@@ -213,6 +213,7 @@ void RegisterSolver(py::module_& m) {
       .def_readwrite("cg_tolerance", &SolveOptions::cg_tolerance)
       .def_readwrite("adaptive_cg", &SolveOptions::adaptive_cg)
       .def_readwrite("log_iterations", &SolveOptions::log_iterations)
+      .def_readwrite("block_preconditioner", &SolveOptions::block_preconditioner)
       .def_readwrite("alpha_step_weight", &SolveOptions::alpha_step_weight)
       .def_readwrite("start_at_every_level", &SolveOptions::start_at_every_level)
       .def_readwrite("alpha_tolerance", &SolveOptions::alpha_tolerance)

@@ -47,8 +47,9 @@ DM_MULTIVERSION float ApplyGroup(const float* blk, int K, const float (*rv)[kLan
 // columns zero), its upper triangle stored for groups of kLanes pixels.
 class BlockPreconditioner {
  public:
+  // `scalar`: keep only each block's diagonal (plain Jacobi, every variable alone).
   void Build(const UnknownLayout& L, const std::vector<uint8_t>& active, double mu,
-             const std::vector<float>& diag, const std::vector<float>& blocks, int threads) {
+             const std::vector<float>& diag, const std::vector<float>& blocks, bool scalar, int threads) {
     layout_ = L;
     threads_ = threads;
     const int K = L.block_size(), T = K * (K + 1) / 2;
@@ -71,7 +72,7 @@ class BlockPreconditioner {
         const bool ar = active[L.block_var(i, r)];
         for (int c = 0; c < K; ++c) {
           const bool ac = active[L.block_var(i, c)];
-          a(r, c) = (ar && ac) ? blk[r * K + c] : (r == c ? 1.0 : 0.0);
+          a(r, c) = (ar && ac && (r == c || !scalar)) ? blk[r * K + c] : (r == c ? 1.0 : 0.0);
         }
         if (ar) a(r, r) += mu * diag[L.block_var(i, r)] + 1e-9;
       }
@@ -212,7 +213,7 @@ void MinimizeLevel(const MattingInput& input, const SolveOptions& options, int l
           diag[L.block_var(i, k)] = std::max(blocks[(i * K + k) * K + k], floor);
         }
     }
-    preconditioner.Build(L, active, mu, diag, blocks, threads);
+    preconditioner.Build(L, active, mu, diag, blocks, !options.block_preconditioner, threads);
 
     // PCG on (J^T J + mu D) x = -g over the active variables.
     const long long count = static_cast<long long>(size);

@@ -53,6 +53,7 @@ struct SolveOptions {
   int max_iterations = 60;             // outer Levenberg-Marquardt iterations per level
   int max_cg_iterations = 100;         // inner preconditioned CG iterations
   double cg_tolerance = 1e-3;          // relative residual at which CG stops
+  bool block_preconditioner = true;    // CG preconditioner: each pixel's (1 + 2C) block; false: scalar Jacobi
   bool adaptive_cg = false;            // loosen it while far from the minimum (inexact Newton)
   bool log_iterations = false;         // one line per LM step on stderr (cost, damping, CG, step)
   double function_tolerance = 1e-3;    // stop when 3 accepted steps in a row lower the cost by less (0.1%)
