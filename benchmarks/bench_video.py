@@ -84,7 +84,7 @@ def _b0_errors(frames, radii, k, solve):
 
 def run(quick=False, n_frames=None, max_iterations=None):
     """The section body (markdown)."""
-    n_frames = n_frames or (4 if quick else 6)
+    n_frames = n_frames or (2 if quick else 6)
     solve = {} if max_iterations is None else {"max_iterations": int(max_iterations)}
     if quick and max_iterations is None:
         solve = {"max_iterations": 10}
@@ -198,7 +198,7 @@ def run(quick=False, n_frames=None, max_iterations=None):
 
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--quick", action="store_true", help="4 frames, max_iterations 10")
+    parser.add_argument("--quick", action="store_true", help="2 frames, max_iterations 10")
     parser.add_argument("--frames", type=int, default=None, help="frames in the clip (default 6; quick 4)")
     parser.add_argument("--max-iterations", type=int, default=None, help="solver max_iterations (default: "
                                                                          "the solver's)")
@@ -209,7 +209,7 @@ def main(argv=None):
     body = run(quick=args.quick, n_frames=args.frames, max_iterations=args.max_iterations)
     seconds = time.monotonic() - clock
     command = " ".join([".venv/bin/python", "benchmarks/bench_video.py", *(argv if argv is not None else sys.argv[1:])])
-    mode = " (--quick: 4 frames, 10 iterations)" if args.quick else ""
+    mode = " (--quick: 2 frames, 10 iterations)" if args.quick else ""
     text = (f"## {TITLE}{mode}\n\n<a id=\"video\"></a>\n\n{provenance(command, started, seconds, load)}\n\n"
             f"{body.strip()}\n")
     RESULTS_DIR.mkdir(parents=True, exist_ok=True)

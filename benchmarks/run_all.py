@@ -32,7 +32,7 @@ OUTPUT = REPO_ROOT / "BENCHMARKS.md"
 #: Time budget of a whole run in minutes (full, quick), shared among the sections
 #: run in proportion to their weights; a section that runs out skips its
 #: remaining parts (and says so), unused time passes to the next.
-TOTAL_MIN = (29.0, 4.8)
+TOTAL_MIN = (29.0, 4.5)
 WEIGHTS = {"model": 3.0, "solver": 11.0, "quality": 8.0, "video": 7.0}
 
 
