@@ -79,12 +79,19 @@ class PyModel {
     return py::make_tuple(cost, list);
   }
 
-  py::list JacobianTimes(const py::handle& d_alpha, const py::handle& d_fg, const py::handle& d_bg) {
+  // A step (d_alpha H x W, d_fg and d_bg H x W x C), checked.
+  struct Step {
+    FloatArray a, f, b;
+  };
+  Step CheckedStep(const py::handle& d_alpha, const py::handle& d_fg, const py::handle& d_bg) const {
     RequireScene();
     const int H = model_.height(), W = model_.width(), C = model_.channels();
-    FloatArray a = CheckedArray(d_alpha, "d_alpha", 2, {H, W});
-    FloatArray f = CheckedArray(d_fg, "d_foreground", 3, {H, W, C});
-    FloatArray b = CheckedArray(d_bg, "d_background", 3, {H, W, C});
+    return {CheckedArray(d_alpha, "d_alpha", 2, {H, W}), CheckedArray(d_fg, "d_foreground", 3, {H, W, C}),
+            CheckedArray(d_bg, "d_background", 3, {H, W, C})};
+  }
+
+  py::list JacobianTimes(const py::handle& d_alpha, const py::handle& d_fg, const py::handle& d_bg) {
+    auto [a, f, b] = CheckedStep(d_alpha, d_fg, d_bg);
     std::vector<FloatArray> out;
     std::vector<float*> ptr;
     for (int s = 0; s < model_.num_sensors(); ++s) {
@@ -116,12 +123,8 @@ class PyModel {
   }
 
   py::tuple NormalTimes(const py::handle& d_alpha, const py::handle& d_fg, const py::handle& d_bg) {
-    RequireScene();
-    const int H = model_.height(), W = model_.width(), C = model_.channels();
-    FloatArray a = CheckedArray(d_alpha, "d_alpha", 2, {H, W});
-    FloatArray f = CheckedArray(d_fg, "d_foreground", 3, {H, W, C});
-    FloatArray b = CheckedArray(d_bg, "d_background", 3, {H, W, C});
-    FloatArray ga = NewArray({H, W}), gf = NewArray(ColourShape()), gb = NewArray(ColourShape());
+    auto [a, f, b] = CheckedStep(d_alpha, d_fg, d_bg);
+    FloatArray ga = NewArray({model_.height(), model_.width()}), gf = NewArray(ColourShape()), gb = NewArray(ColourShape());
     float *pa = ga.mutable_data(), *pf = gf.mutable_data(), *pb = gb.mutable_data();
     {
       py::gil_scoped_release release;
