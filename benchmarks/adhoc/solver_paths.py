@@ -1,15 +1,17 @@
 """Ad-hoc measurement quoted in the session notes; arguments: see the command lines in benchmarks/adhoc/README.md."""
 import sys, time, json
-import numpy as np, cv2
+import numpy as np
+from pathlib import Path
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+import common
 import defocusmatte as dm
 from defocusmatte import solver, synth, reference, _core
 H, W = int(sys.argv[3]), int(sys.argv[4]); r = float(sys.argv[2])
 scene = synth.make_scene(sys.argv[1], H, W, seed=1)
 alpha, fg, bg = scene.alpha, scene.foreground, scene.background
 images = dm.simulate_sensors(alpha, fg, bg, r, r)
-mixed = (alpha > 0.004) & (alpha < 0.996)
-band = cv2.dilate(mixed.astype(np.uint8), np.ones((9, 9), np.uint8)) > 0
-trimap = np.where(band, 128, np.where(alpha > 0.5, 255, 0)).astype(np.uint8)
+trimap = common.true_trimap(alpha, 4)
+band = common.unknown_of(trimap)
 for cfg in sys.argv[5:]:
     t = time.time()
     res = solver.solve(*images, trimap, r, r, json.loads(cfg))
