@@ -1,7 +1,6 @@
 #include "core/model.h"
 
 #include <cmath>
-#include <cstring>
 
 #include "core/check.h"
 #include "core/convolve.h"
@@ -12,8 +11,8 @@ namespace {
 
 double KernelKey(double r) { return r < 0.5 ? 0.0 : r; }
 
-// Element-wise loops are memory-bound and short: below a few million values a
-// parallel region costs more than it saves (and far more on a loaded machine).
+// Element-wise loops are memory-bound and short: below about 65 thousand values
+// a parallel region costs more than it saves (a 320 x 240 frame is above it).
 bool ParallelWorth(size_t pixels, size_t channels) { return pixels * (channels + 1) >= (size_t{1} << 16); }
 
 }  // namespace

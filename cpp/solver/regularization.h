@@ -36,7 +36,7 @@ class Regularization {
   // g += J^T rows.
   void AddJacobianTransposeTimes(const std::vector<float>& values, const std::vector<float>& rows,
                                  std::vector<float>* g) const;
-  // out += J^T J p, in one pass over the rows.
+  // out += J^T J p, as parallel stencils over the planes of u.
   void AddNormalTimes(const std::vector<float>& values, const std::vector<float>& p,
                       std::vector<float>* out) const;
   // diag += diagonal of J^T J (per entry of u).
