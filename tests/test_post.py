@@ -12,13 +12,15 @@ H, W = 80, 100
 
 def only(step, **extra):
     """Options with every step off except ``step``."""
-    flags = dict(clamp_known=False, bg_ramp=False, remove_specks=False, fill_holes=False, crop=False)
+    flags = dict(clamp_known=False, clip=False, bg_ramp=False, remove_specks=False, fill_holes=False,
+                 crop=False)
     flags[step] = True
     flags.update(extra)
     return PostOptions(**flags)
 
 
-ALL_OFF = PostOptions(clamp_known=False, bg_ramp=False, remove_specks=False, fill_holes=False, crop=False)
+ALL_OFF = PostOptions(clamp_known=False, clip=False, bg_ramp=False, remove_specks=False, fill_holes=False,
+                      crop=False)
 
 
 def square_scene():
@@ -173,6 +175,29 @@ def test_crop_box_of_a_tiny_frame_is_empty():
     y0, y1, x0, x1 = crop_box((10, 12), 6.0)
     assert y1 == y0 and x1 == x0
     assert crop_box((10, 12, 3), 0.0) == (0, 10, 0, 12)
+
+
+def test_clip_levels_map_black_to_0_white_to_1_and_linearly_between():
+    alpha = np.linspace(0.0, 1.0, H * W, dtype=np.float32).reshape(H, W)
+    tri = np.full((H, W), 128, np.uint8)
+    out = post_process(alpha, tri, only("clip", clip_black=0.2, clip_white=0.8))
+    expected = np.clip((alpha.astype(np.float64) - 0.2) / 0.6, 0.0, 1.0)
+    np.testing.assert_allclose(out, expected, atol=1e-6)
+    assert np.all(out[alpha <= 0.2] == 0.0) and np.all(out[alpha >= 0.8] == 1.0)
+    np.testing.assert_array_equal(post_process(alpha, tri, only("clip", clip_black=0.0, clip_white=1.0)), alpha)
+    with pytest.raises(ValueError, match="clip_black"):
+        post_process(alpha, tri, PostOptions(clip_black=0.5, clip_white=0.5))
+
+
+def test_clip_removes_a_faint_positive_bias_over_the_background():
+    alpha, tri = square_scene()
+    tri[:] = 128  # nothing known: only the clip can act
+    rng = np.random.default_rng(3)
+    biased = np.clip(alpha + np.abs(rng.normal(0.0, 0.05, alpha.shape)), 0, 1).astype(np.float32)
+    out = post_process(biased, tri, only("clip"))
+    background = alpha == 0
+    assert np.mean(out[background]) < 0.2 * np.mean(biased[background])
+    assert np.abs(out - alpha).sum() < 0.5 * np.abs(biased - alpha).sum()
 
 
 def test_bad_input():

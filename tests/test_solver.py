@@ -208,3 +208,33 @@ def test_block_preconditioner_needs_fewer_cg_iterations_than_scalar_jacobi():
     scalar = solver.solve(*images, trimap, 3.0, 3.0, dict(options, block_preconditioner=False))
     assert block.iterations == scalar.iterations == 4
     assert block.cg_iterations < scalar.cg_iterations
+
+
+def _flat_patch_scene(r=6.7):
+    """An opaque disc whose inner part is one flat colour over a textured
+    background; the trimap leaves that flat part unknown, surrounded by a
+    ring of known foreground, so only the start can tell it is opaque."""
+    H, W = SIZE
+    rng = np.random.default_rng(5)
+    yy, xx = np.mgrid[0:H, 0:W]
+    dist = np.hypot(yy - H / 2, xx - W / 2)
+    alpha = np.clip(40.0 - dist, 0.0, 1.0).astype(np.float32)
+    fg = rng.uniform(0.2, 0.9, (H, W, 3)).astype(np.float32)
+    fg[dist < 30] = (0.7, 0.5, 0.3)
+    bg = rng.uniform(0.05, 0.6, (H, W, 3)).astype(np.float32)
+    images = simulate_sensors(alpha, fg, bg, r, r)
+    trimap = np.full((H, W), 128, np.uint8)
+    trimap[dist > 45] = 0
+    trimap[(dist > 22) & (dist < 34)] = 255
+    return alpha, images, trimap, dist < 18
+
+
+def test_paint_untextured_starts_a_flat_unknown_patch_from_its_surroundings():
+    alpha, images, trimap, patch = _flat_patch_scene()
+    start = {k: solver.solve(*images, trimap, 6.7, 6.7, dict(max_iterations=0, levels=1, paint_untextured=k))
+             for k in (False, True)}
+    np.testing.assert_allclose(start[False].alpha[patch], 0.5, atol=0.05)
+    assert np.abs(start[True].alpha[patch] - 1.0).mean() < 0.05
+    # the textured band at the disc's edge starts from the defocus estimate either way
+    band = (trimap == 128) & ~patch & (np.abs(alpha - 0.5) < 0.5)
+    np.testing.assert_allclose(start[True].alpha[band], start[False].alpha[band], atol=0.2)

@@ -196,6 +196,25 @@ def test_robust_strands_over_smooth_background_are_not_foreground(r):
     assert np.count_nonzero(tri == FOREGROUND) > 0.5 * np.count_nonzero(alpha >= 0.95)
 
 
+def test_grow_reach_bounds_how_far_regions_grow_through_flat_pixels():
+    # A textured left half and a flat right half of background: only growth
+    # from the textured seeds can call the flat half background.
+    rng = np.random.default_rng(4)
+    alpha = np.zeros((SIZE, SIZE))
+    alpha[40:88, 12:40] = 1.0
+    fg = rng.uniform(0.2, 0.9, (SIZE, SIZE, 3))
+    bg = np.full((SIZE, SIZE, 3), 0.3)
+    bg[:, :SIZE // 2] = rng.uniform(0.05, 0.6, (SIZE, SIZE // 2, 3))
+    images = render(alpha, fg, bg, 6.7, rng, 0.005)
+    far = np.zeros((SIZE, SIZE), bool)
+    far[:, SIZE // 2 + 30:] = True  # 30 px and more into the flat half
+    free = trimap_from_defocus(*images, 6.7, 6.7, TrimapOptions(grow_reach=None))
+    reach = trimap_from_defocus(*images, 6.7, 6.7, TrimapOptions(grow_reach=10.0))
+    assert np.count_nonzero(free[far] == BACKGROUND) > 0.9 * far.sum()
+    assert not np.any(reach[far] == BACKGROUND)
+    assert known_wrong(reach, alpha) < 0.02
+
+
 @pytest.mark.parametrize("r", [3.0, 6.7])
 def test_literal_paper_method_misses_strands(r):
     alpha, images = noise_scene(r, True)

@@ -216,6 +216,7 @@ void RegisterSolver(py::module_& m) {
       .def_readwrite("block_preconditioner", &SolveOptions::block_preconditioner)
       .def_readwrite("alpha_step_weight", &SolveOptions::alpha_step_weight)
       .def_readwrite("start_at_every_level", &SolveOptions::start_at_every_level)
+      .def_readwrite("paint_untextured", &SolveOptions::paint_untextured)
       .def_readwrite("alpha_tolerance", &SolveOptions::alpha_tolerance)
       .def_readwrite("coarse_tolerance_scale", &SolveOptions::coarse_tolerance_scale)
       .def_readwrite("function_tolerance", &SolveOptions::function_tolerance)

@@ -49,6 +49,8 @@ struct SolveOptions {
   double pinhole_bg_radius = 0.0;      // blur of the background in the pinhole image (a real f/12 lens)
   RegularizationWeights regularization;
   InitialEstimate initial = InitialEstimate::kDefocus;  // measured best: BENCHMARKS.md
+  bool paint_untextured = false;       // kDefocus: alpha where B shows no texture painted in from its
+                                       // surroundings (known and textured pixels) instead of 1/2
   int seed = 0;                        // for InitialEstimate::kNoise
   int max_iterations = 60;             // outer Levenberg-Marquardt iterations per level
   int max_cg_iterations = 100;         // inner preconditioned CG iterations

@@ -24,7 +24,10 @@ CAMERA_KEYS = ("focal_mm", "pixel_um", "fg_depth_m", "bg_depth_m", "lens_fnumber
 # (BENCHMARKS.md): the matting Laplacian prior absorbs noise and the small
 # mismatch between a real lens and Eq. 5; the solver's own defaults are tuned
 # for the filter model's exact data, where the prior only costs accuracy.
-REAL_CAMERA_SOLVE = {"matting_laplacian": 0.1, "discrimination": 0.03}
+# An automatic trimap leaves large texture-less regions unknown, where the
+# data cannot tell foreground from background: their alpha starts painted in
+# from the surroundings (paint_untextured) rather than at 1/2.
+REAL_CAMERA_SOLVE = {"matting_laplacian": 0.1, "discrimination": 0.03, "paint_untextured": True}
 
 
 def pinhole_background_radius(camera):

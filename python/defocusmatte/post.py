@@ -2,6 +2,11 @@
 
 The paper corrects small amounts of noise by
 
+0. (ours, before the paper's steps) clipping the levels of the matte: alpha
+   below a black level becomes 0, above a white level 1, linearly between.
+   Fitting noise under the bound alpha >= 0 leaves a faint positive alpha
+   (0.02-0.15) over the background wherever the trimap left it unknown;
+   the clip removes it, as compositors' "clip black / clip white" does,
 1. modulating the matte towards black within 3 pixels of Omega_B,
 2. removing disconnected components -- tiny, bright alpha regions that do
    not touch the region enclosing Omega_F,
@@ -34,6 +39,9 @@ class PostOptions:
     """Switches and parameters of `post_process`.  Lengths are in pixels."""
 
     clamp_known: bool = True  # alpha = 0 on Omega_B and 1 on Omega_F
+    clip: bool = True  # clip the levels: alpha = (alpha - clip_black) / (clip_white - clip_black) in [0, 1]
+    clip_black: float = 0.15  # alpha at or below this becomes 0
+    clip_white: float = 0.95  # alpha at or above this becomes 1
     bg_ramp: bool = True  # modulate alpha towards 0 near Omega_B
     bg_ramp_width: float = 3.0  # ... by a smoothstep of the distance to Omega_B, reaching 1 at this distance
     remove_specks: bool = True  # remove bright components not touching the region enclosing Omega_F
@@ -47,6 +55,8 @@ class PostOptions:
 
     def check(self) -> None:
         """Raise ValueError for unusable values."""
+        if not 0.0 <= self.clip_black < self.clip_white <= 1.0:
+            raise ValueError("need 0 <= clip_black < clip_white <= 1")
         if not self.bg_ramp_width >= 0:
             raise ValueError("bg_ramp_width must be non-negative")
         if not 0.0 <= self.speck_level < 1.0:
@@ -116,6 +126,7 @@ def post_process(alpha, trimap, options=None, radius=None):
     The steps, in order:
 
     * *clamp_known*: alpha = 0 on Omega_B, 1 on Omega_F.
+    * *clip*: alpha = clamp((alpha - clip_black) / (clip_white - clip_black), 0, 1).
     * *bg_ramp*: alpha is multiplied by ``smoothstep(d / bg_ramp_width)``,
       ``d`` the Euclidean distance to the nearest Omega_B pixel (0 on
       Omega_B itself, 1 from ``bg_ramp_width`` on).
@@ -154,6 +165,8 @@ def post_process(alpha, trimap, options=None, radius=None):
     if opts.clamp_known:
         a[omega_b] = 0.0
         a[omega_f] = 1.0
+    if opts.clip:
+        a = _clip_levels(a, opts.clip_black, opts.clip_white)
     if opts.bg_ramp and omega_b.any():
         a *= _bg_ramp(omega_b, opts.bg_ramp_width)
     if opts.remove_specks:
@@ -170,6 +183,12 @@ def _distance_to(mask):
     if not mask.any():
         return np.full(mask.shape, np.inf, np.float32)
     return cv2.distanceTransform((~mask).astype(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
+
+
+def _clip_levels(a, black, white):
+    if black == 0.0 and white == 1.0:
+        return a
+    return np.clip((a - np.float32(black)) / np.float32(white - black), 0.0, 1.0).astype(np.float32)
 
 
 def _bg_ramp(omega_b, width):

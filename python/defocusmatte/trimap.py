@@ -28,12 +28,17 @@ Two automatic methods (`trimap_from_defocus`):
     clearly present and the other clearly absent; foreground seeds must
     also be sharper in ``I_P`` than in ``I_B`` and show no faint background
     over a wide window (translucency).  Texture-less pixels stay unknown
-    unless they continue a seed region's own flat area or fill a small gap.
+    unless they continue a seed region's own flat area (at most
+    ``grow_reach`` from the seeds: a dark foreground next to a dark
+    background is flat as well) or fill a small gap.
     The seeds are then shrunk: definite foreground is eroded (more strongly
     against regions that show neither cue), so thin structures - strands,
     fur, twigs - stay unknown, and definite background keeps a margin from
-    any foreground structure and a wider band around stray strands.  Tuned
-    with ``benchmarks/trimap_study.py``.
+    any foreground structure and a wider band around stray strands.  The
+    defaults come from a random search (``benchmarks/adhoc/trimap_search.py``)
+    on thin-lens renders of the alphamatting mattes over other backgrounds
+    and noise seeds than the benchmark's, with the share of wrong known
+    pixels held under 2 % and the unknown share minimised.
 
 `refine_trimap` derives a second, tighter trimap from the alpha of a first
 solve (the second pass of an iterative trimap, paper Section 8.3).
@@ -100,12 +105,13 @@ class TrimapOptions:
     fill_radius: float = 9.0  # close the seeds with this disk (fills small texture-less gaps); 0: off
     grow_sigma: float = 2.0  # smoothing of I_P before the flatness test of region growing
     grow_fg: float = 1.5  # fg seeds grow through flat pixels (gradient < this x noise), no bg cue; 0: off
-    grow_bg: float = 5.0  # the same for bg seeds through pixels with no fg structure (safer)
-    fg_erosion: float = 3.0  # definite fg lies farther than this from any non-seed pixel
-    smooth_erosion: float = 7.0  # ... and farther than this from non-seed pixels with no bg cue
-    bg_margin: float = 2.0  # definite bg lies farther than this from any fg structure
+    grow_bg: float = 8.0  # the same for bg seeds through pixels with no fg structure (safer)
+    grow_reach: float | None = 30.0  # grown pixels lie within this distance of a seed; None: unlimited
+    fg_erosion: float = 5.0  # definite fg lies farther than this from any non-seed pixel
+    smooth_erosion: float = 9.0  # ... and farther than this from non-seed pixels with no bg cue
+    bg_margin: float = 4.0  # definite bg lies farther than this from any fg structure
     strand_band: float | None = None  # ... and this from stray fg structure; None: max(rf, rb) + 3
-    strand_snr: float = 2.5  # stray: fg-ish components off the fg seeds that reach this
+    strand_snr: float = 3.5  # stray: fg-ish components off the fg seeds that reach this
     min_region: int = 64  # known components smaller than this (pixels) become unknown
     # --- refine_trimap ---
     refine_low: float = 0.02  # alpha below this is background-ish
@@ -436,6 +442,9 @@ def _robust_trimap(pinhole, foreground_focused, background_focused, rf, rb, opts
         free = ~fg_seed & ~bg_seed
         grown_f = _grow(fg_seed, fg_seed | (free & ~bg_ish), grad < opts.grow_fg)
         grown_b = _grow(bg_seed, bg_seed | (free & ~fg_ish), grad < opts.grow_bg)
+        if opts.grow_reach is not None:
+            grown_f &= _distance_to(fg_seed) <= opts.grow_reach
+            grown_b &= _distance_to(bg_seed) <= opts.grow_reach
         conflict = grown_f & grown_b
         fg_seed = fg_seed | (grown_f & free & ~conflict)
         bg_seed = bg_seed | (grown_b & free & ~conflict)

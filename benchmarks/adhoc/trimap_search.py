@@ -1,0 +1,60 @@
+"""Random search over the robust trimap's options, on a tuning set kept apart
+from the quality benchmark: the six alphamatting mattes over the NEXT
+background in alphamatting.BACKGROUNDS and other noise seeds, plus the two
+procedural scenes with other seeds; thin-lens renders, mild noise, r = 6.7.
+Prints one JSON line per configuration (the defaults first): mean and worst
+share of wrong known pixels and mean unknown share over the six mattes, and
+(known wrong, unknown share) of the noise and hair scenes.
+Arguments: number of random configurations, random seed."""
+import json
+import random
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+import numpy as np  # noqa: E402
+
+import alphamatting, bench_quality, common  # noqa: E402
+from defocusmatte import metrics, synth  # noqa: E402
+from defocusmatte import trimap as T  # noqa: E402
+
+SIZE = (320, 240)
+SPACE = dict(grow_fg=[0, 0.75, 1.5], grow_bg=[2, 3.5, 5, 8], grow_reach=[None, 10, 15, 20, 30, 40],
+             fill_radius=[0, 3, 5, 7, 9], fg_erosion=[2, 3, 4, 5], smooth_erosion=[5, 7, 9, 11],
+             bg_margin=[1, 2, 3, 4], bg_snr=[2, 3, 4], fg_snr=[1.7, 2.5], strand_snr=[2.5, 3.5])
+
+
+def tuning_set():
+    rf, rb, camera = common.camera_radii_for(6.7)
+    scenes = []
+    for index, name in enumerate(alphamatting.SCENES):
+        loaded = alphamatting.load_scene(name, SIZE)
+        backdrop = alphamatting.BACKGROUNDS[(index + 1) % len(alphamatting.BACKGROUNDS)]
+        scene = synth.Scene(name, loaded.alpha_gt, loaded.foreground, alphamatting.background(backdrop, SIZE))
+        sensors, _ = bench_quality._render(scene, camera, rf, rb, seed=index + 100)
+        scenes.append((sensors, loaded.alpha_gt))
+    for kind, background, seed in bench_quality.PROCEDURAL:
+        scene = synth.make_scene(kind, SIZE[1], SIZE[0], seed=seed + 7, background=background)
+        sensors = common.mild_noise(common.render_thin_lens(scene, camera, seed=seed + 7), seed=seed + 7)
+        scenes.append((sensors, scene.alpha))
+    return scenes, rf, rb
+
+
+def main():
+    count = int(sys.argv[1]) if len(sys.argv) > 1 else 150
+    random.seed(int(sys.argv[2]) if len(sys.argv) > 2 else 1)
+    scenes, rf, rb = tuning_set()
+    configs = [{}] + [{k: random.choice(v) for k, v in SPACE.items()} for _ in range(count)]
+    for config in configs:
+        rows = []
+        for sensors, alpha in scenes:
+            tri = T.trimap_from_defocus(*sensors, rf, rb, T.TrimapOptions(**config))
+            e = metrics.trimap_errors(tri, alpha)
+            rows.append((e["known_wrong"], e["unknown_share"]))
+        r = np.array(rows)
+        print(json.dumps({"options": config, "known_wrong": r[:6, 0].mean(), "worst": r[:6, 0].max(),
+                          "unknown": r[:6, 1].mean(), "noise": list(r[6]), "hair": list(r[7])}), flush=True)
+
+
+if __name__ == "__main__":
+    main()
