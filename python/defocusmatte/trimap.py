@@ -441,7 +441,9 @@ def _robust_trimap(pinhole, foreground_focused, background_focused, rf, rb, opts
         grad = np.sqrt(grad2) / sigma_n
         free = ~fg_seed & ~bg_seed
         grown_f = _grow(fg_seed, fg_seed | (free & ~bg_ish), grad < opts.grow_fg)
-        grown_b = _grow(bg_seed, bg_seed | (free & ~fg_ish), grad < opts.grow_bg)
+        # background grows only where no foreground is near either (the
+        # plain fg cue absent), so it cannot flood a dark, faintly textured body
+        grown_b = _grow(bg_seed, bg_seed | (free & ~fg_ish & (f < opts.absent_snr)), grad < opts.grow_bg)
         if opts.grow_reach is not None:
             grown_f &= _distance_to(fg_seed) <= opts.grow_reach
             grown_b &= _distance_to(bg_seed) <= opts.grow_reach
