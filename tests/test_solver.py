@@ -86,7 +86,9 @@ def test_bad_input_raises_value_error(change, message):
 
 @pytest.mark.parametrize("options", [dict(levels=0), dict(max_cg_iterations=0), dict(cg_tolerance=2.0),
                                      dict(alpha_coherence=-1.0), dict(no_such_option=1),
-                                     dict(initial="guess"), dict(pinhole_weight=float("nan"))])
+                                     dict(initial="guess"), dict(pinhole_weight=float("nan")),
+                                     dict(backtracking_steps=-1), dict(bound_margin=0.5),
+                                     dict(bound_margin=float("nan"))])
 def test_bad_options_raise_value_error(options):
     _, images, trimap, _ = own_data("noise", 3.0)
     with pytest.raises(ValueError):
@@ -238,3 +240,13 @@ def test_paint_untextured_starts_a_flat_unknown_patch_from_its_surroundings():
     # the textured band at the disc's edge starts from the defocus estimate either way
     band = (trimap == 128) & ~patch & (np.abs(alpha - 0.5) < 0.5)
     np.testing.assert_allclose(start[True].alpha[band], start[False].alpha[band], atol=0.2)
+
+
+@pytest.mark.parametrize("options", [dict(backtracking_steps=3), dict(bound_margin=0.01),
+                                     dict(backtracking_steps=3, bound_margin=0.01)])
+def test_backtracking_and_bound_margin_keep_the_solution(options):
+    scene, images, trimap, band = own_data("hair", 6.7)
+    result = solver.solve(*images, trimap, 6.7, 6.7, options)
+    assert np.abs(result.alpha - scene.alpha)[band].mean() <= 0.02
+    total = lambda costs: sum(costs.values())  # noqa: E731
+    assert total(result.final_costs) < 1e-2 * total(result.initial_costs)

@@ -222,8 +222,12 @@ def test_run_writes_every_frame_report_and_preview(baseline, clip):
 def test_a_frame_is_exactly_a_single_pull(baseline, sequences, radii):
     images = [io.read_rgb(pattern % 2) for pattern in sequences]
     one = pipeline.pull(*images, rf=radii[0], rb=radii[1],
-                        options=pipeline.PullOptions(solve={**SOLVE, "num_threads": 1}))
+                        options=pipeline.PullOptions(solve={**video.VIDEO_SOLVE, **SOLVE, "num_threads": 1}))
     assert np.allclose(baseline.read_alpha(2), one.alpha, atol=1.0 / 65535)
+    # the video preset is applied (the solve stops on looser tolerances than a pull's)
+    plain = pipeline.pull(*images, rf=radii[0], rb=radii[1],
+                          options=pipeline.PullOptions(solve={**SOLVE, "num_threads": 1}))
+    assert not np.array_equal(plain.raw_alpha, one.raw_alpha)
 
 
 def test_video_input_range_and_exr(videos, tmp_path, radii):

@@ -218,6 +218,8 @@ void RegisterSolver(py::module_& m) {
       .def_readwrite("start_at_every_level", &SolveOptions::start_at_every_level)
       .def_readwrite("paint_untextured", &SolveOptions::paint_untextured)
       .def_readwrite("alpha_tolerance", &SolveOptions::alpha_tolerance)
+      .def_readwrite("backtracking_steps", &SolveOptions::backtracking_steps)
+      .def_readwrite("bound_margin", &SolveOptions::bound_margin)
       .def_readwrite("coarse_tolerance_scale", &SolveOptions::coarse_tolerance_scale)
       .def_readwrite("function_tolerance", &SolveOptions::function_tolerance)
       .def_readwrite("step_tolerance", &SolveOptions::step_tolerance)

@@ -178,12 +178,13 @@ void MinimizeLevel(const MattingInput& input, const SolveOptions& options, int l
   const size_t free_alpha = std::count(u->free.begin(), u->free.begin() + L.pixels(), uint8_t{1});
   const double alpha_tolerance = options.alpha_tolerance * std::pow(options.coarse_tolerance_scale, level);
   double first_gradient_norm = -1.0;
+  const float bound_margin = static_cast<float>(options.bound_margin);
   for (int iteration = 0; iteration < options.max_iterations; ++iteration) {
     ++summary->iterations;
     objective.Gradient(u->values, &g);
     double projected_norm = 0.0;
     for (size_t k = 0; k < size; ++k) {
-      active[k] = CanMove(u->free[k], u->values[k], g[k]);
+      active[k] = CanMove(u->free[k], u->values[k], g[k], bound_margin);
       if (!active[k]) g[k] = 0.0f;
       projected_norm = std::max(projected_norm, double(std::abs(g[k])));
     }
@@ -264,7 +265,8 @@ void MinimizeLevel(const MattingInput& input, const SolveOptions& options, int l
       largest_change = std::max(largest_change, double(std::abs(trial[k] - u->values[k])));
     }
     for (size_t k = 0; k < size; ++k) x[k] = trial[k] - u->values[k];
-    const double predicted = -(Dot(g, x, threads) + 0.5 * objective.JacobianNormSquared(u->values, x));
+    const double slope = Dot(g, x, threads), curvature = objective.JacobianNormSquared(u->values, x);
+    double predicted = -(slope + 0.5 * curvature);
     if (largest_change < options.step_tolerance) {
       summary->termination = "step_tolerance";
       break;
@@ -272,7 +274,19 @@ void MinimizeLevel(const MattingInput& input, const SolveOptions& options, int l
     double alpha_change = 0.0;  // mean |d alpha| over the free alpha
     for (size_t i = 0; i < L.pixels(); ++i) alpha_change += std::abs(x[i]);
     alpha_change /= static_cast<double>(std::max<size_t>(free_alpha, 1));
-    const double trial_cost = objective.Evaluate(trial, nullptr);
+    double trial_cost = objective.Evaluate(trial, nullptr);
+    // A failed projected step is shortened along itself (it stays inside the
+    // bounds) before the damping grows: a cost evaluation is far cheaper than
+    // the CG solve a rejection repeats.
+    float t = 1.0f;
+    for (int back = 0; back < options.backtracking_steps && !(trial_cost < cost && std::isfinite(trial_cost));
+         ++back) {
+      t *= 0.5f;
+      for (size_t k = 0; k < size; ++k) trial[k] = u->values[k] + t * x[k];
+      predicted = -(t * slope + 0.5 * t * t * curvature);
+      alpha_change *= 0.5;
+      trial_cost = objective.Evaluate(trial, nullptr);
+    }
     const double actual = cost - trial_cost;
     if (options.log_iterations) {
       double alpha_step = 0.0;

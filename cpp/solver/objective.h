@@ -22,8 +22,8 @@ namespace dm {
 
 // Whether an entry may move this step: free, and not at a bound that the
 // gradient g pushes it beyond.
-inline bool CanMove(uint8_t free, float value, float g) {
-  return free && !((value <= 0.0f && g > 0) || (value >= 1.0f && g < 0));
+inline bool CanMove(uint8_t free, float value, float g, float margin = 0.0f) {
+  return free && !((value <= margin && g > 0) || (value >= 1.0f - margin && g < 0));
 }
 
 // sum_k a_k b_k in double.

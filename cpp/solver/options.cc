@@ -24,6 +24,8 @@ void SolveOptions::Check() const {
   DM_CHECK(finite_nonneg(function_tolerance), "function_tolerance must be >= 0");
   DM_CHECK(finite_nonneg(step_tolerance), "step_tolerance must be >= 0");
   DM_CHECK(finite_nonneg(alpha_tolerance), "alpha_tolerance must be >= 0");
+  DM_CHECK(backtracking_steps >= 0 && backtracking_steps <= 30, "backtracking_steps must lie in [0, 30]");
+  DM_CHECK(std::isfinite(bound_margin) && bound_margin >= 0 && bound_margin < 0.5, "bound_margin must lie in [0, 0.5)");
   DM_CHECK(std::isfinite(coarse_tolerance_scale) && coarse_tolerance_scale >= 1 && coarse_tolerance_scale <= 100,
            "coarse_tolerance_scale must be in [1, 100]");
   DM_CHECK(std::isfinite(initial_damping) && initial_damping > 0, "initial_damping must be > 0");

@@ -63,6 +63,8 @@ struct SolveOptions {
   double alpha_tolerance = 3e-4;       // stop when a step moves alpha by less on average over the free pixels
   double coarse_tolerance_scale = 4.0; // alpha_tolerance grows by this factor per coarser level
   double initial_damping = 1e-3;       // LM damping, relative to the block diagonal
+  int backtracking_steps = 0;          // a failed step is halved up to this often before the damping grows
+  double bound_margin = 0.0;           // a variable this close to a bound, pushed towards it, is held for the step
   double damping_floor = 0.0;          // D >= this share of the mean diagonal of alpha / F / B
   int levels = 3;                      // coarse-to-fine levels (1 = the full size only)
   bool start_at_every_level = false;   // a given start seeds every level (averaged down), not only the full size

@@ -26,8 +26,12 @@ CAMERA_KEYS = ("focal_mm", "pixel_um", "fg_depth_m", "bg_depth_m", "lens_fnumber
 # for the filter model's exact data, where the prior only costs accuracy.
 # An automatic trimap leaves large texture-less regions unknown, where the
 # data cannot tell foreground from background: their alpha starts painted in
-# from the surroundings (paint_untextured) rather than at 1/2.
-REAL_CAMERA_SOLVE = {"matting_laplacian": 0.1, "discrimination": 0.03, "paint_untextured": True}
+# from the surroundings (paint_untextured) rather than at 1/2.  A failed
+# step is halved before the damping grows, and variables touching a bound
+# are held (backtracking_steps, bound_margin): the same mattes with fewer
+# rejected steps.
+REAL_CAMERA_SOLVE = {"matting_laplacian": 0.1, "discrimination": 0.03, "paint_untextured": True,
+                     "backtracking_steps": 3, "bound_margin": 0.01}
 
 
 def pinhole_background_radius(camera):

@@ -93,6 +93,7 @@ from . import solver
 from . import trimap as trimap_module
 
 __all__ = [
+    "VIDEO_SOLVE",
     "TemporalOptions",
     "VideoOptions",
     "VideoResult",
@@ -126,6 +127,11 @@ PROPAGATE_MERGES = ("both", "paper")
 ENCODINGS = ("auto", "srgb", "linear")
 OUTPUT_KINDS = ("alpha", "foreground", "background", "rgba", "trimap")
 STAGING = ".staging"
+# What a video run changes from `pull`'s solver settings, for throughput:
+# looser stopping (alpha step and CG residual).  On the benchmark clip it
+# solves a frame about 1.9x faster for a 0.4 % higher SAD (BENCHMARKS.md,
+# video section); pass solver options in VideoOptions.pull.solve to override.
+VIDEO_SOLVE = {"alpha_tolerance": 1e-3, "cg_tolerance": 2e-3}
 
 
 # ----------------------------------------------------------------------------
@@ -1251,6 +1257,8 @@ def pull_video(pinhole, foreground, background, out, *, rf=None, rb=None, camera
         raise ValueError("options.pull must be a PullOptions")
     opts.pull = dataclasses.replace(opts.pull, progress=None)  # per-stage progress is not used here
     opts.check()
+    # throughput: VIDEO_SOLVE beneath the user's own solver options
+    opts.pull = dataclasses.replace(opts.pull, solve={**VIDEO_SOLVE, **(opts.pull.solve or {})})
     rf, rb, camera = _radii(rf, rb, camera)
     clip = open_streams(pinhole, foreground, background, frames=frames, encoding=opts.encoding)
     try:
