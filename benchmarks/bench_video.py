@@ -29,12 +29,13 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 import common  # noqa: E402
 from common import RESULTS_DIR, SKIPPED, fmt, log, now, provenance, table  # noqa: E402
 
-from defocusmatte import io, metrics, pipeline, synth, trimap, video  # noqa: E402
+from defocusmatte import io, metrics, pipeline, solver, synth, trimap, video  # noqa: E402
 
 TITLE = "Video: frames per minute, local workers and a Dask cluster"
 HEIGHT, WIDTH = 240, 320
 FG_VELOCITY = (3.0, 0.0)
 SEED = 7
+BAR_FRAMES = 30
 
 
 def _clip(n_frames, camera):
@@ -82,6 +83,26 @@ def _b0_errors(frames, radii, k, solve):
     return rows
 
 
+def _options_text(options):
+    return ", ".join(f"{key} = {value:g}" for key, value in options.items())
+
+
+def _bar_run(tmp, camera, radii, solve, quick):
+    """The bar, run rather than extrapolated: 30 frames, 2 local processes."""
+    label = "- 30 frames of 320×240 in under 2 minutes (2 local processes, the defaults)"
+    if quick or common.over_budget():
+        return f"{label}: {SKIPPED}" + (" (--quick)." if quick else ".")
+    log("video: the 30-frame bar run")
+    frames = _clip(BAR_FRAMES, camera)
+    folder = tmp / "bar"
+    folder.mkdir()
+    patterns = _write_sequences(folder, frames)
+    result, wall = _run(patterns, folder / "out", radii, solve, jobs=2)
+    sad = float(np.mean(_sads(result, frames)))
+    return (f"{label}: {wall:.1f} s ({result.report['frames_per_minute']:.2f} frames/min, mean SAD "
+            f"{sad:.3f}) → {'**met**' if wall < 120.0 else '**not met**'}.")
+
+
 def run(quick=False, n_frames=None, max_iterations=None):
     """The section body (markdown)."""
     n_frames = n_frames or (2 if quick else 6)
@@ -99,8 +120,9 @@ def run(quick=False, n_frames=None, max_iterations=None):
         f"Clip: `synth.render_clip`, {n_frames} frames of {WIDTH}×{HEIGHT}, hair foreground moving "
         f"{FG_VELOCITY[0]:g} px per frame over a static textured background, filter renderer, noise-free, "
         f"r_F / r_B = {radii[0]:.2f} / {radii[1]:.2f} px; read from 16-bit PNG sequences. Unassisted "
-        f"(automatic trimaps), post-processed; solver options: "
-        f"{'defaults' if not solve else ', '.join(f'{a} = {b}' for a, b in solve.items())}. "
+        f"(automatic trimaps), post-processed; solver options: pull's with the video preset "
+        f"`video.VIDEO_SOLVE` ({_options_text(video.VIDEO_SOLVE)})"
+        f"{'' if not solve else ', and ' + ', '.join(f'{a} = {b}' for a, b in solve.items())}. "
         f"{cores} cores. 'frames/min' = frames pulled ÷ wall time of the run (worker start-up included, "
         f"preview not written). One run at a time; other work on the machine shows in the load average "
         f"above.", ""]
@@ -108,25 +130,31 @@ def run(quick=False, n_frames=None, max_iterations=None):
     with tempfile.TemporaryDirectory(prefix="bench_video_") as tmp:
         tmp = Path(tmp)
         patterns = _write_sequences(tmp, frames)
-        configs = [("1 process, all cores per frame", {"jobs": 1}),
-                   (f"2 local processes ({max(1, cores // 2)} thread each)", {"jobs": 2})]
-        for label, kw in configs:
+        # pull's own stopping rules instead of the video preset (video.VIDEO_SOLVE)
+        defaults = solver.SolveOptions()
+        pull_stopping = {key: getattr(defaults, key) for key in video.VIDEO_SOLVE}
+        configs = [("1 process, all cores per frame", {"jobs": 1}, {}),
+                   (f"2 local processes ({max(1, cores // 2)} thread each)", {"jobs": 2}, {}),
+                   (f"2 local processes, pull's stopping rules ({_options_text(pull_stopping)}) instead of "
+                    f"VIDEO_SOLVE", {"jobs": 2}, pull_stopping)]
+        for label, kw, extra in configs:
             if common.over_budget():
                 rows.append((f"{label}: {SKIPPED}", n_frames, None, None, None, None, None))
                 continue
             log(f"video: {label}")
-            result, wall = _run(patterns, tmp / f"out{len(results)}", radii, solve, **kw)
+            result, wall = _run(patterns, tmp / f"out{len(results)}", radii, {**solve, **extra}, **kw)
             results[label] = result
             rows.append((label, n_frames, wall, result.report["frames_per_minute"],
                          result.report["solve_seconds_per_frame"], result.report["iterations"]["mean"],
                          float(np.mean(_sads(result, frames)))))
+        bar_line = _bar_run(tmp, camera, radii, solve, quick)
         log("video: LocalCluster(n_workers=2, threads_per_worker=1)")
         from dask.distributed import LocalCluster
         base_label = configs[1][0]
         if common.over_budget() or base_label not in results:
             lines += [table(["run", "frames", "wall s", "frames/min", "solve s per frame", "iterations per frame",
-                             "mean SAD"], rows), "", f"- Dask cluster and background-from-neighbours runs: "
-                      f"{SKIPPED}.", ""]
+                             "mean SAD"], rows), "", bar_line, f"- Dask cluster and background-from-neighbours "
+                      f"runs: {SKIPPED}.", ""]
             return "\n".join(lines) + "\n"
         with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
                           dashboard_address=None) as cluster:
@@ -143,11 +171,9 @@ def run(quick=False, n_frames=None, max_iterations=None):
                          "mean SAD"], rows), ""]
         lines.append(f"- Dask alphas identical to the 2-process run (both {max(1, cores // 2)} solver "
                      f"thread(s) per frame): {fmt(same)}.")
-        best = max(r[3] for r in rows if r[3])
-        minutes_30 = 30.0 / best
-        lines.append(f"- 30 frames of 320×240 in under 2 minutes (needs ≥ 15 frames/min): "
-                     f"{'**met**' if minutes_30 < 2.0 else '**not met**'} — extrapolated from the best rate "
-                     f"here ({best:.2f} frames/min), not run: about {minutes_30:.1f} min on this machine.")
+        lines.append(f"- Video preset `VIDEO_SOLVE` ({_options_text(video.VIDEO_SOLVE)}) against pull's "
+                     f"stopping rules: the first two rows against the third.")
+        lines.append(bar_line)
         lines.append("")
 
         if common.over_budget():

@@ -128,10 +128,12 @@ ENCODINGS = ("auto", "srgb", "linear")
 OUTPUT_KINDS = ("alpha", "foreground", "background", "rgba", "trimap")
 STAGING = ".staging"
 # What a video run changes from `pull`'s solver settings, for throughput:
-# looser stopping (alpha step and CG residual).  On the benchmark clip it
-# solves a frame about 1.9x faster for a 0.4 % higher SAD (BENCHMARKS.md,
-# video section); pass solver options in VideoOptions.pull.solve to override.
-VIDEO_SOLVE = {"alpha_tolerance": 1e-3, "cg_tolerance": 2e-3}
+# looser stopping (alpha step and CG residual).  Frames 0, 10, 20, 29 of the
+# benchmark clip, 1 thread: 1.6x faster than alpha_tolerance 1e-3 /
+# cg_tolerance 2e-3 for a 0.5 % higher SAD; against pull's own settings see
+# BENCHMARKS.md, video section.  Solver options in VideoOptions.pull.solve
+# override these.
+VIDEO_SOLVE = {"alpha_tolerance": 5e-3, "cg_tolerance": 3e-3}
 
 
 # ----------------------------------------------------------------------------
