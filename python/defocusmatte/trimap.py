@@ -38,7 +38,10 @@ Two automatic methods (`trimap_from_defocus`):
     defaults come from a random search (``benchmarks/adhoc/trimap_search.py``)
     on thin-lens renders of the alphamatting mattes over other backgrounds
     and noise seeds than the benchmark's, with the share of wrong known
-    pixels held under 2 % and the unknown share minimised.
+    pixels held under 2 % and the unknown share minimised; the two erosions
+    were then raised (5 -> 7 and 9 -> 11 px) by the frame SAD of `pull` on
+    the same tuning set (mean 2.45 -> 2.41 over the six mattes; 9 and 13
+    gave 2.36 but leave too little known on small frames).
 
 `refine_trimap` derives a second, tighter trimap from the alpha of a first
 solve (the second pass of an iterative trimap, paper Section 8.3).
@@ -107,8 +110,8 @@ class TrimapOptions:
     grow_fg: float = 1.5  # fg seeds grow through flat pixels (gradient < this x noise), no bg cue; 0: off
     grow_bg: float = 8.0  # the same for bg seeds through pixels with no fg structure (safer)
     grow_reach: float | None = 30.0  # grown pixels lie within this distance of a seed; None: unlimited
-    fg_erosion: float = 5.0  # definite fg lies farther than this from any non-seed pixel
-    smooth_erosion: float = 9.0  # ... and farther than this from non-seed pixels with no bg cue
+    fg_erosion: float = 7.0  # definite fg lies farther than this from any non-seed pixel
+    smooth_erosion: float = 11.0  # ... and farther than this from non-seed pixels with no bg cue
     bg_margin: float = 4.0  # definite bg lies farther than this from any fg structure
     strand_band: float | None = None  # ... and this from stray fg structure; None: max(rf, rb) + 3
     strand_snr: float = 3.5  # stray: fg-ish components off the fg seeds that reach this
