@@ -6,7 +6,9 @@ The paper corrects small amounts of noise by
    below a black level becomes 0, above a white level 1, linearly between.
    Fitting noise under the bound alpha >= 0 leaves a faint positive alpha
    (0.02-0.15) over the background wherever the trimap left it unknown;
-   the clip removes it, as compositors' "clip black / clip white" does,
+   the clip removes it, as compositors' "clip black / clip white" does
+   (levels 0.2 / 0.9 chosen by pull's frame SAD on the tuning set of
+   ``benchmarks/adhoc/trimap_search.py``),
 1. modulating the matte towards black within 3 pixels of Omega_B,
 2. removing disconnected components -- tiny, bright alpha regions that do
    not touch the region enclosing Omega_F,
@@ -40,8 +42,8 @@ class PostOptions:
 
     clamp_known: bool = True  # alpha = 0 on Omega_B and 1 on Omega_F
     clip: bool = True  # clip the levels: alpha = (alpha - clip_black) / (clip_white - clip_black) in [0, 1]
-    clip_black: float = 0.15  # alpha at or below this becomes 0
-    clip_white: float = 0.95  # alpha at or above this becomes 1
+    clip_black: float = 0.2  # alpha at or below this becomes 0
+    clip_white: float = 0.9  # alpha at or above this becomes 1
     bg_ramp: bool = True  # modulate alpha towards 0 near Omega_B
     bg_ramp_width: float = 3.0  # ... by a smoothstep of the distance to Omega_B, reaching 1 at this distance
     remove_specks: bool = True  # remove bright components not touching the region enclosing Omega_F
