@@ -128,11 +128,11 @@ ENCODINGS = ("auto", "srgb", "linear")
 OUTPUT_KINDS = ("alpha", "foreground", "background", "rgba", "trimap")
 STAGING = ".staging"
 # What a video run changes from `pull`'s solver settings, for throughput:
-# looser stopping (alpha step and CG residual).  Frames 0, 10, 20, 29 of the
-# benchmark clip, 1 thread: 1.6x faster than alpha_tolerance 1e-3 /
-# cg_tolerance 2e-3 for a 0.5 % higher SAD; against pull's own settings see
-# BENCHMARKS.md, video section.  Solver options in VideoOptions.pull.solve
-# override these.
+# looser stopping (alpha step and CG residual).  Every third frame of the
+# benchmark's 30-frame clip, 1 thread (benchmarks/adhoc/video_preset.py):
+# 2.7x faster than pull's settings for a 1.3 % higher mean SAD (single
+# frames swing by more either way: the solve amplifies small changes).
+# Solver options in VideoOptions.pull.solve override these.
 VIDEO_SOLVE = {"alpha_tolerance": 5e-3, "cg_tolerance": 3e-3}
 
 
