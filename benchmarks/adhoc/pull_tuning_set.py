@@ -20,13 +20,15 @@ from defocusmatte import trimap as T  # noqa: E402
 
 
 def main():
-    scenes, rf, rb = trimap_search.tuning_set()
+    scenes, rf, rb, camera = trimap_search.tuning_set()
+    # as the quality benchmark's pull: the camera's pinhole blur of the background
+    camera_solve = {"pinhole_bg_radius": float(camera.pinhole_background_radius())}
     for arg in sys.argv[1:]:
         spec = json.loads(arg)
         solves = []
         for sensors, alpha in scenes:
             opts = pipeline.PullOptions(trimap=T.TrimapOptions(**spec.get("trimap", {})),
-                                        solve=dict(spec.get("solve", {})), post_process=False)
+                                        solve={**camera_solve, **spec.get("solve", {})}, post_process=False)
             solves.append((pipeline.pull(*sensors, rf=rf, rb=rb, options=opts), alpha))
         for variant in spec.get("post", [{}]):
             sads = [metrics.sad(post.post_process(res.raw_alpha, res.trimap, post.PostOptions(**variant),

@@ -37,13 +37,13 @@ def tuning_set():
         scene = synth.make_scene(kind, SIZE[1], SIZE[0], seed=seed + 7, background=background)
         sensors = common.mild_noise(common.render_thin_lens(scene, camera, seed=seed + 7), seed=seed + 7)
         scenes.append((sensors, scene.alpha))
-    return scenes, rf, rb
+    return scenes, rf, rb, camera
 
 
 def main():
     count = int(sys.argv[1]) if len(sys.argv) > 1 else 150
     random.seed(int(sys.argv[2]) if len(sys.argv) > 2 else 1)
-    scenes, rf, rb = tuning_set()
+    scenes, rf, rb, _ = tuning_set()
     configs = [{}] + [{k: random.choice(v) for k, v in SPACE.items()} for _ in range(count)]
     for config in configs:
         rows = []
