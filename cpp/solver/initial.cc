@@ -186,23 +186,24 @@ Unknowns InitialUnknowns(const MattingInput& in, const SolveOptions& options) {
     // paint_untextured it continues the trusted estimates and the known
     // regions around it (painted), so that a large smooth patch of
     // foreground starts opaque and one of background clear.
-    std::vector<float> trust(n, 1.0f), estimate(alpha, alpha + n);
+    std::vector<double> trust(n, 1.0), estimate(alpha, alpha + n);
     std::vector<uint8_t> trusted(n, 1);
     for (size_t i = 0; i < n; ++i) {
       if (!u.free[u.layout.alpha(i)]) continue;
       const double d2 = den.at<float>(static_cast<int>(i));
       const double open = std::clamp(num.at<float>(static_cast<int>(i)) / (d2 + 1e-12), 0.0, 1.0);
-      trust[i] = static_cast<float>(d2 / (d2 + texture));
-      estimate[i] = static_cast<float>(1.0 - open);
-      trusted[i] = trust[i] >= 0.5f;
+      trust[i] = d2 / (d2 + texture);
+      estimate[i] = 1.0 - open;
+      trusted[i] = trust[i] >= 0.5;
     }
     std::vector<float> fill(n, 0.5f);
     if (options.paint_untextured) {
-      fill = estimate;
+      fill.assign(estimate.begin(), estimate.end());
       if (std::find(trusted.begin(), trusted.end(), 0) != trusted.end()) Paint(&fill, H, W, 1, trusted);
     }
     for (size_t i = 0; i < n; ++i)
-      if (u.free[u.layout.alpha(i)]) alpha[i] = trust[i] * estimate[i] + (1.0f - trust[i]) * fill[i];
+      if (u.free[u.layout.alpha(i)])
+        alpha[i] = static_cast<float>(trust[i] * estimate[i] + (1.0 - trust[i]) * fill[i]);
     return u;
   }
   const bool can_correct = roles.background_focused >= 0;
