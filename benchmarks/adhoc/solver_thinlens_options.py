@@ -14,3 +14,4 @@ trimap = common.true_trimap(scene.alpha, 4)
 for arg in sys.argv[4:]:
     opts = pipeline.real_camera_solve_options({"pinhole_bg_radius": float(camera.pinhole_background_radius()), "num_threads": 1, **json.loads(arg)})
     r = solver.solve(*sensors, trimap, rf, rb, opts)
+    print(kind, background, arg, "SAD %.3f" % metrics.sad(r.alpha, scene.alpha), r.iterations, flush=True)
