@@ -174,7 +174,7 @@ void MinimizeLevel(const MattingInput& input, const SolveOptions& options, int l
   BlockPreconditioner preconditioner;
   std::vector<uint8_t> active(size);
   summary->termination = "max_iterations";
-  int accepted_since_rebuild = 0, small_steps = 0;
+  int small_steps = 0;
   const size_t free_alpha = std::count(u->free.begin(), u->free.begin() + L.pixels(), uint8_t{1});
   const double alpha_tolerance = options.alpha_tolerance * std::pow(options.coarse_tolerance_scale, level);
   double first_gradient_norm = -1.0;
@@ -306,11 +306,7 @@ void MinimizeLevel(const MattingInput& input, const SolveOptions& options, int l
       summary->cost_history.push_back(cost);
       mu *= std::max(1.0 / 3.0, 1.0 - std::pow(2.0 * rho - 1.0, 3));
       nu = 2.0;
-      if (++accepted_since_rebuild >= 5) {  // F coherence depends on |grad alpha|
-        objective.RebuildRegularization(*u);
-        cost = objective.Evaluate(u->values, nullptr);
-        accepted_since_rebuild = 0;
-      }
+      if (objective.RebuildAfterAcceptedStep(*u)) cost = objective.Evaluate(u->values, nullptr);
       // Converged when three accepted steps in a row each lower the cost by less than the tolerance.
       small_steps = relative < options.function_tolerance ? small_steps + 1 : 0;
       if (small_steps >= 3) {

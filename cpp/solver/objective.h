@@ -59,6 +59,15 @@ class LevelObjective {
     if (laplacian_weight() > 0 && laplacian_.empty())
       laplacian_.Build(pinhole_, u, options_.regularization.laplacian_epsilon);
   }
+  // Called after each accepted step: every fifth one rebuilds the rows that
+  // depend on the point (F coherence depends on |grad alpha|).  Returns true
+  // when it rebuilt, so that the caller re-evaluates the cost.
+  bool RebuildAfterAcceptedStep(const Unknowns& u) {
+    if (++accepted_since_rebuild_ < 5) return false;
+    RebuildRegularization(u);
+    accepted_since_rebuild_ = 0;
+    return true;
+  }
   double laplacian_weight() const {
     return options_.regularization.matting_laplacian * options_.regularization.matting_laplacian;
   }
@@ -213,6 +222,7 @@ class LevelObjective {
   MattingLaplacian laplacian_;
   std::vector<std::vector<float>> residuals_, jp_;
   std::vector<float> reg_rows_, reg_jp_;
+  int accepted_since_rebuild_ = 0;
 };
 
 }  // namespace dm

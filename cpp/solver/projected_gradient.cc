@@ -19,7 +19,6 @@ void MinimizeLevelProjectedGradient(const MattingInput& input, const SolveOption
   summary->termination = "max_iterations";
   std::vector<float> g, d(size), trial(size), best(size);
   double radius = 1.0;  // S, carried from one iteration to the next
-  int accepted_since_rebuild = 0;
   auto step_to = [&](double s, std::vector<float>* out) {
     for (size_t k = 0; k < size; ++k)
       (*out)[k] = u->free[k] ? std::clamp(u->values[k] + static_cast<float>(s) * d[k], 0.0f, 1.0f) : u->values[k];
@@ -75,10 +74,7 @@ void MinimizeLevelProjectedGradient(const MattingInput& input, const SolveOption
     best.resize(size);
     cost = best_cost;
     summary->cost_history.push_back(cost);
-    if (++accepted_since_rebuild >= 5) {  // F coherence depends on |grad alpha|
-      objective.RebuildRegularization(*u);
-      accepted_since_rebuild = 0;
-    }
+    objective.RebuildAfterAcceptedStep(*u);
     cost = objective.Evaluate(u->values, nullptr);  // the model state of the accepted point
     if (relative < options.function_tolerance) {
       summary->termination = "function_tolerance";
