@@ -57,11 +57,6 @@ def _score(alpha, alpha_gt, trimap, seconds):
     return row
 
 
-def _options_text(options):
-    return ", ".join(f"{key} = {value:.3g}" if isinstance(value, float) else f"{key} = {value}"
-                     for key, value in options.items())
-
-
 def run(quick=False):
     import alphamatting
 
@@ -222,7 +217,7 @@ def _report(size, names, methods, results, trimap_rows, notes, renderers, rf, rb
         "pinhole twice as noisy). Trimaps: **user** = the benchmark's Trimap1; **band** = the "
         "ground truth's mixed pixels grown by 4 px; **auto** = the automatic trimap of "
         "`pipeline.pull` (trimap=None). Ours: `solver.solve` with the options `pull` uses for "
-        f"camera data (`pipeline.real_camera_solve_options`: {_options_text(ours_options)}) and the "
+        f"camera data (`pipeline.real_camera_solve_options`: {common.options_text(ours_options)}) and the "
         "user trimap on the three images; pull gets the same pinhole blur; peers "
         "(`benchmarks/peers.py`), one at a time: single-image matting on the "
         "sRGB-encoded pinhole image. Metrics: `metrics.all_metrics` over the unknown region "

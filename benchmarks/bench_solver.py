@@ -348,7 +348,7 @@ def part_options(quick):
         smooth_rows.append(row)
     share = {kind: float(np.mean(common.unknown_of(scenes[(kind, "texture")][2])))
              for kind in ("hair", "noise")}
-    default_text = ", ".join(f"{k} = {v}" for k, v in defaults.items())
+    default_text = common.options_text(defaults)
     cap = " All with max_iterations = 15 (--quick)." if quick else ""
     return "\n".join([
         "### Options\n",
@@ -414,7 +414,7 @@ def part_thin_lens(quick):
         "methods get the true trimap (mixed pixels grown by 4 px). Ours, default: the solver's "
         "defaults (tuned on the model's own data); ours, camera: the options `pull` uses for camera "
         "data (`pipeline.real_camera_solve_options`: "
-        + ", ".join(f"{k} = {v:.3g}" for k, v in camera_options.items()) + "). "
+        + common.options_text(camera_options) + "). "
         "Closed form: pymatting's `estimate_alpha_cf` on the sRGB-encoded pinhole image "
         "(`benchmarks/peers.py`).\n",
         table(["scene", "unknown", "ours, default: band error", "SAD", "ours, camera: band error", "SAD",

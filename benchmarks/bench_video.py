@@ -83,10 +83,6 @@ def _b0_errors(frames, radii, k, solve):
     return rows
 
 
-def _options_text(options):
-    return ", ".join(f"{key} = {value:g}" for key, value in options.items())
-
-
 def _bar_run(tmp, camera, radii, solve, quick):
     """The bar, run rather than extrapolated: 30 frames, 2 local processes."""
     label = "- 30 frames of 320×240 in under 2 minutes (2 local processes, the defaults)"
@@ -121,8 +117,8 @@ def run(quick=False, n_frames=None, max_iterations=None):
         f"{FG_VELOCITY[0]:g} px per frame over a static textured background, filter renderer, noise-free, "
         f"r_F / r_B = {radii[0]:.2f} / {radii[1]:.2f} px; read from 16-bit PNG sequences. Unassisted "
         f"(automatic trimaps), post-processed; solver options: pull's with the video preset "
-        f"`video.VIDEO_SOLVE` ({_options_text(video.VIDEO_SOLVE)})"
-        f"{'' if not solve else ', and ' + ', '.join(f'{a} = {b}' for a, b in solve.items())}. "
+        f"`video.VIDEO_SOLVE` ({common.options_text(video.VIDEO_SOLVE)})"
+        f"{'' if not solve else ', and ' + common.options_text(solve)}. "
         f"{cores} cores. 'frames/min' = frames pulled ÷ wall time of the run (worker start-up included, "
         f"preview not written). One run at a time; other work on the machine shows in the load average "
         f"above.", ""]
@@ -135,7 +131,7 @@ def run(quick=False, n_frames=None, max_iterations=None):
         pull_stopping = {key: getattr(defaults, key) for key in video.VIDEO_SOLVE}
         configs = [("1 process, all cores per frame", {"jobs": 1}, {}),
                    (f"2 local processes ({max(1, cores // 2)} thread each)", {"jobs": 2}, {}),
-                   (f"2 local processes, pull's stopping rules ({_options_text(pull_stopping)}) instead of "
+                   (f"2 local processes, pull's stopping rules ({common.options_text(pull_stopping)}) instead of "
                     f"VIDEO_SOLVE", {"jobs": 2}, pull_stopping)]
         for label, kw, extra in configs:
             if common.over_budget():
@@ -171,7 +167,7 @@ def run(quick=False, n_frames=None, max_iterations=None):
                          "mean SAD"], rows), ""]
         lines.append(f"- Dask alphas identical to the 2-process run (both {max(1, cores // 2)} solver "
                      f"thread(s) per frame): {fmt(same)}.")
-        lines.append(f"- Video preset `VIDEO_SOLVE` ({_options_text(video.VIDEO_SOLVE)}) against pull's "
+        lines.append(f"- Video preset `VIDEO_SOLVE` ({common.options_text(video.VIDEO_SOLVE)}) against pull's "
                      f"stopping rules: the first two rows against the third.")
         lines.append(bar_line)
         lines.append("")

@@ -89,6 +89,12 @@ def now():
 # Formatting
 # --------------------------------------------------------------------------
 
+def options_text(options):
+    """``key = value, ...`` of an options dict: floats with 3 significant digits."""
+    return ", ".join(f"{key} = {value:.3g}" if isinstance(value, float) else f"{key} = {value}"
+                     for key, value in options.items())
+
+
 def fmt(value, digits=3):
     """A table cell: numbers with ``digits`` significant digits, None as a dash."""
     if value is None:
