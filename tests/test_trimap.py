@@ -300,6 +300,8 @@ def test_bad_inputs_raise_value_error():
         trimap_from_defocus(p[..., :2], f[..., :2], b[..., :2], 3.0, 3.0)
     with pytest.raises(ValueError):
         TrimapOptions(fg_erosion=-1.0).check()
+    with pytest.raises(ValueError, match="grow_reach"):
+        TrimapOptions(grow_reach=-1.0).check()
 
 
 # ----------------------------------------------------------------------------

@@ -141,7 +141,7 @@ class TrimapOptions:
             if getattr(self, name) < self.absent_snr:
                 raise ValueError(f"{name} must be >= absent_snr")
         for name in ("border", "sharp_share", "translucency_sigma", "translucency_excess", "fill_radius",
-                     "grow_fg", "grow_bg", "fg_erosion", "smooth_erosion", "bg_margin", "strand_band",
+                     "grow_fg", "grow_bg", "grow_reach", "fg_erosion", "smooth_erosion", "bg_margin", "strand_band",
                      "refine_margin"):
             value = getattr(self, name)
             if value is not None and not value >= 0:
