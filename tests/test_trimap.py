@@ -215,6 +215,29 @@ def test_grow_reach_bounds_how_far_regions_grow_through_flat_pixels():
     assert known_wrong(reach, alpha) < 0.02
 
 
+def test_contest_bg_keeps_background_growth_out_of_a_dark_flat_body():
+    # A dark, flat lower body over an equally dark, flat background, beside
+    # textured background: growth from the textured seeds runs into the body
+    # unless the foreground's own lenient growth contests those pixels.
+    rng = np.random.default_rng(5)
+    alpha = np.zeros((SIZE, SIZE))
+    alpha[24:112, 8:52] = 1.0
+    fg = np.full((SIZE, SIZE, 3), 0.04)
+    fg[:56] = rng.uniform(0.2, 0.9, (56, SIZE, 3))
+    bg = np.full((SIZE, SIZE, 3), 0.03)
+    bg[:, 64:] = rng.uniform(0.05, 0.6, (SIZE, SIZE - 64, 3))
+    images = render(alpha, fg, bg, 6.7, rng, 0.005)
+    body = np.zeros((SIZE, SIZE), bool)
+    body[60:112, 8:52] = True
+    plain = trimap_from_defocus(*images, 6.7, 6.7)
+    contested = trimap_from_defocus(*images, 6.7, 6.7, TrimapOptions(contest_bg=8.0))
+    assert np.count_nonzero(plain[body] == BACKGROUND) > 0.3 * body.sum()
+    assert np.count_nonzero(contested[body] == BACKGROUND) < 0.6 * np.count_nonzero(plain[body] == BACKGROUND)
+    assert known_wrong(contested, alpha) < known_wrong(plain, alpha)
+    # it only withholds background: the foreground is the same
+    np.testing.assert_array_equal(contested == FOREGROUND, plain == FOREGROUND)
+
+
 @pytest.mark.parametrize("r", [3.0, 6.7])
 def test_literal_paper_method_misses_strands(r):
     alpha, images = noise_scene(r, True)

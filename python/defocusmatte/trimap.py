@@ -110,6 +110,9 @@ class TrimapOptions:
     grow_fg: float = 1.5  # fg seeds grow through flat pixels (gradient < this x noise), no bg cue; 0: off
     grow_bg: float = 8.0  # the same for bg seeds through pixels with no fg structure (safer)
     grow_reach: float | None = 30.0  # grown pixels lie within this distance of a seed; None: unlimited
+    contest_bg: float = 0.0  # bg growth skips flat pixels fg seeds reach through gradient < this x noise; 0: off
+    #   (dark-on-dark scenes; off by default: on the tuning set it trades wrong known background for
+    #   solver error in the larger unknown region, benchmarks/adhoc/README.md)
     fg_erosion: float = 7.0  # definite fg lies farther than this from any non-seed pixel
     smooth_erosion: float = 11.0  # ... and farther than this from non-seed pixels with no bg cue
     bg_margin: float = 4.0  # definite bg lies farther than this from any fg structure
@@ -141,7 +144,7 @@ class TrimapOptions:
             if getattr(self, name) < self.absent_snr:
                 raise ValueError(f"{name} must be >= absent_snr")
         for name in ("border", "sharp_share", "translucency_sigma", "translucency_excess", "fill_radius",
-                     "grow_fg", "grow_bg", "grow_reach", "fg_erosion", "smooth_erosion", "bg_margin", "strand_band",
+                     "grow_fg", "grow_bg", "grow_reach", "contest_bg", "fg_erosion", "smooth_erosion", "bg_margin", "strand_band",
                      "refine_margin"):
             value = getattr(self, name)
             if value is not None and not value >= 0:
@@ -450,7 +453,15 @@ def _robust_trimap(pinhole, foreground_focused, background_focused, rf, rb, opts
         if opts.grow_reach is not None:
             grown_f &= _distance_to(fg_seed) <= opts.grow_reach
             grown_b &= _distance_to(bg_seed) <= opts.grow_reach
+        if opts.contest_bg > 0:
+            # flat pixels that foreground growth under the background's lenient
+            # threshold would reach as well are evidence for neither
+            contested = _grow(fg_seed, fg_seed | (free & ~bg_ish), grad < opts.contest_bg)
+            if opts.grow_reach is not None:
+                contested &= _distance_to(fg_seed) <= opts.grow_reach
         conflict = grown_f & grown_b
+        if opts.contest_bg > 0:
+            grown_b &= ~contested
         fg_seed = fg_seed | (grown_f & free & ~conflict)
         bg_seed = bg_seed | (grown_b & free & ~conflict)
     if opts.fill_radius >= 1:

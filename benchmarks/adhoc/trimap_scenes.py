@@ -1,0 +1,58 @@
+"""Per-scene errors of the automatic trimap for TrimapOptions given as JSON,
+on the quality benchmark's scenes ("bench": the six alphamatting mattes and
+the two procedural scenes as bench_quality renders them) or on the tuning
+set of trimap_search.py ("tuning").  One line per option set: the share of
+wrong known pixels (%) and the unknown share (%) per scene, then the mean and
+worst wrong share and the mean unknown share over the six mattes.
+Arguments: bench|tuning, then one JSON object per option set."""
+import json
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+import numpy as np  # noqa: E402
+
+import alphamatting, bench_quality, common, trimap_search  # noqa: E402
+from defocusmatte import metrics, synth  # noqa: E402
+from defocusmatte import trimap as T  # noqa: E402
+
+
+def bench_set():
+    """The quality benchmark's scenes, rendered as bench_quality.run does."""
+    rf, rb, camera = common.camera_radii_for(bench_quality.RADIUS)
+    size = trimap_search.SIZE
+    scenes = []
+    for index, name in enumerate(alphamatting.SCENES):
+        loaded = alphamatting.load_scene(name, size)
+        backdrop = alphamatting.BACKGROUNDS[index % len(alphamatting.BACKGROUNDS)]
+        scene = synth.Scene(name, loaded.alpha_gt, loaded.foreground, alphamatting.background(backdrop, size))
+        sensors, _ = bench_quality._render(scene, camera, rf, rb, seed=index)
+        scenes.append((sensors, loaded.alpha_gt))
+    for kind, background, seed in bench_quality.PROCEDURAL:
+        scene = synth.make_scene(kind, size[1], size[0], seed=seed, background=background)
+        scenes.append((common.mild_noise(common.render_thin_lens(scene, camera, seed=seed), seed=seed), scene.alpha))
+    return scenes, rf, rb
+
+
+def main():
+    if sys.argv[1] == "bench":
+        scenes, rf, rb = bench_set()
+    else:
+        scenes, rf, rb, _ = trimap_search.tuning_set()
+    names = list(alphamatting.SCENES) + [kind for kind, _, _ in bench_quality.PROCEDURAL]
+    for arg in sys.argv[2:]:
+        rows = []
+        for sensors, alpha in scenes:
+            errors = metrics.trimap_errors(T.trimap_from_defocus(*sensors, rf, rb, T.TrimapOptions(**json.loads(arg))),
+                                           alpha)
+            rows.append((100 * errors["known_wrong"], 100 * errors["unknown_share"]))
+        r = np.array(rows)
+        print(sys.argv[1], arg, "| wrong known %:", " ".join(f"{n} {w:.2f}" for n, w in zip(names, r[:, 0])),
+              "| unknown %:", " ".join(f"{u:.0f}" for u in r[:, 1]),
+              "| mattes: mean %.2f worst %.2f unknown %.1f" % (r[:6, 0].mean(), r[:6, 0].max(), r[:6, 1].mean()),
+              flush=True)
+
+
+if __name__ == "__main__":
+    main()
