@@ -1,6 +1,7 @@
 """Seconds and SAD per frame of the benchmark clip (bench_video's 30-frame
-clip) for solver option sets given as JSON, one thread, frames given by
-the first argument (comma-separated numbers).  Each option set is applied
+bar clip: render_clip depends on the clip's length) for solver option sets
+given as JSON, one thread, frames given by the first argument
+(comma-separated numbers below 30).  Each option set is applied
 on top of pull's (pipeline.REAL_CAMERA_SOLVE); '{}' is pull itself, so
 pass video.VIDEO_SOLVE explicitly to measure the video preset."""
 import json
@@ -19,7 +20,7 @@ def main():
     numbers = [int(n) for n in sys.argv[1].split(",")]
     camera = synth.Camera()
     rf, rb = camera.radii()
-    frames = bench_video._clip(max(numbers) + 1, camera)
+    frames = bench_video._clip(bench_video.BAR_FRAMES, camera)
     for arg in sys.argv[2:]:
         options = {"num_threads": 1, **json.loads(arg)}
         rows = []

@@ -128,12 +128,14 @@ ENCODINGS = ("auto", "srgb", "linear")
 OUTPUT_KINDS = ("alpha", "foreground", "background", "rgba", "trimap")
 STAGING = ".staging"
 # What a video run changes from `pull`'s solver settings, for throughput:
-# looser stopping (alpha step and CG residual).  Every third frame of the
-# benchmark's 30-frame clip, 1 thread (benchmarks/adhoc/video_preset.py):
-# 2.7x faster than pull's settings for a 1.3 % higher mean SAD (single
-# frames swing by more either way: the solve amplifies small changes).
+# looser stopping (alpha step and CG residual) and at most 20 CG iterations
+# per step.  Every third frame of the benchmark's 30-frame clip, 1 thread
+# (benchmarks/adhoc/video_preset.py): the two tolerances 2.7x faster than
+# pull's settings for a 1.3 % higher mean SAD (single frames swing by more
+# either way: the solve amplifies small changes); the CG cap then another
+# 0.76x the time at the same mean SAD (2.991 vs 2.996).
 # Solver options in VideoOptions.pull.solve override these.
-VIDEO_SOLVE = {"alpha_tolerance": 5e-3, "cg_tolerance": 3e-3}
+VIDEO_SOLVE = {"alpha_tolerance": 5e-3, "cg_tolerance": 3e-3, "max_cg_iterations": 20}
 
 
 # ----------------------------------------------------------------------------
