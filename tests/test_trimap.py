@@ -215,6 +215,30 @@ def test_grow_reach_bounds_how_far_regions_grow_through_flat_pixels():
     assert known_wrong(reach, alpha) < 0.02
 
 
+def test_bg_colour_keeps_translucent_strands_over_a_smooth_background_unknown():
+    # Strands with background-coloured gaps beside an opaque block, all over
+    # a flat background (no background cue): the gaps show the colour of the
+    # background next to them, so the strand region is no definite foreground.
+    rng = np.random.default_rng(6)
+    alpha = np.zeros((SIZE, SIZE))
+    alpha[16:112, 8:40] = 1.0
+    alpha[16:112, 40:76:7] = 1.0  # 1-px strands, 6-px gaps
+    fg = rng.uniform(0.5, 0.95, (SIZE, SIZE, 3))
+    fg[..., 2] *= 0.3
+    bg = np.empty((SIZE, SIZE, 3))
+    bg[:] = (0.15, 0.25, 0.6)
+    bg[:, 100:] = rng.uniform(0.05, 0.6, (SIZE, SIZE - 100, 3))
+    images = render(alpha, fg, bg, 6.7, rng, 0.005)
+    strands = np.zeros((SIZE, SIZE), bool)
+    strands[16:112, 41:76] = True
+    plain = trimap_from_defocus(*images, 6.7, 6.7, TrimapOptions(bg_colour_snr=0.0))
+    coloured = trimap_from_defocus(*images, 6.7, 6.7, TrimapOptions(bg_colour_snr=4.0))
+    assert np.count_nonzero(plain[strands] == FOREGROUND) > 0.3 * strands.sum()
+    assert np.count_nonzero(coloured[strands] == FOREGROUND) < 0.25 * np.count_nonzero(plain[strands] == FOREGROUND)
+    assert known_wrong(coloured, alpha) < 0.6 * known_wrong(plain, alpha)
+    assert np.count_nonzero(coloured[16:112, 8:40] == FOREGROUND) > 0.5 * 96 * 32  # the opaque block stays
+
+
 def test_contest_bg_keeps_background_growth_out_of_a_dark_flat_body():
     # A dark, flat lower body over an equally dark, flat background, beside
     # textured background: growth from the textured seeds runs into the body
@@ -229,8 +253,8 @@ def test_contest_bg_keeps_background_growth_out_of_a_dark_flat_body():
     images = render(alpha, fg, bg, 6.7, rng, 0.005)
     body = np.zeros((SIZE, SIZE), bool)
     body[60:112, 8:52] = True
-    plain = trimap_from_defocus(*images, 6.7, 6.7)
-    contested = trimap_from_defocus(*images, 6.7, 6.7, TrimapOptions(contest_bg=8.0))
+    plain = trimap_from_defocus(*images, 6.7, 6.7, TrimapOptions(bg_colour_snr=0.0))
+    contested = trimap_from_defocus(*images, 6.7, 6.7, TrimapOptions(contest_bg=8.0, bg_colour_snr=0.0))
     assert np.count_nonzero(plain[body] == BACKGROUND) > 0.3 * body.sum()
     assert np.count_nonzero(contested[body] == BACKGROUND) < 0.6 * np.count_nonzero(plain[body] == BACKGROUND)
     assert known_wrong(contested, alpha) < known_wrong(plain, alpha)

@@ -26,8 +26,11 @@ Two automatic methods (`trimap_from_defocus`):
     noise, are a background cue and a foreground cue that are zero up to
     noise in the pure regions.  A pixel becomes a seed only when one cue is
     clearly present and the other clearly absent; foreground seeds must
-    also be sharper in ``I_P`` than in ``I_B`` and show no faint background
-    over a wide window (translucency).  Texture-less pixels stay unknown
+    also be sharper in ``I_P`` than in ``I_B``, show no faint background
+    over a wide window (translucency), and not repeat the colour of the
+    nearest background seed in ``I_P`` (the gaps between strands over a
+    smooth background, where no cue sees the translucency).  Texture-less
+    pixels stay unknown
     unless they continue a seed region's own flat area (at most
     ``grow_reach`` from the seeds: a dark foreground next to a dark
     background is flat as well) or fill a small gap.
@@ -41,7 +44,11 @@ Two automatic methods (`trimap_from_defocus`):
     pixels held under 2 % and the unknown share minimised; the two erosions
     were then raised (5 -> 7 and 9 -> 11 px) by the frame SAD of `pull` on
     the same tuning set (mean 2.45 -> 2.41 over the six mattes; 9 and 13
-    gave 2.36 but leave too little known on small frames).
+    gave 2.36 but leave too little known on small frames).  The
+    background-colour test (``bg_colour_*``) was added last, on the same
+    set: mean frame SAD of `pull` 2.42 -> 1.42 (strands over a dusk sky
+    10.5 -> 4.6), wrong known pixels 1.61 % -> 0.64 % on average and
+    7.16 % -> 1.81 % at worst, unknown share 58.3 % -> 60.1 %.
 
 `refine_trimap` derives a second, tighter trimap from the alpha of a first
 solve (the second pass of an iterative trimap, paper Section 8.3).
@@ -110,6 +117,10 @@ class TrimapOptions:
     grow_fg: float = 1.5  # fg seeds grow through flat pixels (gradient < this x noise), no bg cue; 0: off
     grow_bg: float = 8.0  # the same for bg seeds through pixels with no fg structure (safer)
     grow_reach: float | None = 30.0  # grown pixels lie within this distance of a seed; None: unlimited
+    bg_colour_snr: float = 4.0  # no fg seed where I_P is within this x noise of the nearest bg seed's colour; 0: off
+    bg_colour_reach: float = 40.0  # ... that lies within this distance
+    bg_colour_hf: float = 3.5  # ... and where the high-pass fg cue exceeds this (strands, not a smooth dark body)
+    bg_colour_window: float = 8.0  # ... and where the bg cue is absent on average over this Gaussian window
     contest_bg: float = 0.0  # bg growth skips flat pixels fg seeds reach through gradient < this x noise; 0: off
     #   (dark-on-dark scenes; off by default: on the tuning set it trades wrong known background for
     #   solver error in the larger unknown region, benchmarks/adhoc/README.md)
@@ -144,7 +155,8 @@ class TrimapOptions:
             if getattr(self, name) < self.absent_snr:
                 raise ValueError(f"{name} must be >= absent_snr")
         for name in ("border", "sharp_share", "translucency_sigma", "translucency_excess", "fill_radius",
-                     "grow_fg", "grow_bg", "grow_reach", "contest_bg", "fg_erosion", "smooth_erosion", "bg_margin", "strand_band",
+                     "grow_fg", "grow_bg", "grow_reach", "contest_bg", "bg_colour_snr", "bg_colour_reach",
+                     "bg_colour_hf", "bg_colour_window", "fg_erosion", "smooth_erosion", "bg_margin", "strand_band",
                      "refine_margin"):
             value = getattr(self, name)
             if value is not None and not value >= 0:
@@ -373,6 +385,20 @@ def _grow(seed, allowed, flat):
     return hit[labels]
 
 
+def _like_nearest_seed(image, seed, energy, reach):
+    """Pixels within ``reach`` of ``seed`` whose colour (Gaussian sigma 1)
+    differs from that of their nearest seed pixel by less than ``energy``
+    (squared, summed over channels; per pixel or scalar)."""
+    dist, labels = cv2.distanceTransformWithLabels((~seed).astype(np.uint8), cv2.DIST_L2, 5,
+                                                   labelType=cv2.DIST_LABEL_PIXEL)
+    ys, xs = np.nonzero(seed)
+    index = np.zeros(labels.max() + 1, np.int64)
+    index[labels[ys, xs]] = np.arange(len(ys))
+    smooth = np.stack([_blur(image[..., c], 1.0) for c in range(image.shape[2])], axis=-1)
+    nearest = smooth[ys, xs][index[labels]]
+    return (_sq(smooth - nearest) < energy) & (dist <= reach)
+
+
 def _robust_trimap(pinhole, foreground_focused, background_focused, rf, rb, opts):
     r = max(rf, rb)
     P = _channels(pinhole)
@@ -464,9 +490,20 @@ def _robust_trimap(pinhole, foreground_focused, background_focused, rf, rb, opts
             grown_b &= ~contested
         fg_seed = fg_seed | (grown_f & free & ~conflict)
         bg_seed = bg_seed | (grown_b & free & ~conflict)
+    # Over a smooth background neither cue sees translucency, but the gaps
+    # between strands show that background's colour in I_P: no definite
+    # foreground there (the erosion below then clears the strands around them).
+    like_bg = np.zeros(fg_seed.shape, bool)
+    if opts.bg_colour_snr > 0 and fg_seed.any():
+        # (only where the background is smooth: a textured one shows translucency in its own cue)
+        smooth_bg = bg_seed & (_blur(b, opts.bg_colour_window) < opts.absent_snr)
+        if smooth_bg.any():
+            like_bg = _like_nearest_seed(P, smooth_bg, noise * opts.bg_colour_snr, opts.bg_colour_reach)
+            like_bg &= hf > opts.bg_colour_hf
+            fg_seed &= ~like_bg
     if opts.fill_radius >= 1:
         # Close small texture-less gaps, never over contrary evidence.
-        fg_seed = _disk_close(fg_seed, opts.fill_radius) & ~bg_ish
+        fg_seed = _disk_close(fg_seed, opts.fill_radius) & ~bg_ish & ~like_bg
         bg_seed = _disk_close(bg_seed, opts.fill_radius) & ~fg_ish & ~fg_seed
 
     # Definite foreground: strongly eroded, so thin structures stay unknown.
