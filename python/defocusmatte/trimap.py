@@ -30,10 +30,9 @@ Two automatic methods (`trimap_from_defocus`):
     over a wide window (translucency), and not repeat the colour of the
     nearest background seed in ``I_P`` (the gaps between strands over a
     smooth background, where no cue sees the translucency).  Texture-less
-    pixels stay unknown
-    unless they continue a seed region's own flat area (at most
-    ``grow_reach`` from the seeds: a dark foreground next to a dark
-    background is flat as well) or fill a small gap.
+    pixels stay unknown unless they continue a seed region's own flat area
+    (at most ``grow_reach`` from the seeds: a dark foreground next to a
+    dark background is flat as well) or fill a small gap.
     The seeds are then shrunk: definite foreground is eroded (more strongly
     against regions that show neither cue), so thin structures - strands,
     fur, twigs - stay unknown, and definite background keeps a margin from
@@ -156,8 +155,8 @@ class TrimapOptions:
                 raise ValueError(f"{name} must be >= absent_snr")
         for name in ("border", "sharp_share", "translucency_sigma", "translucency_excess", "fill_radius",
                      "grow_fg", "grow_bg", "grow_reach", "contest_bg", "bg_colour_snr", "bg_colour_reach",
-                     "bg_colour_hf", "bg_colour_window", "fg_erosion", "smooth_erosion", "bg_margin", "strand_band",
-                     "refine_margin"):
+                     "bg_colour_hf", "bg_colour_window", "fg_erosion", "smooth_erosion", "bg_margin",
+                     "strand_band", "refine_margin"):
             value = getattr(self, name)
             if value is not None and not value >= 0:
                 raise ValueError(f"{name} must be non-negative")
