@@ -13,33 +13,13 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 import numpy as np  # noqa: E402
 
-import alphamatting, bench_quality, common, trimap_search  # noqa: E402
-from defocusmatte import metrics, synth  # noqa: E402
+import alphamatting, bench_quality, trimap_search  # noqa: E402
+from defocusmatte import metrics  # noqa: E402
 from defocusmatte import trimap as T  # noqa: E402
 
 
-def bench_set():
-    """The quality benchmark's scenes, rendered as bench_quality.run does."""
-    rf, rb, camera = common.camera_radii_for(bench_quality.RADIUS)
-    size = trimap_search.SIZE
-    scenes = []
-    for index, name in enumerate(alphamatting.SCENES):
-        loaded = alphamatting.load_scene(name, size)
-        backdrop = alphamatting.BACKGROUNDS[index % len(alphamatting.BACKGROUNDS)]
-        scene = synth.Scene(name, loaded.alpha_gt, loaded.foreground, alphamatting.background(backdrop, size))
-        sensors, _ = bench_quality._render(scene, camera, rf, rb, seed=index)
-        scenes.append((sensors, loaded.alpha_gt))
-    for kind, background, seed in bench_quality.PROCEDURAL:
-        scene = synth.make_scene(kind, size[1], size[0], seed=seed, background=background)
-        scenes.append((common.mild_noise(common.render_thin_lens(scene, camera, seed=seed), seed=seed), scene.alpha))
-    return scenes, rf, rb
-
-
 def main():
-    if sys.argv[1] == "bench":
-        scenes, rf, rb = bench_set()
-    else:
-        scenes, rf, rb, _ = trimap_search.tuning_set()
+    scenes, rf, rb, _ = trimap_search.bench_set() if sys.argv[1] == "bench" else trimap_search.tuning_set()
     names = list(alphamatting.SCENES) + [kind for kind, _, _ in bench_quality.PROCEDURAL]
     for arg in sys.argv[2:]:
         rows = []

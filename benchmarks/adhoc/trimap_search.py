@@ -24,20 +24,35 @@ SPACE = dict(grow_fg=[0, 0.75, 1.5], grow_bg=[2, 3.5, 5, 8], grow_reach=[None, 1
              bg_margin=[1, 2, 3, 4], bg_snr=[2, 3, 4], fg_snr=[1.7, 2.5], strand_snr=[2.5, 3.5])
 
 
-def tuning_set():
-    rf, rb, camera = common.camera_radii_for(6.7)
+def scene_set(backdrop_shift, matte_seed, procedural_seed):
+    """The six alphamatting mattes, matte i over BACKGROUNDS[(i + backdrop_shift) % 5]
+    with noise seed i + matte_seed, and the procedural scenes with seed + procedural_seed;
+    thin-lens renders with mild noise as bench_quality makes them.  Returns
+    (scenes, rf, rb, camera), scenes a list of (sensors, alpha_gt)."""
+    rf, rb, camera = common.camera_radii_for(bench_quality.RADIUS)
     scenes = []
     for index, name in enumerate(alphamatting.SCENES):
         loaded = alphamatting.load_scene(name, SIZE)
-        backdrop = alphamatting.BACKGROUNDS[(index + 1) % len(alphamatting.BACKGROUNDS)]
+        backdrop = alphamatting.BACKGROUNDS[(index + backdrop_shift) % len(alphamatting.BACKGROUNDS)]
         scene = synth.Scene(name, loaded.alpha_gt, loaded.foreground, alphamatting.background(backdrop, SIZE))
-        sensors, _ = bench_quality._render(scene, camera, rf, rb, seed=index + 100)
+        sensors, _ = bench_quality._render(scene, camera, rf, rb, seed=index + matte_seed)
         scenes.append((sensors, loaded.alpha_gt))
     for kind, background, seed in bench_quality.PROCEDURAL:
-        scene = synth.make_scene(kind, SIZE[1], SIZE[0], seed=seed + 7, background=background)
-        sensors = common.mild_noise(common.render_thin_lens(scene, camera, seed=seed + 7), seed=seed + 7)
+        seed += procedural_seed
+        scene = synth.make_scene(kind, SIZE[1], SIZE[0], seed=seed, background=background)
+        sensors = common.mild_noise(common.render_thin_lens(scene, camera, seed=seed), seed=seed)
         scenes.append((sensors, scene.alpha))
     return scenes, rf, rb, camera
+
+
+def tuning_set():
+    """The tuning set: the next background and other noise seeds than the benchmark's."""
+    return scene_set(1, 100, 7)
+
+
+def bench_set():
+    """The quality benchmark's own scenes, as bench_quality.run renders them."""
+    return scene_set(0, 0, 0)
 
 
 def main():

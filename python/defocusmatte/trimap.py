@@ -478,14 +478,13 @@ def _robust_trimap(pinhole, foreground_focused, background_focused, rf, rb, opts
         if opts.grow_reach is not None:
             grown_f &= _distance_to(fg_seed) <= opts.grow_reach
             grown_b &= _distance_to(bg_seed) <= opts.grow_reach
+        conflict = grown_f & grown_b
         if opts.contest_bg > 0:
             # flat pixels that foreground growth under the background's lenient
             # threshold would reach as well are evidence for neither
             contested = _grow(fg_seed, fg_seed | (free & ~bg_ish), grad < opts.contest_bg)
             if opts.grow_reach is not None:
                 contested &= _distance_to(fg_seed) <= opts.grow_reach
-        conflict = grown_f & grown_b
-        if opts.contest_bg > 0:
             grown_b &= ~contested
         fg_seed = fg_seed | (grown_f & free & ~conflict)
         bg_seed = bg_seed | (grown_b & free & ~conflict)
