@@ -236,30 +236,36 @@ def test_bg_colour_keeps_translucent_strands_over_a_smooth_background_unknown():
     assert np.count_nonzero(plain[strands] == FOREGROUND) > 0.3 * strands.sum()
     assert np.count_nonzero(coloured[strands] == FOREGROUND) < 0.25 * np.count_nonzero(plain[strands] == FOREGROUND)
     assert known_wrong(coloured, alpha) < 0.6 * known_wrong(plain, alpha)
-    assert np.count_nonzero(coloured[16:112, 8:40] == FOREGROUND) > 0.5 * 96 * 32  # the opaque block stays
+    # the opaque block stays, less its eroded margins (fg_erosion against the
+    # background, smooth_erosion against the strands: at most (32 - 7 - 11) / 32)
+    assert np.count_nonzero(coloured[16:112, 8:40] == FOREGROUND) > 0.4 * 96 * 32
 
 
-def test_contest_bg_keeps_background_growth_out_of_a_dark_flat_body():
-    # A dark, flat lower body over an equally dark, flat background, beside
-    # textured background: growth from the textured seeds runs into the body
-    # unless the foreground's own lenient growth contests those pixels.
+def test_grow_bg_ratio_keeps_background_growth_out_of_a_dark_faintly_textured_body():
+    # A dark lower body whose texture is below every cue's own threshold, over
+    # an equally dark, flat background, beside textured background: growth
+    # from the textured seeds runs into the body unless the wide-window
+    # comparison of |I_P - I_B|^2 with |I_P - I_F|^2 stops it.
     rng = np.random.default_rng(5)
     alpha = np.zeros((SIZE, SIZE))
     alpha[24:112, 8:52] = 1.0
-    fg = np.full((SIZE, SIZE, 3), 0.04)
+    fg = 0.04 + rng.uniform(-0.006, 0.006, (SIZE, SIZE, 3))
     fg[:56] = rng.uniform(0.2, 0.9, (56, SIZE, 3))
     bg = np.full((SIZE, SIZE, 3), 0.03)
     bg[:, 64:] = rng.uniform(0.05, 0.6, (SIZE, SIZE - 64, 3))
     images = render(alpha, fg, bg, 6.7, rng, 0.005)
     body = np.zeros((SIZE, SIZE), bool)
     body[60:112, 8:52] = True
-    plain = trimap_from_defocus(*images, 6.7, 6.7, TrimapOptions(bg_colour_snr=0.0))
-    contested = trimap_from_defocus(*images, 6.7, 6.7, TrimapOptions(contest_bg=8.0, bg_colour_snr=0.0))
-    assert np.count_nonzero(plain[body] == BACKGROUND) > 0.3 * body.sum()
-    assert np.count_nonzero(contested[body] == BACKGROUND) < 0.6 * np.count_nonzero(plain[body] == BACKGROUND)
-    assert known_wrong(contested, alpha) < known_wrong(plain, alpha)
-    # it only withholds background: the foreground is the same
-    np.testing.assert_array_equal(contested == FOREGROUND, plain == FOREGROUND)
+    flat_bg = np.zeros((SIZE, SIZE), bool)  # true background as dark and flat as the body
+    flat_bg[:, 56:64] = True
+    flat_bg[116:, :64] = True
+    plain = trimap_from_defocus(*images, 6.7, 6.7, TrimapOptions(grow_bg_ratio=0.0, bg_colour_snr=0.0))
+    gated = trimap_from_defocus(*images, 6.7, 6.7, TrimapOptions(bg_colour_snr=0.0))
+    assert np.count_nonzero(plain[body] == BACKGROUND) > 0.15 * body.sum()
+    assert np.count_nonzero(gated[body] == BACKGROUND) < 0.5 * np.count_nonzero(plain[body] == BACKGROUND)
+    assert known_wrong(gated, alpha) < 0.6 * known_wrong(plain, alpha)
+    # flat background with nothing in front keeps its label
+    assert np.count_nonzero(gated[flat_bg] == BACKGROUND) >= np.count_nonzero(plain[flat_bg] == BACKGROUND) - 0.02 * flat_bg.sum()
 
 
 @pytest.mark.parametrize("r", [3.0, 6.7])
@@ -349,6 +355,10 @@ def test_bad_inputs_raise_value_error():
         TrimapOptions(fg_erosion=-1.0).check()
     with pytest.raises(ValueError, match="grow_reach"):
         TrimapOptions(grow_reach=-1.0).check()
+    with pytest.raises(ValueError, match="grow_bg_ratio"):
+        TrimapOptions(grow_bg_ratio=-1.0).check()
+    with pytest.raises(ValueError, match="grow_ratio_sigma"):
+        TrimapOptions(grow_ratio_sigma=0.0).check()
 
 
 # ----------------------------------------------------------------------------

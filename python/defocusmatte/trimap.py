@@ -31,8 +31,12 @@ Two automatic methods (`trimap_from_defocus`):
     nearest background seed in ``I_P`` (the gaps between strands over a
     smooth background, where no cue sees the translucency).  Texture-less
     pixels stay unknown unless they continue a seed region's own flat area
-    (at most ``grow_reach`` from the seeds: a dark foreground next to a
-    dark background is flat as well) or fill a small gap.
+    (optionally at most ``grow_reach`` from the seeds) or fill a small
+    gap.  Background
+    grows only where, over a wide window, ``I_P - I_B`` holds no more
+    energy than ``I_P - I_F`` (``grow_bg_ratio``): the faint structure of a
+    dark body tips that comparison long before either cue clears its own
+    threshold.
     The seeds are then shrunk: definite foreground is eroded (more strongly
     against regions that show neither cue), so thin structures - strands,
     fur, twigs - stay unknown, and definite background keeps a margin from
@@ -47,7 +51,11 @@ Two automatic methods (`trimap_from_defocus`):
     background-colour test (``bg_colour_*``) was added last, on the same
     set: mean frame SAD of `pull` 2.42 -> 1.42 (strands over a dusk sky
     10.5 -> 4.6), wrong known pixels 1.61 % -> 0.64 % on average and
-    7.16 % -> 1.81 % at worst, unknown share 58.3 % -> 60.1 %.
+    7.16 % -> 1.81 % at worst, unknown share 58.3 % -> 60.1 %.  Then the
+    ratio test (``grow_bg_ratio``), with ``grow_reach`` lifted (30 px ->
+    none), which the test makes safe: mean frame SAD 1.42 -> 1.36 (a dark
+    fur body over a star field 1.06 -> 0.57), wrong known pixels 0.64 % ->
+    0.52 % on average and 1.81 % -> 1.63 % at worst, unknown share unchanged.
 
 `refine_trimap` derives a second, tighter trimap from the alpha of a first
 solve (the second pass of an iterative trimap, paper Section 8.3).
@@ -115,14 +123,13 @@ class TrimapOptions:
     grow_sigma: float = 2.0  # smoothing of I_P before the flatness test of region growing
     grow_fg: float = 1.5  # fg seeds grow through flat pixels (gradient < this x noise), no bg cue; 0: off
     grow_bg: float = 8.0  # the same for bg seeds through pixels with no fg structure (safer)
-    grow_reach: float | None = 30.0  # grown pixels lie within this distance of a seed; None: unlimited
+    grow_reach: float | None = None  # grown pixels lie within this distance of a seed; None: unlimited
+    grow_bg_ratio: float = 1.2  # bg grows only where |I_P - I_B|^2 < this x |I_P - I_F|^2 (window means); 0: off
+    grow_ratio_sigma: float = 4.0  # Gaussian window of that comparison
     bg_colour_snr: float = 4.0  # no fg seed where I_P is within this x noise of the nearest bg seed's colour; 0: off
     bg_colour_reach: float = 40.0  # ... that lies within this distance
     bg_colour_hf: float = 3.5  # ... and where the high-pass fg cue exceeds this (strands, not a smooth dark body)
     bg_colour_window: float = 8.0  # ... and where the bg cue is absent on average over this Gaussian window
-    contest_bg: float = 0.0  # bg growth skips flat pixels fg seeds reach through gradient < this x noise; 0: off
-    #   (dark-on-dark scenes; off by default: on the tuning set it trades wrong known background for
-    #   solver error in the larger unknown region, benchmarks/adhoc/README.md)
     fg_erosion: float = 7.0  # definite fg lies farther than this from any non-seed pixel
     smooth_erosion: float = 11.0  # ... and farther than this from non-seed pixels with no bg cue
     bg_margin: float = 4.0  # definite bg lies farther than this from any fg structure
@@ -147,14 +154,14 @@ class TrimapOptions:
         if self.noise_bins < 1:
             raise ValueError("noise_bins must be >= 1")
         for name in ("window_sigma", "energy_clip", "highpass_sigma", "sharp_sigma", "sharp_window",
-                     "grow_sigma", "absent_snr", "min_noise_sigma"):
+                     "grow_sigma", "grow_ratio_sigma", "absent_snr", "min_noise_sigma"):
             if not getattr(self, name) > 0:
                 raise ValueError(f"{name} must be positive")
         for name in ("fg_snr", "hf_snr", "bg_snr", "strand_snr"):
             if getattr(self, name) < self.absent_snr:
                 raise ValueError(f"{name} must be >= absent_snr")
         for name in ("border", "sharp_share", "translucency_sigma", "translucency_excess", "fill_radius",
-                     "grow_fg", "grow_bg", "grow_reach", "contest_bg", "bg_colour_snr", "bg_colour_reach",
+                     "grow_fg", "grow_bg", "grow_reach", "grow_bg_ratio", "bg_colour_snr", "bg_colour_reach",
                      "bg_colour_hf", "bg_colour_window", "fg_erosion", "smooth_erosion", "bg_margin",
                      "strand_band", "refine_margin"):
             value = getattr(self, name)
@@ -474,27 +481,36 @@ def _robust_trimap(pinhole, foreground_focused, background_focused, rf, rb, opts
         grown_f = _grow(fg_seed, fg_seed | (free & ~bg_ish), grad < opts.grow_fg)
         # background grows only where no foreground is near either (the
         # plain fg cue absent), so it cannot flood a dark, faintly textured body
-        grown_b = _grow(bg_seed, bg_seed | (free & ~fg_ish & (f < opts.absent_snr)), grad < opts.grow_bg)
+        allowed_b = bg_seed | (free & ~fg_ish & (f < opts.absent_snr))
+        colour_b = _grow(bg_seed, allowed_b, grad < opts.grow_bg)
+        grown_b = colour_b
+        if opts.grow_bg_ratio > 0:
+            # ... nor where, over a wide window, I_P - I_B holds more energy
+            # than I_P - I_F.  Over flat background both are noise alone; a
+            # dark body's faint structure, below either cue's own threshold,
+            # still tips the comparison of the two window means.
+            ratio = _blur(raw_fg, opts.grow_ratio_sigma) / np.maximum(_blur(raw_bg, opts.grow_ratio_sigma), 1e-30)
+            grown_b = _grow(bg_seed, allowed_b & (bg_seed | (ratio < opts.grow_bg_ratio)), grad < opts.grow_bg)
         if opts.grow_reach is not None:
             grown_f &= _distance_to(fg_seed) <= opts.grow_reach
-            grown_b &= _distance_to(bg_seed) <= opts.grow_reach
+            within = _distance_to(bg_seed) <= opts.grow_reach
+            grown_b &= within
+            colour_b &= within
         conflict = grown_f & grown_b
-        if opts.contest_bg > 0:
-            # flat pixels that foreground growth under the background's lenient
-            # threshold would reach as well are evidence for neither
-            contested = _grow(fg_seed, fg_seed | (free & ~bg_ish), grad < opts.contest_bg)
-            if opts.grow_reach is not None:
-                contested &= _distance_to(fg_seed) <= opts.grow_reach
-            grown_b &= ~contested
+        # The background's colour, for the test below: the ratio test withholds
+        # a definite label, not the evidence of what colour the background has.
+        colour_b = bg_seed | (colour_b & free & ~grown_f)
         fg_seed = fg_seed | (grown_f & free & ~conflict)
         bg_seed = bg_seed | (grown_b & free & ~conflict)
+    else:
+        colour_b = bg_seed
     # Over a smooth background neither cue sees translucency, but the gaps
     # between strands show that background's colour in I_P: no definite
     # foreground there (the erosion below then clears the strands around them).
     like_bg = np.zeros(fg_seed.shape, bool)
     if opts.bg_colour_snr > 0 and fg_seed.any():
         # (only where the background is smooth: a textured one shows translucency in its own cue)
-        smooth_bg = bg_seed & (_blur(b, opts.bg_colour_window) < opts.absent_snr)
+        smooth_bg = colour_b & (_blur(b, opts.bg_colour_window) < opts.absent_snr)
         if smooth_bg.any():
             like_bg = _like_nearest_seed(P, smooth_bg, noise * opts.bg_colour_snr, opts.bg_colour_reach)
             like_bg &= hf > opts.bg_colour_hf
