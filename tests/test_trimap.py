@@ -215,6 +215,31 @@ def test_grow_reach_bounds_how_far_regions_grow_through_flat_pixels():
     assert known_wrong(reach, alpha) < 0.02
 
 
+def test_pinhole_bg_radius_keeps_a_slightly_blurred_background_out_of_the_foreground_cue():
+    # A real pinhole (f/12) blurs the background by about a pixel: a textured
+    # background then differs from the background-focused image at every edge,
+    # which looks like foreground structure unless the cue blurs I_B as much.
+    rng = np.random.default_rng(0)
+    alpha = scene_alpha(False)
+    fg = rng.uniform(0.2, 0.9, (SIZE, SIZE, 3))
+    bg = rng.uniform(0.05, 0.6, (SIZE, SIZE, 3))
+    rig = [(0.0, 1.0, 0.25), (0.0, 6.7, 1.0), (6.7, 0.0, 1.0)]  # (fg blur, bg blur, weight)
+    images = [np.clip(i + rng.normal(0.0, 0.005, i.shape), 0.0, 1.0).astype(np.float32)
+              for i in reference.composite(alpha, fg, bg, rig)]
+    plain = trimap_from_defocus(*images, 6.7, 6.7)
+    matched = trimap_from_defocus(*images, 6.7, 6.7, TrimapOptions(pinhole_bg_radius=1.0))
+    assert np.count_nonzero(plain == BACKGROUND) < 0.1 * np.count_nonzero(alpha == 0)
+    assert np.count_nonzero(matched == BACKGROUND) > 0.5 * np.count_nonzero(alpha == 0)
+    assert known_wrong(matched, alpha) < 0.01
+
+
+def test_pull_gives_the_trimap_the_solver_s_pinhole_blur_unless_set():
+    from defocusmatte.pipeline import trimap_options_for
+    assert trimap_options_for(TrimapOptions(), {"pinhole_bg_radius": 0.9}).pinhole_bg_radius == 0.9
+    assert trimap_options_for(None, {}).pinhole_bg_radius == 0.0
+    assert trimap_options_for(TrimapOptions(pinhole_bg_radius=0.0), {"pinhole_bg_radius": 0.9}).pinhole_bg_radius == 0.0
+
+
 def test_bg_colour_keeps_translucent_strands_over_a_smooth_background_unknown():
     # Strands with background-coloured gaps beside an opaque block, all over
     # a flat background (no background cue): the gaps show the colour of the
@@ -355,6 +380,8 @@ def test_bad_inputs_raise_value_error():
         TrimapOptions(fg_erosion=-1.0).check()
     with pytest.raises(ValueError, match="grow_reach"):
         TrimapOptions(grow_reach=-1.0).check()
+    with pytest.raises(ValueError, match="pinhole_bg_radius"):
+        TrimapOptions(pinhole_bg_radius=-1.0).check()
     with pytest.raises(ValueError, match="grow_bg_ratio"):
         TrimapOptions(grow_bg_ratio=-1.0).check()
     with pytest.raises(ValueError, match="grow_ratio_sigma"):

@@ -3,7 +3,9 @@ on the quality benchmark's scenes ("bench": the six alphamatting mattes and
 the two procedural scenes as bench_quality renders them) or on the tuning
 set of trimap_search.py ("tuning").  One line per option set: the share of
 wrong known pixels (%) and the unknown share (%) per scene, then the mean and
-worst wrong share and the mean unknown share over the six mattes.
+worst wrong share and the mean unknown share over the six mattes.  The
+camera's pinhole blur of the background is passed on as `pull` does
+(``{"pinhole_bg_radius": 0}`` in the options turns that off).
 Arguments: bench|tuning, then one JSON object per option set."""
 import json
 import sys
@@ -19,12 +21,14 @@ from defocusmatte import trimap as T  # noqa: E402
 
 
 def main():
-    scenes, rf, rb, _ = trimap_search.bench_set() if sys.argv[1] == "bench" else trimap_search.tuning_set()
+    scenes, rf, rb, camera = trimap_search.bench_set() if sys.argv[1] == "bench" else trimap_search.tuning_set()
+    # as `pull` makes it: the camera's pinhole blur of the background, unless the options set it
+    pinhole = {"pinhole_bg_radius": float(camera.pinhole_background_radius())}
     names = list(alphamatting.SCENES) + [kind for kind, _, _ in bench_quality.PROCEDURAL]
     for arg in sys.argv[2:]:
         rows = []
         for sensors, alpha in scenes:
-            errors = metrics.trimap_errors(T.trimap_from_defocus(*sensors, rf, rb, T.TrimapOptions(**json.loads(arg))),
+            errors = metrics.trimap_errors(T.trimap_from_defocus(*sensors, rf, rb, T.TrimapOptions(**{**pinhole, **json.loads(arg)})),
                                            alpha)
             rows.append((100 * errors["known_wrong"], 100 * errors["unknown_share"]))
         r = np.array(rows)

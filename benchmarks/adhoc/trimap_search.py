@@ -58,12 +58,13 @@ def bench_set():
 def main():
     count = int(sys.argv[1]) if len(sys.argv) > 1 else 150
     random.seed(int(sys.argv[2]) if len(sys.argv) > 2 else 1)
-    scenes, rf, rb, _ = tuning_set()
+    scenes, rf, rb, camera = tuning_set()
+    pinhole = float(camera.pinhole_background_radius())  # as `pull` passes it on
     configs = [{}] + [{k: random.choice(v) for k, v in SPACE.items()} for _ in range(count)]
     for config in configs:
         rows = []
         for sensors, alpha in scenes:
-            tri = T.trimap_from_defocus(*sensors, rf, rb, T.TrimapOptions(**config))
+            tri = T.trimap_from_defocus(*sensors, rf, rb, T.TrimapOptions(**{"pinhole_bg_radius": pinhole, **config}))
             e = metrics.trimap_errors(tri, alpha)
             rows.append((e["known_wrong"], e["unknown_share"]))
         r = np.array(rows)

@@ -5,6 +5,7 @@ functions.  Inputs are checked here, before the C++ core sees them.
 """
 from __future__ import annotations
 
+import dataclasses
 import time
 from dataclasses import dataclass, field
 
@@ -15,7 +16,8 @@ from . import solver, trimap as trimap_module
 from .model import camera_radii
 
 __all__ = ["PullOptions", "PullResult", "pull", "check_sensor_images", "radii_from_camera",
-           "pinhole_background_radius", "real_camera_solve_options", "check_radii", "CAMERA_KEYS"]
+           "pinhole_background_radius", "real_camera_solve_options", "trimap_options_for", "check_radii",
+           "CAMERA_KEYS"]
 
 CAMERA_KEYS = ("focal_mm", "pixel_um", "fg_depth_m", "bg_depth_m", "lens_fnumber")
 
@@ -95,6 +97,17 @@ class PullResult:
                 "seconds": self.seconds, "iterations": self.solve.iterations,
                 "cg_iterations": self.solve.cg_iterations, "termination": self.solve.termination,
                 "initial_costs": self.solve.initial_costs, "final_costs": self.solve.final_costs}
+
+
+def trimap_options_for(trimap_options, solve_options):
+    """`trimap_options` with the pinhole's background blur of `solve_options`
+    (a dict or SolveOptions) where the trimap options leave it unset (None)."""
+    opts = trimap_options or trimap_module.TrimapOptions()
+    if opts.pinhole_bg_radius is not None:
+        return opts
+    radius = (solve_options.get("pinhole_bg_radius", 0.0) if isinstance(solve_options, dict)
+              else getattr(solve_options, "pinhole_bg_radius", 0.0))
+    return dataclasses.replace(opts, pinhole_bg_radius=float(radius or 0.0))
 
 
 def check_sensor_images(pinhole, foreground, background):
@@ -183,26 +196,27 @@ def pull(pinhole, foreground, background, *, rf=None, rb=None, camera=None, trim
     check_radii(rf, rb, images[0].shape)
     seconds = {}
 
+    solve_options = real_camera_solve_options(opts.solve, camera)
+    trimap_options = trimap_options_for(opts.trimap, solve_options)
     t0 = time.perf_counter()
     notify("trimap")
     if trimap is not None:
         tri = trimap_module.read_trimap(trimap)
         source = "user"
     else:
-        tri = trimap_module.trimap_from_defocus(*images, rf, rb, opts.trimap)
+        tri = trimap_module.trimap_from_defocus(*images, rf, rb, trimap_options)
         source = "defocus"
     trimap_module.validate_trimap(tri, images[0].shape[:2])
     seconds["trimap"] = time.perf_counter() - t0
 
     t0 = time.perf_counter()
     notify("solve")
-    solve_options = real_camera_solve_options(opts.solve, camera)
     result = solver.solve(*images, tri, rf, rb, solve_options)
     seconds["solve"] = time.perf_counter() - t0
     if opts.second_pass and trimap is None:
         t0 = time.perf_counter()
         notify("second pass")
-        refined = trimap_module.refine_trimap(result.alpha, opts.trimap, max(rf, rb))
+        refined = trimap_module.refine_trimap(result.alpha, trimap_options, max(rf, rb))
         # the refinement may only shrink what was called known, never invent new known pixels
         refined = np.where((tri == 0) | (tri == 255), tri, refined).astype(np.uint8)
         try:

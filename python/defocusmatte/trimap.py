@@ -56,6 +56,10 @@ Two automatic methods (`trimap_from_defocus`):
     none), which the test makes safe: mean frame SAD 1.42 -> 1.36 (a dark
     fur body over a star field 1.06 -> 0.57), wrong known pixels 0.64 % ->
     0.52 % on average and 1.81 % -> 1.63 % at worst, unknown share unchanged.
+    Last, the foreground cue learnt the pinhole's own slight background blur
+    (``pinhole_bg_radius``, which `pull` takes from the solver's options):
+    mean frame SAD 1.36 -> 0.75, wrong known 0.52 % -> 0.32 % (worst 0.88 %),
+    unknown share 60 % -> 36 %.
 
 `refine_trimap` derives a second, tighter trimap from the alpha of a first
 solve (the second pass of an iterative trimap, paper Section 8.3).
@@ -67,6 +71,8 @@ from dataclasses import dataclass
 
 import cv2
 import numpy as np
+
+from .model import disk_filter
 
 __all__ = [
     "disk_footprint",
@@ -104,6 +110,7 @@ class TrimapOptions:
     bg_texture_gain: float = 1.0  # Eq. 9 tests |grad I_F| < gain |grad I_B|; > 1: lower bar for bg texture
     # --- "robust" method: cues ---
     noise_sigma: float | None = None  # per-sensor noise, linear units; None: estimated from the images
+    pinhole_bg_radius: float | None = None  # blur (px) of the background in I_P; None: 0, or the solver's in `pull`
     noise_bins: int = 8  # luminance bins of the estimated (signal-dependent) noise; 1: one global level
     min_noise_sigma: float = 2e-4  # floor of the noise level (noise-free synthetic data)
     window_sigma: float = 2.0  # Gaussian window of the local energies
@@ -160,7 +167,8 @@ class TrimapOptions:
         for name in ("fg_snr", "hf_snr", "bg_snr", "strand_snr"):
             if getattr(self, name) < self.absent_snr:
                 raise ValueError(f"{name} must be >= absent_snr")
-        for name in ("border", "sharp_share", "translucency_sigma", "translucency_excess", "fill_radius",
+        for name in ("border", "pinhole_bg_radius", "sharp_share", "translucency_sigma", "translucency_excess",
+                     "fill_radius",
                      "grow_fg", "grow_bg", "grow_reach", "grow_bg_ratio", "bg_colour_snr", "bg_colour_reach",
                      "bg_colour_hf", "bg_colour_window", "fg_erosion", "smooth_erosion", "bg_margin",
                      "strand_band", "refine_margin"):
@@ -419,7 +427,14 @@ def _robust_trimap(pinhole, foreground_focused, background_focused, rf, rb, opts
     # Foreground within r_F: I_P - I_B = alpha F - (alpha F) (x) h - (alpha - alpha (x) h) B,
     # and its high-pass part: foreground structure at the pixel rather than
     # the smooth spill of blurred foreground onto the background next to it.
-    d_fg = P - B
+    B_as_pinhole = B
+    if opts.pinhole_bg_radius:
+        # A real (stopped-down) pinhole blurs the background a little: compare
+        # with the background-focused image blurred as much, or every sharp
+        # background edge looks like foreground structure.
+        B_as_pinhole = np.asarray(disk_filter(np.ascontiguousarray(B, dtype=np.float32),
+                                              opts.pinhole_bg_radius), np.float64)
+    d_fg = P - B_as_pinhole
     raw_fg = _sq(d_fg)
     raw_hf = _sq(_highpass(d_fg, opts.highpass_sigma))
     lum = _blur(_luminance(P), ws)

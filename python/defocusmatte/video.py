@@ -859,7 +859,8 @@ def pull_frame(pinhole, foreground, background, *, rf, rb, camera=None, options=
     solve_options = pipeline.real_camera_solve_options(opts.solve, camera)  # as `pull` solves
     extra = {}
     t0 = time.perf_counter()
-    tri = trimap_module.trimap_from_defocus(*images, rf, rb, opts.trimap)
+    trimap_options = pipeline.trimap_options_for(opts.trimap, solve_options)
+    tri = trimap_module.trimap_from_defocus(*images, rf, rb, trimap_options)
     trimap_module.validate_trimap(tri, images[0].shape[:2])
     source = "defocus"
     if use_propagation:
@@ -1043,7 +1044,9 @@ def run_frame_task(task):
     if task.temporal.background_frames > 0:
         for refs, alpha in task.neighbours:
             other = tuple(_load(r, task.encoding) for r in refs)
-            seen = background_seen(other, task.rf, task.rb, task.pull.trimap, alpha=alpha,
+            trimap_options = pipeline.trimap_options_for(
+                task.pull.trimap, pipeline.real_camera_solve_options(task.pull.solve, task.camera))
+            seen = background_seen(other, task.rf, task.rb, trimap_options, alpha=alpha,
                                    temporal=task.temporal)
             neighbours.append((other[0], seen))
     frame = pull_frame(*images, rf=task.rf, rb=task.rb, camera=task.camera, options=task.pull,
