@@ -58,7 +58,7 @@ Two automatic methods (`trimap_from_defocus`):
     0.52 % on average and 1.81 % -> 1.63 % at worst, unknown share unchanged.
     Last, the foreground cue learnt the pinhole's own slight background blur
     (``pinhole_bg_radius``, which `pull` takes from the solver's options):
-    mean frame SAD 1.36 -> 0.75, wrong known 0.52 % -> 0.32 % (worst 0.88 %),
+    mean frame SAD 1.36 -> 0.77, wrong known 0.52 % -> 0.32 % (worst 0.88 %),
     unknown share 60 % -> 36 %.
 
 `refine_trimap` derives a second, tighter trimap from the alpha of a first
