@@ -31,12 +31,13 @@ Two automatic methods (`trimap_from_defocus`):
     nearest background seed in ``I_P`` (the gaps between strands over a
     smooth background, where no cue sees the translucency).  Texture-less
     pixels stay unknown unless they continue a seed region's own flat area
-    (optionally at most ``grow_reach`` from the seeds) or fill a small
-    gap.  Background
-    grows only where, over a wide window, ``I_P - I_B`` holds no more
-    energy than ``I_P - I_F`` (``grow_bg_ratio``): the faint structure of a
-    dark body tips that comparison long before either cue clears its own
-    threshold.
+    (optionally at most ``grow_reach`` from the seeds) or fill a small gap.
+    Background grows only where, over a wide window, ``I_P - I_B`` holds no
+    more energy than ``I_P - I_F`` (``grow_bg_ratio``): the faint structure
+    of a dark body tips that comparison long before either cue clears its
+    own threshold.  A real pinhole blurs the background a little
+    (``pinhole_bg_radius``); ``I_B`` is blurred as much before the
+    comparison with ``I_P``.
     The seeds are then shrunk: definite foreground is eroded (more strongly
     against regions that show neither cue), so thin structures - strands,
     fur, twigs - stay unknown, and definite background keeps a margin from
@@ -167,8 +168,8 @@ class TrimapOptions:
         for name in ("fg_snr", "hf_snr", "bg_snr", "strand_snr"):
             if getattr(self, name) < self.absent_snr:
                 raise ValueError(f"{name} must be >= absent_snr")
-        for name in ("border", "pinhole_bg_radius", "sharp_share", "translucency_sigma", "translucency_excess",
-                     "fill_radius",
+        for name in ("border", "pinhole_bg_radius", "sharp_share", "translucency_sigma",
+                     "translucency_excess", "fill_radius",
                      "grow_fg", "grow_bg", "grow_reach", "grow_bg_ratio", "bg_colour_snr", "bg_colour_reach",
                      "bg_colour_hf", "bg_colour_window", "fg_erosion", "smooth_erosion", "bg_margin",
                      "strand_band", "refine_margin"):
@@ -504,7 +505,8 @@ def _robust_trimap(pinhole, foreground_focused, background_focused, rf, rb, opts
             # than I_P - I_F.  Over flat background both are noise alone; a
             # dark body's faint structure, below either cue's own threshold,
             # still tips the comparison of the two window means.
-            ratio = _blur(raw_fg, opts.grow_ratio_sigma) / np.maximum(_blur(raw_bg, opts.grow_ratio_sigma), 1e-30)
+            rs = opts.grow_ratio_sigma
+            ratio = _blur(raw_fg, rs) / np.maximum(_blur(raw_bg, rs), 1e-30)
             grown_b = _grow(bg_seed, allowed_b & (bg_seed | (ratio < opts.grow_bg_ratio)), grad < opts.grow_bg)
         if opts.grow_reach is not None:
             grown_f &= _distance_to(fg_seed) <= opts.grow_reach

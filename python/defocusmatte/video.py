@@ -1042,10 +1042,10 @@ def run_frame_task(task):
     images = tuple(_load(r, task.encoding) for r in task.images)
     neighbours = []
     if task.temporal.background_frames > 0:
+        trimap_options = pipeline.trimap_options_for(   # as the frame's own pull makes its trimap
+            task.pull.trimap, pipeline.real_camera_solve_options(task.pull.solve, task.camera))
         for refs, alpha in task.neighbours:
             other = tuple(_load(r, task.encoding) for r in refs)
-            trimap_options = pipeline.trimap_options_for(
-                task.pull.trimap, pipeline.real_camera_solve_options(task.pull.solve, task.camera))
             seen = background_seen(other, task.rf, task.rb, trimap_options, alpha=alpha,
                                    temporal=task.temporal)
             neighbours.append((other[0], seen))
