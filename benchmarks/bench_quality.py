@@ -265,14 +265,18 @@ def _report(size, names, methods, results, trimap_rows, notes, renderers, rf, rb
                 f"{verdict(pull_sad < peer_sad)}.", ""]
     if trimap_rows:
         means = ["**mean**"] + [_mean([r[i] for r in trimap_rows]) for i in range(1, 6)]
+        # every scene has the same size, so the known pixels weigh as 1 - unknown share
+        known = [1.0 - r[4] for r in trimap_rows]
+        pooled = sum(r[1] * k for r, k in zip(trimap_rows, known)) / max(sum(known), 1e-12)
+        worst = max(((r[0], r[1]) for r in trimap_rows), key=lambda row: row[1])
         out += ["### The automatic trimap\n",
                 "Wrong known pixels (`metrics.trimap_errors`): called foreground where "
                 "α_gt < 0.95, or background where α_gt > 0.05, as a share of the known pixels.\n",
                 table(["scene", "known wrong", "fg wrong", "bg wrong", "unknown share (auto)",
                        "unknown share (user)"], trimap_rows + [means]), "",
-                f"- Bar: at most 2% wrong pixels in the automatic trimap's known regions: mean "
-                f"{100 * means[1]:.2f}%, worst scene {100 * max(r[1] for r in trimap_rows):.2f}% → "
-                f"{verdict(max(r[1] for r in trimap_rows) <= 0.02)}.", ""]
+                f"- Bar: at most 2% wrong pixels in the automatic trimap's known regions, in every scene: "
+                f"mean {100 * means[1]:.2f}%, over all the known pixels of the six {100 * pooled:.2f}%, "
+                f"worst scene {worst[0]} {100 * worst[1]:.2f}% → {verdict(worst[1] <= 0.02)}.", ""]
     if notes:
         out += ["Failures:\n"] + [f"- {note}" for note in notes] + [""]
     return "\n".join(out)
