@@ -105,9 +105,8 @@ def trimap_options_for(trimap_options, solve_options):
     opts = trimap_options or trimap_module.TrimapOptions()
     if opts.pinhole_bg_radius is not None:
         return opts
-    radius = (solve_options.get("pinhole_bg_radius", 0.0) if isinstance(solve_options, dict)
-              else getattr(solve_options, "pinhole_bg_radius", 0.0))
-    return dataclasses.replace(opts, pinhole_bg_radius=float(radius or 0.0))
+    radius = solver.make_options(solve_options).pinhole_bg_radius
+    return dataclasses.replace(opts, pinhole_bg_radius=float(radius))
 
 
 def check_sensor_images(pinhole, foreground, background):

@@ -498,7 +498,8 @@ def _robust_trimap(pinhole, foreground_focused, background_focused, rf, rb, opts
         # background grows only where no foreground is near either (the
         # plain fg cue absent), so it cannot flood a dark, faintly textured body
         allowed_b = bg_seed | (free & ~fg_ish & (f < opts.absent_snr))
-        colour_b = _grow(bg_seed, allowed_b, grad < opts.grow_bg)
+        flat_b = grad < opts.grow_bg
+        colour_b = _grow(bg_seed, allowed_b, flat_b)
         grown_b = colour_b
         if opts.grow_bg_ratio > 0:
             # ... nor where, over a wide window, I_P - I_B holds more energy
@@ -507,7 +508,7 @@ def _robust_trimap(pinhole, foreground_focused, background_focused, rf, rb, opts
             # still tips the comparison of the two window means.
             rs = opts.grow_ratio_sigma
             ratio = _blur(raw_fg, rs) / np.maximum(_blur(raw_bg, rs), 1e-30)
-            grown_b = _grow(bg_seed, allowed_b & (bg_seed | (ratio < opts.grow_bg_ratio)), grad < opts.grow_bg)
+            grown_b = _grow(bg_seed, allowed_b & (bg_seed | (ratio < opts.grow_bg_ratio)), flat_b)
         if opts.grow_reach is not None:
             grown_f &= _distance_to(fg_seed) <= opts.grow_reach
             within = _distance_to(bg_seed) <= opts.grow_reach
