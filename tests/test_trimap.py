@@ -284,13 +284,66 @@ def test_grow_bg_ratio_keeps_background_growth_out_of_a_dark_faintly_textured_bo
     flat_bg = np.zeros((SIZE, SIZE), bool)  # true background as dark and flat as the body
     flat_bg[:, 56:64] = True
     flat_bg[116:, :64] = True
-    plain = trimap_from_defocus(*images, 6.7, 6.7, TrimapOptions(grow_bg_ratio=0.0, bg_colour_snr=0.0))
-    gated = trimap_from_defocus(*images, 6.7, 6.7, TrimapOptions(bg_colour_snr=0.0))
+    # (the cross cue, which also sees that texture, is off: this is the ratio test alone)
+    plain = trimap_from_defocus(*images, 6.7, 6.7, TrimapOptions(grow_bg_ratio=0.0, bg_colour_snr=0.0, cross_snr=0.0))
+    gated = trimap_from_defocus(*images, 6.7, 6.7, TrimapOptions(bg_colour_snr=0.0, cross_snr=0.0))
     assert np.count_nonzero(plain[body] == BACKGROUND) > 0.15 * body.sum()
     assert np.count_nonzero(gated[body] == BACKGROUND) < 0.5 * np.count_nonzero(plain[body] == BACKGROUND)
     assert known_wrong(gated, alpha) < 0.6 * known_wrong(plain, alpha)
     # flat background with nothing in front keeps its label
     assert np.count_nonzero(gated[flat_bg] == BACKGROUND) >= np.count_nonzero(plain[flat_bg] == BACKGROUND) - 0.02 * flat_bg.sum()
+
+
+def test_faint_foreground_flags_structure_both_differences_share_and_little_noise():
+    from defocusmatte.trimap import _faint_foreground
+    rng = np.random.default_rng(0)
+    n, sigma = 256, 0.01
+    d_pinhole = rng.normal(0.0, sigma, (n, n, 3))
+    d_focused = rng.normal(0.0, sigma, (n, n, 3))
+    noise = np.full((n, n), 2 * 3 * sigma ** 2)  # energy of a two-sensor difference
+    lum = rng.uniform(0.0, 1.0, (n, n))
+    opts = TrimapOptions()
+    assert _faint_foreground(d_pinhole, d_focused, noise, lum, opts).mean() < 0.01
+    line = np.zeros((n, n, 3))
+    line[:, n // 2] = 1.5 * sigma  # a 1-px line at 1.5 sigma per channel
+    seen = _faint_foreground(d_pinhole + line, d_focused + line, noise, lum, opts)
+    assert seen[:, n // 2].mean() > 0.6
+    assert seen[:, : n // 2 - 8].mean() < 0.01
+    # a difference of opposite sign in the two is no foreground
+    assert not _faint_foreground(d_pinhole + line, d_focused - line, noise, lum, opts)[:, n // 2].any()
+
+
+def test_cross_cue_keeps_faint_strands_over_a_textured_background_out_of_the_background():
+    # Long 1.5-px strands of alpha 0.1 leave an opaque disc across a textured
+    # background: at 2 % noise no energy cue sees them, but they are sharp in
+    # both I_P - I_B and I_F - I_B (x) disk(r_B).
+    rng = np.random.default_rng(1)
+    disc = disc_alpha((SIZE, SIZE), CENTRE, DISC_RADIUS)
+    strands = np.zeros((SIZE, SIZE))
+    cy, cx = CENTRE
+    for ang in STRAND_ANGLES:
+        p0 = (cy + 0.2 * SIZE * math.sin(ang), cx + 0.2 * SIZE * math.cos(ang))
+        p1 = (cy + 0.8 * SIZE * math.sin(ang + 0.1), cx + 0.8 * SIZE * math.cos(ang + 0.1))
+        strands = np.maximum(strands, strand_alpha((SIZE, SIZE), p0, p1, 1.5, 0.1))
+    alpha = np.maximum(disc, np.where(disc > 0, 0.0, strands))
+    fg = rng.uniform(0.2, 0.9, (SIZE, SIZE, 3))
+    bg = rng.uniform(0.05, 0.6, (SIZE, SIZE, 3))
+    images = render(alpha, fg, bg, 6.7, rng, 0.02)
+    faint = strand_pixels(alpha, 4.0) & (alpha > 0.05)
+    plain = trimap_from_defocus(*images, 6.7, 6.7, TrimapOptions(cross_snr=0.0))
+    crossed = trimap_from_defocus(*images, 6.7, 6.7)
+    assert np.count_nonzero(plain[faint] == BACKGROUND) > 0.5 * faint.sum()
+    # (with the default 2-px margin some strand edges stay background: about a quarter)
+    assert np.count_nonzero(crossed[faint] == BACKGROUND) < 0.4 * np.count_nonzero(plain[faint] == BACKGROUND)
+    assert known_wrong(crossed, alpha) < 0.45 * known_wrong(plain, alpha)
+    # background far from every strand keeps its label
+    far = ndimage.distance_transform_edt(alpha == 0) > 12
+    assert np.count_nonzero(crossed[far] == BACKGROUND) > 0.9 * np.count_nonzero(plain[far] == BACKGROUND)
+    # and so does background with nothing faint in front (noise hardly trips the test)
+    images = render(disc, fg, bg, 6.7, rng, 0.02)
+    plain = trimap_from_defocus(*images, 6.7, 6.7, TrimapOptions(cross_snr=0.0))
+    crossed = trimap_from_defocus(*images, 6.7, 6.7)
+    assert np.count_nonzero(crossed == BACKGROUND) > 0.8 * np.count_nonzero(plain == BACKGROUND)
 
 
 @pytest.mark.parametrize("r", [3.0, 6.7])
@@ -386,6 +439,10 @@ def test_bad_inputs_raise_value_error():
         TrimapOptions(grow_bg_ratio=-1.0).check()
     with pytest.raises(ValueError, match="grow_ratio_sigma"):
         TrimapOptions(grow_ratio_sigma=0.0).check()
+    with pytest.raises(ValueError, match="cross_snr"):
+        TrimapOptions(cross_snr=-1.0).check()
+    with pytest.raises(ValueError, match="cross_window"):
+        TrimapOptions(cross_window=0.0).check()
 
 
 # ----------------------------------------------------------------------------

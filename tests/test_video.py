@@ -348,7 +348,7 @@ def test_background_from_adjacent_frames_improves_b0(clip, radii):
     rf, rb = radii
     temporal = video.TemporalOptions(background_frames=2)
     tris = [video.trimap_module.trimap_from_defocus(*f.sensors, rf, rb) for f in clip]
-    before, after, filled_any = [], [], False
+    before, after, filled_before, filled_after = [], [], [], []
     for t, frame in enumerate(clip):
         neighbours = [(clip[s].sensors[0], video.background_seen(clip[s].sensors, rf, rb, temporal=temporal))
                       for s in range(max(0, t - 2), min(N_FRAMES, t + 3)) if s != t]
@@ -360,11 +360,17 @@ def test_background_from_adjacent_frames_improves_b0(clip, radii):
         truth = frame.scene.background
         before.append(float(np.abs(plain - truth)[unknown].mean()))
         after.append(float(np.abs(b0 - truth)[unknown].mean()))
-        filled_any |= bool(filled[unknown].any())
+        used = filled & unknown
+        if used.any():
+            filled_before.append(float(np.abs(plain - truth)[used].mean()))
+            filled_after.append(float(np.abs(b0 - truth)[used].mean()))
         assert not filled[tris[t] == 0].any()  # only where this frame's background is hidden
-    assert filled_any
+    assert filled_before
     assert all(a <= b + 1e-6 for a, b in zip(after, before))
-    assert np.mean(after) < 0.97 * np.mean(before)
+    # Where the neighbours saw the background, it is much closer to the truth
+    # (over the whole unknown region the gain depends on how much of it they see).
+    assert np.mean(filled_after) < 0.5 * np.mean(filled_before)
+    assert np.mean(after) < np.mean(before)
 
 
 def test_background_from_adjacent_frames_runs_and_is_compared(sequences, baseline, clip, tmp_path, radii):

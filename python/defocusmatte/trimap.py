@@ -38,6 +38,13 @@ Two automatic methods (`trimap_from_defocus`):
     own threshold.  A real pinhole blurs the background a little
     (``pinhole_bg_radius``); ``I_B`` is blurred as much before the
     comparison with ``I_P``.
+    Faint foreground that no energy cue sees - single strands of alpha ~ 0.1
+    over a textured background - shows in two differences at once:
+    ``I_F - I_B (x) disk(r_B)`` is, like ``I_P - I_B``, noise alone over
+    pure background, and a strand at the pixel is sharp in both.  Where
+    their high-pass parts correlate (``cross_snr`` times the noise spread of
+    that correlation, read off its negative half), nothing is definite
+    background (``cross_margin``).
     The seeds are then shrunk: definite foreground is eroded (more strongly
     against regions that show neither cue), so thin structures - strands,
     fur, twigs - stay unknown, and definite background keeps a margin from
@@ -124,6 +131,9 @@ class TrimapOptions:
     sharp_window: float = 2.0  # Gaussian window of that vote
     bg_snr: float = 3.0  # background cue |I_P - I_F|^2 present above this
     absent_snr: float = 1.5  # a cue is absent below this
+    cross_snr: float = 3.0  # faint fg where hp(I_P - I_B) and hp(I_F - I_B (x) disk(r_B)) correlate above this x their noise; 0: off
+    cross_window: float = 2.0  # Gaussian window of that correlation
+    cross_margin: float = 2.0  # definite bg lies farther than this from such faint fg
     translucency_sigma: float = 14.0  # wide window testing fg seeds for faint background (0: off)
     translucency_excess: float = 0.08  # drop fg seeds whose wide mean bg cue exceeds the median by this share
     # --- "robust" method: regions ---
@@ -161,7 +171,7 @@ class TrimapOptions:
             raise ValueError("noise_sigma must be non-negative")
         if self.noise_bins < 1:
             raise ValueError("noise_bins must be >= 1")
-        for name in ("window_sigma", "energy_clip", "highpass_sigma", "sharp_sigma", "sharp_window",
+        for name in ("window_sigma", "energy_clip", "highpass_sigma", "sharp_sigma", "sharp_window", "cross_window",
                      "grow_sigma", "grow_ratio_sigma", "absent_snr", "min_noise_sigma"):
             if not getattr(self, name) > 0:
                 raise ValueError(f"{name} must be positive")
@@ -169,7 +179,7 @@ class TrimapOptions:
             if getattr(self, name) < self.absent_snr:
                 raise ValueError(f"{name} must be >= absent_snr")
         for name in ("border", "pinhole_bg_radius", "sharp_share", "translucency_sigma",
-                     "translucency_excess", "fill_radius",
+                     "translucency_excess", "cross_snr", "cross_margin", "fill_radius",
                      "grow_fg", "grow_bg", "grow_reach", "grow_bg_ratio", "bg_colour_snr", "bg_colour_reach",
                      "bg_colour_hf", "bg_colour_window", "fg_erosion", "smooth_erosion", "bg_margin",
                      "strand_band", "refine_margin"):
@@ -353,8 +363,8 @@ def _highpass_noise_gain(sigma):
     return float(np.sum(out * out))
 
 
-def _noise_floor(energy, lum, bins):
-    """Per-pixel noise energy of a windowed difference energy.
+def _noise_floor(energy, lum, bins, where=None):
+    """Per-pixel noise energy of a windowed difference energy (the pixels ``where`` only).
 
     ``energy`` is the pixelwise minimum of the two difference energies.  In
     every opaque pixel ``I_P - I_F`` is noise only, and in every pixel with no
@@ -364,20 +374,49 @@ def _noise_floor(energy, lum, bins):
     per luminance bin (quantiles of ``lum``) and interpolated, which follows
     signal-dependent (shot) noise and the lower noise of clipped darks.
     """
-    if bins <= 1 or energy.size < 64 * bins:
-        return np.full(energy.shape, float(np.median(energy)))
-    edges = np.quantile(lum, np.linspace(0.0, 1.0, bins + 1))
+    if where is None:
+        where = np.ones(energy.shape, bool)
+    if bins <= 1 or np.count_nonzero(where) < 64 * bins:
+        return np.full(energy.shape, float(np.median(energy[where])) if where.any() else 0.0)
+    edges = np.quantile(lum[where], np.linspace(0.0, 1.0, bins + 1))
     index = np.clip(np.searchsorted(edges, lum, side="right") - 1, 0, bins - 1)
     centres = []
     levels = []
     for k in range(bins):
-        sel = index == k
+        sel = (index == k) & where
         if sel.any():
             centres.append(float(np.median(lum[sel])))
             levels.append(float(np.median(energy[sel])))
     centres = np.array(centres)
     order = np.argsort(centres, kind="stable")
     return np.interp(lum, centres[order], np.array(levels)[order])
+
+
+def _disk(image, radius):
+    """`disk_filter` of an H x W x C float64 array, in float64."""
+    return np.asarray(disk_filter(np.ascontiguousarray(image, dtype=np.float32), radius), np.float64)
+
+
+def _faint_foreground(d_pinhole, d_focused, noise, lum, opts):
+    """Pixels where the high-pass parts of two foreground differences agree.
+
+    ``d_pinhole`` = I_P - I_B and ``d_focused`` = I_F - I_B (x) disk(r_B)
+    are both noise alone over pure background, with independent noise; any
+    foreground at the pixel is sharp in both.  Their windowed product (each
+    pixel's share clipped, as the energy cues are) then has zero mean over
+    background and is positive over foreground.  Its noise spread is read off
+    its negative half, which foreground hardly reaches (per luminance bin, as
+    the noise floor): a median of squares over a half-normal is 0.4549 sigma^2.
+    """
+    hs = opts.highpass_sigma
+    unit = noise * _highpass_noise_gain(hs)
+    product = np.sum(_highpass(d_pinhole, hs) * _highpass(d_focused, hs), axis=2)
+    agree = _blur(np.clip(product / unit, -opts.energy_clip, opts.energy_clip), opts.cross_window)
+    negative = agree < 0
+    if not negative.any():
+        return np.zeros(agree.shape, bool)
+    spread2 = _noise_floor(agree * agree, lum, opts.noise_bins, where=negative) / 0.4549
+    return agree > opts.cross_snr * np.sqrt(np.maximum(spread2, 1e-30))
 
 
 def _disk_close(mask, radius):
@@ -433,8 +472,7 @@ def _robust_trimap(pinhole, foreground_focused, background_focused, rf, rb, opts
         # A real (stopped-down) pinhole blurs the background a little: compare
         # with the background-focused image blurred as much, or every sharp
         # background edge looks like foreground structure.
-        B_as_pinhole = np.asarray(disk_filter(np.ascontiguousarray(B, dtype=np.float32),
-                                              opts.pinhole_bg_radius), np.float64)
+        B_as_pinhole = _disk(B, opts.pinhole_bg_radius)
     d_fg = P - B_as_pinhole
     raw_fg = _sq(d_fg)
     raw_hf = _sq(_highpass(d_fg, opts.highpass_sigma))
@@ -457,6 +495,11 @@ def _robust_trimap(pinhole, foreground_focused, background_focused, rf, rb, opts
     hf = cue(raw_hf, _highpass_noise_gain(opts.highpass_sigma))
 
     fg_ish = hf >= opts.absent_snr  # some foreground structure at the pixel
+    # Faint foreground that no energy cue sees (single strands of alpha ~ 0.1
+    # over a textured background) is seen by two sensors at once: over pure
+    # background I_F - I_B (x) disk(r_B) is noise alone, like I_P - I_B, with
+    # noise independent of it; a strand at the pixel is sharp in both.
+    faint_fg = _faint_foreground(d_fg, F - _disk(B, rb), noise, lum, opts) if opts.cross_snr > 0 else None
     bg_ish = b >= opts.absent_snr  # some background visible at the pixel
 
     # --- seeds: one cue clearly present, the other clearly absent ---
@@ -548,6 +591,8 @@ def _robust_trimap(pinhole, foreground_focused, background_focused, rf, rb, opts
     # still from stray structure (strands that leave the main body: their
     # faint continuations are below the noise).
     bg = bg_seed & (_distance_to(fg_ish) > opts.bg_margin)
+    if faint_fg is not None and faint_fg.any():
+        bg &= _distance_to(faint_fg) > opts.cross_margin
     strand_band = r + 3.0 if opts.strand_band is None else opts.strand_band
     if strand_band > 0 and fg_ish.any():
         n, labels = cv2.connectedComponents(fg_ish.astype(np.uint8), connectivity=8)
