@@ -298,19 +298,34 @@ def test_faint_foreground_flags_structure_both_differences_share_and_little_nois
     from defocusmatte.trimap import _faint_foreground
     rng = np.random.default_rng(0)
     n, sigma = 256, 0.01
-    d_pinhole = rng.normal(0.0, sigma, (n, n, 3))
-    d_focused = rng.normal(0.0, sigma, (n, n, 3))
-    noise = np.full((n, n), 2 * 3 * sigma ** 2)  # energy of a two-sensor difference
+    d_pinhole = rng.normal(0.0, sigma * math.sqrt(2.0), (n, n, 3))  # two sensors' noise
+    d_focused = rng.normal(0.0, sigma, (n, n, 3))  # one sensor's
+    noise = np.full((n, n), 2 * 3 * sigma ** 2)  # the energy of d_pinhole
     lum = rng.uniform(0.0, 1.0, (n, n))
     opts = TrimapOptions()
     assert _faint_foreground(d_pinhole, d_focused, noise, lum, opts).mean() < 0.01
     line = np.zeros((n, n, 3))
-    line[:, n // 2] = 1.5 * sigma  # a 1-px line at 1.5 sigma per channel
+    line[:, n // 2] = 2.0 * sigma  # a 1-px line at 2 sigma per channel
     seen = _faint_foreground(d_pinhole + line, d_focused + line, noise, lum, opts)
-    assert seen[:, n // 2].mean() > 0.6
+    assert seen[:, n // 2].mean() > 0.9
     assert seen[:, : n // 2 - 8].mean() < 0.01
     # a difference of opposite sign in the two is no foreground
     assert not _faint_foreground(d_pinhole + line, d_focused - line, noise, lum, opts)[:, n // 2].any()
+    # noise-free: nothing but the line, judged against the noise floor
+    zero = np.zeros((n, n, 3))
+    clean = _faint_foreground(zero + line, zero + line, np.full((n, n), 2 * 3 * 2e-4 ** 2), lum, opts)
+    assert clean[:, n // 2].all() and not clean[:, : n // 2 - 8].any()
+
+
+def test_white_agreement_spread_matches_simulated_noise():
+    from defocusmatte.trimap import _blur, _highpass, _highpass_noise_gain, _white_agreement_spread2
+    rng = np.random.default_rng(1)
+    n, sigma = 384, 0.01
+    d_pinhole = rng.normal(0.0, sigma * math.sqrt(2.0), (n, n, 3))  # two sensors' noise
+    d_focused = rng.normal(0.0, sigma, (n, n, 3))  # one sensor's
+    unit = 2 * 3 * sigma ** 2 * _highpass_noise_gain(2.0)
+    agree = _blur(np.sum(_highpass(d_pinhole, 2.0) * _highpass(d_focused, 2.0), axis=2) / unit, 2.0)
+    assert agree[16:-16, 16:-16].std() == pytest.approx(math.sqrt(_white_agreement_spread2(2.0, 2.0, 3)), rel=0.05)
 
 
 def test_cross_cue_keeps_faint_strands_over_a_textured_background_out_of_the_background():
@@ -393,6 +408,19 @@ def test_robust_accepts_a_given_noise_level_and_noise_free_images():
     tri = trimap_from_defocus(*images, 3.0, 3.0)
     assert known_wrong(tri, alpha) < 0.02
     assert np.any(tri == FOREGROUND) and np.any(tri == BACKGROUND)
+
+
+@pytest.mark.parametrize("r", [3.0, 6.7])
+def test_cross_cue_on_noise_free_images_keeps_background_away_from_the_strands(r):
+    # With no noise the tails of the strands' high-pass and window correlate
+    # in both differences far above the noise floor; judged at the energy
+    # cues' noise level, background clear of the strands keeps its label.
+    alpha, images = noise_scene(r, True, noise=0.0)
+    far = ndimage.distance_transform_edt(alpha <= 0) > 2 * r + 2
+    plain = trimap_from_defocus(*images, r, r, TrimapOptions(cross_snr=0.0))
+    crossed = trimap_from_defocus(*images, r, r)
+    assert np.count_nonzero(crossed[far] == BACKGROUND) > 0.9 * np.count_nonzero(plain[far] == BACKGROUND)
+    assert known_wrong(crossed, alpha) <= known_wrong(plain, alpha)
 
 
 def test_grey_images_work():

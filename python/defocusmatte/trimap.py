@@ -67,18 +67,24 @@ Two automatic methods (`trimap_from_defocus`):
     Last, the foreground cue learnt the pinhole's own slight background blur
     (``pinhole_bg_radius``, which `pull` takes from the solver's options):
     mean frame SAD 1.36 -> 0.77, wrong known 0.52 % -> 0.32 % (worst 0.88 %),
-    unknown share 60 % -> 36 %.
+    unknown share 60 % -> 36 %.  Then the cross cue (``cross_snr`` 2.5, a
+    z-score, and ``cross_margin`` 2 px, chosen among 2.5 / 3 and 2 / 4 px by
+    the same SAD): mean frame SAD 0.77 -> 0.69, wrong known 0.32 % -> 0.29 %
+    (worst 0.88 % -> 0.85 %, the hair scene's 0.71 % -> 0.01 %), unknown
+    share 35.9 % -> 36.4 %.
 
 `refine_trimap` derives a second, tighter trimap from the alpha of a first
 solve (the second pass of an iterative trimap, paper Section 8.3).
 """
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
 import cv2
 import numpy as np
+from scipy import signal
 
 from .model import disk_filter
 
@@ -131,7 +137,7 @@ class TrimapOptions:
     sharp_window: float = 2.0  # Gaussian window of that vote
     bg_snr: float = 3.0  # background cue |I_P - I_F|^2 present above this
     absent_snr: float = 1.5  # a cue is absent below this
-    cross_snr: float = 3.0  # faint fg where hp(I_P - I_B) and hp(I_F - I_B (x) disk(r_B)) correlate above this x their noise; 0: off
+    cross_snr: float = 2.5  # faint fg where hp(I_P - I_B) and hp(I_F - I_B (x) disk(r_B)) correlate above this x their noise; 0: off
     cross_window: float = 2.0  # Gaussian window of that correlation
     cross_margin: float = 2.0  # definite bg lies farther than this from such faint fg
     translucency_sigma: float = 14.0  # wide window testing fg seeds for faint background (0: off)
@@ -404,19 +410,50 @@ def _faint_foreground(d_pinhole, d_focused, noise, lum, opts):
     are both noise alone over pure background, with independent noise; any
     foreground at the pixel is sharp in both.  Their windowed product (each
     pixel's share clipped, as the energy cues are) then has zero mean over
-    background and is positive over foreground.  Its noise spread is read off
-    its negative half, which foreground hardly reaches (per luminance bin, as
-    the noise floor): a median of squares over a half-normal is 0.4549 sigma^2.
+    background and is positive over foreground.  Its noise spread is what
+    white noise at the energy cues' level ``noise`` gives, or more where its
+    negative half, which foreground hardly reaches, shows more (per luminance
+    bin, as the noise floor; a median of squares over a half-normal is
+    0.4549 sigma^2).  It never trusts a lower noise than the energy cues do:
+    on noise-free data the tails of strong strands' high-pass and window
+    correlate in the two, out to 12 px.
     """
-    hs = opts.highpass_sigma
+    hs, ws = opts.highpass_sigma, opts.cross_window
     unit = noise * _highpass_noise_gain(hs)
     product = np.sum(_highpass(d_pinhole, hs) * _highpass(d_focused, hs), axis=2)
-    agree = _blur(np.clip(product / unit, -opts.energy_clip, opts.energy_clip), opts.cross_window)
+    agree = _blur(np.clip(product / unit, -opts.energy_clip, opts.energy_clip), ws)
     negative = agree < 0
-    if not negative.any():
-        return np.zeros(agree.shape, bool)
-    spread2 = _noise_floor(agree * agree, lum, opts.noise_bins, where=negative) / 0.4549
-    return agree > opts.cross_snr * np.sqrt(np.maximum(spread2, 1e-30))
+    spread2 = _white_agreement_spread2(hs, ws, d_pinhole.shape[2])
+    if negative.any():
+        spread2 = np.maximum(spread2, _noise_floor(agree * agree, lum, opts.noise_bins, where=negative) / 0.4549)
+    return agree > opts.cross_snr * np.sqrt(spread2)
+
+
+@functools.lru_cache(maxsize=16)
+def _white_agreement_spread2(highpass_sigma, window_sigma, channels):
+    """Variance of `_faint_foreground`'s windowed product for white noise, in its
+    units (I_P - I_B: two sensors' noise, I_F - I_B (x) disk: one sensor's).
+
+    For independent stationary fields a and b the product's autocovariance is
+    R_a R_b; both are the high-pass filter's autocorrelation rho times their
+    variances, so the window w leaves sum((w * w)(t) rho(t)^2) of it.
+    """
+    size = 2 * int(math.ceil(4 * highpass_sigma)) + 1
+    impulse = np.zeros((size, size))
+    impulse[size // 2, size // 2] = 1.0
+    h = _highpass(impulse[..., None], highpass_sigma)[..., 0]
+    rho = signal.correlate2d(h, h, "full")
+    wsize = 2 * int(math.ceil(4 * window_sigma)) + 1
+    impulse = np.zeros((wsize, wsize))
+    impulse[wsize // 2, wsize // 2] = 1.0
+    w = _blur(impulse, window_sigma)
+    ww = signal.correlate2d(w, w, "full")
+    c, r = ww.shape[0] // 2, rho.shape[0] // 2
+    if r > c:
+        rho, r = rho[r - c:r + c + 1, r - c:r + c + 1], c
+    overlap = np.sum(ww[c - r:c + r + 1, c - r:c + r + 1] * rho ** 2)
+    gain = _highpass_noise_gain(highpass_sigma)
+    return float(overlap / (2 * channels * gain * gain))
 
 
 def _disk_close(mask, radius):
@@ -499,7 +536,9 @@ def _robust_trimap(pinhole, foreground_focused, background_focused, rf, rb, opts
     # over a textured background) is seen by two sensors at once: over pure
     # background I_F - I_B (x) disk(r_B) is noise alone, like I_P - I_B, with
     # noise independent of it; a strand at the pixel is sharp in both.
-    faint_fg = _faint_foreground(d_fg, F - _disk(B, rb), noise, lum, opts) if opts.cross_snr > 0 else None
+    faint_fg = None
+    if opts.cross_snr > 0:
+        faint_fg = _faint_foreground(d_fg, F - _disk(B, rb), noise, lum, opts)
     bg_ish = b >= opts.absent_snr  # some background visible at the pixel
 
     # --- seeds: one cue clearly present, the other clearly absent ---
