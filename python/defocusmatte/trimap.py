@@ -42,8 +42,9 @@ Two automatic methods (`trimap_from_defocus`):
     over a textured background - shows in two differences at once:
     ``I_F - I_B (x) disk(r_B)`` is, like ``I_P - I_B``, noise alone over
     pure background, and a strand at the pixel is sharp in both.  Where
-    their high-pass parts correlate (``cross_snr`` times the noise spread of
-    that correlation, read off its negative half), nothing is definite
+    their high-pass parts correlate (above ``cross_snr`` times the spread
+    that white noise at the energy cues' noise level gives the correlation,
+    or its own negative half where that shows more), nothing is definite
     background (``cross_margin``).
     The seeds are then shrunk: definite foreground is eroded (more strongly
     against regions that show neither cue), so thin structures - strands,
