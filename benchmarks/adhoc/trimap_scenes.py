@@ -1,12 +1,12 @@
 """Per-scene errors of the automatic trimap for TrimapOptions given as JSON,
 on the quality benchmark's scenes ("bench": the six alphamatting mattes and
-the two procedural scenes as bench_quality renders them) or on the tuning
-set of trimap_search.py ("tuning").  One line per option set: the share of
+the two procedural scenes as bench_quality renders them), on the tuning
+set of trimap_search.py ("tuning") or on its hold-out set ("holdout").  One line per option set: the share of
 wrong known pixels (%) and the unknown share (%) per scene, then the mean and
 worst wrong share and the mean unknown share over the six mattes.  The
 camera's pinhole blur of the background is passed on as `pull` does
 (``{"pinhole_bg_radius": 0}`` in the options turns that off).
-Arguments: bench|tuning, then one JSON object per option set."""
+Arguments: bench|tuning|holdout, then one JSON object per option set."""
 import json
 import sys
 from pathlib import Path
@@ -21,7 +21,8 @@ from defocusmatte import trimap as T  # noqa: E402
 
 
 def main():
-    scenes, rf, rb, camera = trimap_search.bench_set() if sys.argv[1] == "bench" else trimap_search.tuning_set()
+    sets = {"bench": trimap_search.bench_set, "tuning": trimap_search.tuning_set, "holdout": trimap_search.holdout_set}
+    scenes, rf, rb, camera = sets[sys.argv[1]]()
     # as `pull` makes it: the camera's pinhole blur of the background, unless the options set it
     pinhole = {"pinhole_bg_radius": float(camera.pinhole_background_radius())}
     names = list(alphamatting.SCENES) + [kind for kind, _, _ in bench_quality.PROCEDURAL]

@@ -50,6 +50,11 @@ def tuning_set():
     return scene_set(1, 100, 7)
 
 
+def holdout_set():
+    """A third set, used to pick nothing: the background after next, other seeds again."""
+    return scene_set(2, 200, 14)
+
+
 def bench_set():
     """The quality benchmark's own scenes, as bench_quality.run renders them."""
     return scene_set(0, 0, 0)
