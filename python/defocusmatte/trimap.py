@@ -417,7 +417,7 @@ def _faint_foreground(d_pinhole, d_focused, noise, lum, opts):
     bin, as the noise floor; a median of squares over a half-normal is
     0.4549 sigma^2).  It never trusts a lower noise than the energy cues do:
     on noise-free data the tails of strong strands' high-pass and window
-    correlate in the two, out to 12 px.
+    correlate in the two far beyond the strands.
     """
     hs, ws = opts.highpass_sigma, opts.cross_window
     unit = noise * _highpass_noise_gain(hs)
