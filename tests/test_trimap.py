@@ -303,18 +303,71 @@ def test_faint_foreground_flags_structure_both_differences_share_and_little_nois
     noise = np.full((n, n), 2 * 3 * sigma ** 2)  # the energy of d_pinhole
     lum = rng.uniform(0.0, 1.0, (n, n))
     opts = TrimapOptions()
-    assert _faint_foreground(d_pinhole, d_focused, noise, lum, opts).mean() < 0.01
+    assert _faint_foreground(d_pinhole, d_focused, noise, lum, opts, 0.0, 6.7).mean() < 0.01
     line = np.zeros((n, n, 3))
     line[:, n // 2] = 2.0 * sigma  # a 1-px line at 2 sigma per channel
-    seen = _faint_foreground(d_pinhole + line, d_focused + line, noise, lum, opts)
+    seen = _faint_foreground(d_pinhole + line, d_focused + line, noise, lum, opts, 0.0, 6.7)
     assert seen[:, n // 2].mean() > 0.9
     assert seen[:, : n // 2 - 8].mean() < 0.01
     # a difference of opposite sign in the two is no foreground
-    assert not _faint_foreground(d_pinhole + line, d_focused - line, noise, lum, opts)[:, n // 2].any()
-    # noise-free: nothing but the line, judged against the noise floor
+    assert not _faint_foreground(d_pinhole + line, d_focused - line, noise, lum, opts, 0.0, 6.7)[:, n // 2].any()
+    # noise-free, judged against the noise floor: the line and the reach of
+    # the high-pass and window around it (about 8 px), nothing farther
     zero = np.zeros((n, n, 3))
-    clean = _faint_foreground(zero + line, zero + line, np.full((n, n), 2 * 3 * 2e-4 ** 2), lum, opts)
-    assert clean[:, n // 2].all() and not clean[:, : n // 2 - 8].any()
+    clean = _faint_foreground(zero + line, zero + line, np.full((n, n), 2 * 3 * 2e-4 ** 2), lum, opts, 0.0, 6.7)
+    assert clean[:, n // 2].all() and not clean[:, : n // 2 - 12].any() and not clean[:, n // 2 + 12:].any()
+
+
+def test_faint_foreground_reads_a_larger_spread_off_its_negative_half_and_ignores_smooth_spill():
+    from defocusmatte.trimap import _faint_foreground
+    rng = np.random.default_rng(2)
+    n, sigma = 256, 0.01
+    d_pinhole = rng.normal(0.0, sigma * math.sqrt(2.0), (n, n, 3))
+    d_focused = rng.normal(0.0, sigma, (n, n, 3))
+    lum = rng.uniform(0.0, 1.0, (n, n))
+    opts = TrimapOptions()
+    # the energy cues' noise estimate four times too low: the negative half shows it
+    low = np.full((n, n), 0.25 * 2 * 3 * sigma ** 2)
+    assert _faint_foreground(d_pinhole, d_focused, low, lum, opts, 0.0, 6.7).mean() < 0.01
+    # a smooth bump of 10 sigma shared by both (blurred foreground spill) is no structure
+    yy, xx = np.mgrid[0:n, 0:n]
+    bump = (10 * sigma * np.exp(-((yy - n / 2) ** 2 + (xx - n / 2) ** 2) / (2 * 12.0 ** 2)))[..., None]
+    noise = np.full((n, n), 2 * 3 * sigma ** 2)
+    assert _faint_foreground(d_pinhole + bump, d_focused + bump, noise, lum, opts, 0.0, 6.7).mean() < 0.01
+
+
+@pytest.mark.parametrize("pinhole_radius, focused_radius", [(0.0, 1.0), (1.0, 1.0), (0.0, 1.5)])
+def test_shared_noise_bias_matches_simulated_noise(pinhole_radius, focused_radius):
+    # Both differences subtract a blur of I_B, so both carry its noise.
+    from defocusmatte.model import disk_filter
+    from defocusmatte.trimap import _blur, _highpass, _highpass_noise_gain, _shared_noise_bias
+    rng = np.random.default_rng(3)
+    n, sigma = 384, 0.01
+    n_p, n_f, n_b = (rng.normal(0.0, sigma, (n, n, 3)).astype(np.float32) for _ in range(3))
+    blur = lambda image, r: np.asarray(disk_filter(image, r), np.float64) if r > 0 else image.astype(np.float64)
+    d_pinhole = n_p - blur(n_b, pinhole_radius)
+    d_focused = n_f - blur(n_b, focused_radius)
+    unit = 2 * 3 * sigma ** 2 * _highpass_noise_gain(2.0)
+    agree = _blur(np.sum(_highpass(d_pinhole, 2.0) * _highpass(d_focused, 2.0), axis=2) / unit, 2.0)
+    bias = _shared_noise_bias(2.0, pinhole_radius, focused_radius)
+    assert bias > 0.04
+    assert agree[16:-16, 16:-16].mean() == pytest.approx(bias, abs=0.01)
+
+
+@pytest.mark.parametrize("rf, rb", [(3.0, 1.0), (6.7, 1.2)])
+def test_cross_cue_keeps_the_background_when_the_background_blur_is_small(rf, rb):
+    # With a small r_B, I_F - I_B (x) disk(r_B) carries much of I_B's noise,
+    # as I_P - I_B does: uncorrected, that shared noise reads as agreement.
+    rng = np.random.default_rng(3)
+    alpha = disc_alpha((SIZE, SIZE), CENTRE, DISC_RADIUS)
+    fg = rng.uniform(0.2, 0.9, (SIZE, SIZE, 3))
+    bg = rng.uniform(0.05, 0.6, (SIZE, SIZE, 3))
+    images = [np.clip(i + rng.normal(0.0, 0.005, i.shape), 0.0, 1.0).astype(np.float32)
+              for i in reference.composite(alpha, fg, bg, reference.three_sensor_rig(rf, rb))]
+    plain = trimap_from_defocus(*images, rf, rb, TrimapOptions(cross_snr=0.0))
+    crossed = trimap_from_defocus(*images, rf, rb)
+    assert np.count_nonzero(crossed == BACKGROUND) > 0.85 * np.count_nonzero(plain == BACKGROUND)
+    assert known_wrong(crossed, alpha) <= known_wrong(plain, alpha)
 
 
 def test_white_agreement_spread_matches_simulated_noise():
@@ -471,6 +524,10 @@ def test_bad_inputs_raise_value_error():
         TrimapOptions(cross_snr=-1.0).check()
     with pytest.raises(ValueError, match="cross_window"):
         TrimapOptions(cross_window=0.0).check()
+    with pytest.raises(ValueError, match="cross_margin"):
+        TrimapOptions(cross_margin=-1.0).check()
+    with pytest.raises(ValueError, match="cross_snr"):
+        TrimapOptions(cross_snr=None).check()
 
 
 # ----------------------------------------------------------------------------

@@ -178,6 +178,10 @@ class TrimapOptions:
             raise ValueError("noise_sigma must be non-negative")
         if self.noise_bins < 1:
             raise ValueError("noise_bins must be >= 1")
+        for name in ("cross_snr", "cross_window", "cross_margin"):
+            value = getattr(self, name)
+            if not isinstance(value, (int, float)) or not math.isfinite(value):
+                raise ValueError(f"{name} must be a finite number")
         for name in ("window_sigma", "energy_clip", "highpass_sigma", "sharp_sigma", "sharp_window", "cross_window",
                      "grow_sigma", "grow_ratio_sigma", "absent_snr", "min_noise_sigma"):
             if not getattr(self, name) > 0:
@@ -404,30 +408,55 @@ def _disk(image, radius):
     return np.asarray(disk_filter(np.ascontiguousarray(image, dtype=np.float32), radius), np.float64)
 
 
-def _faint_foreground(d_pinhole, d_focused, noise, lum, opts):
+def _faint_foreground(d_pinhole, d_focused, noise, lum, opts, pinhole_radius, focused_radius):
     """Pixels where the high-pass parts of two foreground differences agree.
 
-    ``d_pinhole`` = I_P - I_B and ``d_focused`` = I_F - I_B (x) disk(r_B)
-    are both noise alone over pure background, with independent noise; any
-    foreground at the pixel is sharp in both.  Their windowed product (each
-    pixel's share clipped, as the energy cues are) then has zero mean over
-    background and is positive over foreground.  Its noise spread is what
-    white noise at the energy cues' level ``noise`` gives, or more where its
-    negative half, which foreground hardly reaches, shows more (per luminance
-    bin, as the noise floor; a median of squares over a half-normal is
-    0.4549 sigma^2).  It never trusts a lower noise than the energy cues do:
-    on noise-free data the tails of strong strands' high-pass and window
-    correlate in the two far beyond the strands.
+    ``d_pinhole`` = I_P - I_B (x) disk(pinhole_radius) and ``d_focused`` =
+    I_F - I_B (x) disk(focused_radius) are both noise alone over pure
+    background, and any foreground at the pixel is sharp in both.  Their
+    windowed product (each pixel's share clipped, as the energy cues are) is
+    positive over foreground; over background its mean is the small share
+    of I_B's noise that both carry (`_shared_noise_bias`, subtracted).  Its
+    noise spread is what white noise at the energy cues' level ``noise``
+    gives, or more where its negative half, which foreground hardly reaches,
+    shows more (per luminance bin, as the noise floor; a median of squares
+    over a half-normal is 0.4549 sigma^2).  It never trusts a lower noise
+    than the energy cues do: on noise-free data the tails of strong strands'
+    high-pass and window correlate in the two far beyond the strands.  The
+    white-noise spread takes I_F's noise as half of ``noise`` (equally noisy
+    sensors), so ``cross_snr`` is a nominal z-score: a noisier pinhole makes
+    the test stricter than it says.
     """
     hs, ws = opts.highpass_sigma, opts.cross_window
     unit = noise * _highpass_noise_gain(hs)
     product = np.sum(_highpass(d_pinhole, hs) * _highpass(d_focused, hs), axis=2)
     agree = _blur(np.clip(product / unit, -opts.energy_clip, opts.energy_clip), ws)
+    agree -= _shared_noise_bias(hs, float(pinhole_radius), float(focused_radius))
     negative = agree < 0
     spread2 = _white_agreement_spread2(hs, ws, d_pinhole.shape[2])
     if negative.any():
         spread2 = np.maximum(spread2, _noise_floor(agree * agree, lum, opts.noise_bins, where=negative) / 0.4549)
     return agree > opts.cross_snr * np.sqrt(spread2)
+
+
+@functools.lru_cache(maxsize=32)
+def _shared_noise_bias(highpass_sigma, pinhole_radius, focused_radius):
+    """Mean of `_faint_foreground`'s product over noise alone, in its units.
+
+    Both differences subtract a blur of I_B, so both carry its noise, through
+    the kernels k_p = disk(pinhole_radius) and k_F = disk(focused_radius):
+    per channel the product's mean is sigma_B^2 <h k_p, h k_F> (h the
+    high-pass).  With I_B's noise half of ``noise`` (two equally noisy
+    sensors) that is <h k_p, h k_F> / (2 gain): about 2 spreads at
+    focused_radius 1, nothing at 3 and more.
+    """
+    half = int(math.ceil(pinhole_radius + focused_radius + 4 * highpass_sigma)) + 2
+    impulse = np.zeros((2 * half + 1, 2 * half + 1, 1), np.float32)
+    impulse[half, half] = 1.0
+    k_pinhole = _disk(impulse, pinhole_radius) if pinhole_radius > 0 else impulse.astype(np.float64)
+    k_focused = _disk(impulse, focused_radius)
+    shared = np.sum(_highpass(k_pinhole, highpass_sigma) * _highpass(k_focused, highpass_sigma))
+    return float(shared / (2.0 * _highpass_noise_gain(highpass_sigma)))
 
 
 @functools.lru_cache(maxsize=16)
@@ -539,7 +568,7 @@ def _robust_trimap(pinhole, foreground_focused, background_focused, rf, rb, opts
     # noise independent of it; a strand at the pixel is sharp in both.
     faint_fg = None
     if opts.cross_snr > 0:
-        faint_fg = _faint_foreground(d_fg, F - _disk(B, rb), noise, lum, opts)
+        faint_fg = _faint_foreground(d_fg, F - _disk(B, rb), noise, lum, opts, opts.pinhole_bg_radius or 0.0, rb)
     bg_ish = b >= opts.absent_snr  # some background visible at the pixel
 
     # --- seeds: one cue clearly present, the other clearly absent ---
