@@ -472,12 +472,12 @@ def _white_agreement_spread2(highpass_sigma, window_sigma, channels):
     impulse = np.zeros((size, size))
     impulse[size // 2, size // 2] = 1.0
     h = _highpass(impulse[..., None], highpass_sigma)[..., 0]
-    rho = signal.correlate2d(h, h, "full")
+    rho = signal.fftconvolve(h, h[::-1, ::-1])  # autocorrelation (FFT: cheap at any window)
     wsize = 2 * int(math.ceil(4 * window_sigma)) + 1
     impulse = np.zeros((wsize, wsize))
     impulse[wsize // 2, wsize // 2] = 1.0
     w = _blur(impulse, window_sigma)
-    ww = signal.correlate2d(w, w, "full")
+    ww = signal.fftconvolve(w, w[::-1, ::-1])
     c, r = ww.shape[0] // 2, rho.shape[0] // 2
     if r > c:
         rho, r = rho[r - c:r + c + 1, r - c:r + c + 1], c
