@@ -365,13 +365,21 @@ def _highpass(image, sigma):
     return image - low
 
 
+def _impulse(half, dtype=np.float64):
+    """A (2 half + 1)^2 x 1 image, 1 at its centre and 0 elsewhere."""
+    impulse = np.zeros((2 * half + 1, 2 * half + 1, 1), dtype)
+    impulse[half, half, 0] = 1.0
+    return impulse
+
+
+def _highpass_kernel(sigma):
+    """The 2-D impulse response of `_highpass` (support +-4 sigma)."""
+    return _highpass(_impulse(int(math.ceil(4 * sigma))), sigma)[..., 0]
+
+
 def _highpass_noise_gain(sigma):
     """Share of white-noise energy that `_highpass` keeps."""
-    size = 2 * int(math.ceil(4 * sigma)) + 1
-    impulse = np.zeros((size, size))
-    impulse[size // 2, size // 2] = 1.0
-    out = _highpass(impulse[..., None], sigma)
-    return float(np.sum(out * out))
+    return float(np.sum(_highpass_kernel(sigma) ** 2))
 
 
 def _noise_floor(energy, lum, bins, where=None):
@@ -384,6 +392,8 @@ def _noise_floor(energy, lum, bins, where=None):
     median is a robust noise floor.  With ``bins > 1`` the median is taken
     per luminance bin (quantiles of ``lum``) and interpolated, which follows
     signal-dependent (shot) noise and the lower noise of clipped darks.
+    (`_faint_foreground` passes the squares of its windowed product instead,
+    ``where`` it is negative.)
     """
     if where is None:
         where = np.ones(energy.shape, bool)
@@ -450,9 +460,7 @@ def _shared_noise_bias(highpass_sigma, pinhole_radius, focused_radius):
     sensors) that is <h k_p, h k_F> / (2 gain): about 2 spreads at
     focused_radius 1, nothing at 3 and more.
     """
-    half = int(math.ceil(pinhole_radius + focused_radius + 4 * highpass_sigma)) + 2
-    impulse = np.zeros((2 * half + 1, 2 * half + 1, 1), np.float32)
-    impulse[half, half] = 1.0
+    impulse = _impulse(int(math.ceil(pinhole_radius + focused_radius + 4 * highpass_sigma)) + 2, np.float32)
     k_pinhole = _disk(impulse, pinhole_radius) if pinhole_radius > 0 else impulse.astype(np.float64)
     k_focused = _disk(impulse, focused_radius)
     shared = np.sum(_highpass(k_pinhole, highpass_sigma) * _highpass(k_focused, highpass_sigma))
@@ -468,21 +476,15 @@ def _white_agreement_spread2(highpass_sigma, window_sigma, channels):
     R_a R_b; both are the high-pass filter's autocorrelation rho times their
     variances, so the window w leaves sum((w * w)(t) rho(t)^2) of it.
     """
-    size = 2 * int(math.ceil(4 * highpass_sigma)) + 1
-    impulse = np.zeros((size, size))
-    impulse[size // 2, size // 2] = 1.0
-    h = _highpass(impulse[..., None], highpass_sigma)[..., 0]
+    h = _highpass_kernel(highpass_sigma)
     rho = signal.fftconvolve(h, h[::-1, ::-1])  # autocorrelation (FFT: cheap at any window)
-    wsize = 2 * int(math.ceil(4 * window_sigma)) + 1
-    impulse = np.zeros((wsize, wsize))
-    impulse[wsize // 2, wsize // 2] = 1.0
-    w = _blur(impulse, window_sigma)
+    w = _blur(_impulse(int(math.ceil(4 * window_sigma)))[..., 0], window_sigma)
     ww = signal.fftconvolve(w, w[::-1, ::-1])
     c, r = ww.shape[0] // 2, rho.shape[0] // 2
+    gain = rho[r, r]  # sum of h^2: `_highpass_noise_gain`
     if r > c:
         rho, r = rho[r - c:r + c + 1, r - c:r + c + 1], c
     overlap = np.sum(ww[c - r:c + r + 1, c - r:c + r + 1] * rho ** 2)
-    gain = _highpass_noise_gain(highpass_sigma)
     return float(overlap / (2 * channels * gain * gain))
 
 
@@ -564,8 +566,8 @@ def _robust_trimap(pinhole, foreground_focused, background_focused, rf, rb, opts
     fg_ish = hf >= opts.absent_snr  # some foreground structure at the pixel
     # Faint foreground that no energy cue sees (single strands of alpha ~ 0.1
     # over a textured background) is seen by two sensors at once: over pure
-    # background I_F - I_B (x) disk(r_B) is noise alone, like I_P - I_B, with
-    # noise independent of it; a strand at the pixel is sharp in both.
+    # background I_F - I_B (x) disk(r_B) is noise alone, like I_P - I_B, and
+    # a strand at the pixel is sharp in both.
     faint_fg = None
     if opts.cross_snr > 0:
         faint_fg = _faint_foreground(d_fg, F - _disk(B, rb), noise, lum, opts, opts.pinhole_bg_radius or 0.0, rb)
