@@ -15,25 +15,21 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 import numpy as np  # noqa: E402
 
-import alphamatting, bench_quality, trimap_search  # noqa: E402
+import trimap_search  # noqa: E402
 from defocusmatte import metrics  # noqa: E402
 from defocusmatte import trimap as T  # noqa: E402
 
 
 def main():
-    sets = {"bench": trimap_search.bench_set, "tuning": trimap_search.tuning_set, "holdout": trimap_search.holdout_set}
-    scenes, rf, rb, camera = sets[sys.argv[1]]()
-    # as `pull` makes it: the camera's pinhole blur of the background, unless the options set it
-    pinhole = {"pinhole_bg_radius": float(camera.pinhole_background_radius())}
-    names = list(alphamatting.SCENES) + [kind for kind, _, _ in bench_quality.PROCEDURAL]
+    scenes, rf, rb, camera = trimap_search.SETS[sys.argv[1]]()
     for arg in sys.argv[2:]:
+        options = trimap_search.trimap_options(camera, json.loads(arg))
         rows = []
         for sensors, alpha in scenes:
-            errors = metrics.trimap_errors(T.trimap_from_defocus(*sensors, rf, rb, T.TrimapOptions(**{**pinhole, **json.loads(arg)})),
-                                           alpha)
+            errors = metrics.trimap_errors(T.trimap_from_defocus(*sensors, rf, rb, options), alpha)
             rows.append((100 * errors["known_wrong"], 100 * errors["unknown_share"]))
         r = np.array(rows)
-        print(sys.argv[1], arg, "| wrong known %:", " ".join(f"{n} {w:.2f}" for n, w in zip(names, r[:, 0])),
+        print(sys.argv[1], arg, "| wrong known %:", " ".join(f"{n} {w:.2f}" for n, w in zip(trimap_search.SCENE_NAMES, r[:, 0])),
               "| unknown %:", " ".join(f"{u:.0f}" for u in r[:, 1]),
               "| mattes: mean %.2f worst %.2f unknown %.1f" % (r[:6, 0].mean(), r[:6, 0].max(), r[:6, 1].mean()),
               flush=True)

@@ -15,7 +15,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 import numpy as np  # noqa: E402
 
 import alphamatting, bench_quality, common  # noqa: E402
-from defocusmatte import metrics, synth  # noqa: E402
+from defocusmatte import metrics, pipeline, synth  # noqa: E402
 from defocusmatte import trimap as T  # noqa: E402
 
 SIZE = (320, 240)
@@ -60,16 +60,26 @@ def bench_set():
     return scene_set(0, 0, 0)
 
 
+SETS = {"bench": bench_set, "tuning": tuning_set, "holdout": holdout_set}
+SCENE_NAMES = list(alphamatting.SCENES) + [kind for kind, _, _ in bench_quality.PROCEDURAL]  # order of scene_set
+
+
+def trimap_options(camera, overrides):
+    """TrimapOptions(**overrides) with the camera's pinhole blur of the background
+    unless the overrides set it, as `pull` makes them."""
+    return pipeline.trimap_options_for(T.TrimapOptions(**overrides),
+                                       {"pinhole_bg_radius": float(camera.pinhole_background_radius())})
+
+
 def main():
     count = int(sys.argv[1]) if len(sys.argv) > 1 else 150
     random.seed(int(sys.argv[2]) if len(sys.argv) > 2 else 1)
     scenes, rf, rb, camera = tuning_set()
-    pinhole = float(camera.pinhole_background_radius())  # as `pull` passes it on
     configs = [{}] + [{k: random.choice(v) for k, v in SPACE.items()} for _ in range(count)]
     for config in configs:
         rows = []
         for sensors, alpha in scenes:
-            tri = T.trimap_from_defocus(*sensors, rf, rb, T.TrimapOptions(**{"pinhole_bg_radius": pinhole, **config}))
+            tri = T.trimap_from_defocus(*sensors, rf, rb, trimap_options(camera, config))
             e = metrics.trimap_errors(tri, alpha)
             rows.append((e["known_wrong"], e["unknown_share"]))
         r = np.array(rows)

@@ -5,7 +5,7 @@ foreground (alpha_gt < 0.95) and background (alpha_gt > 0.05): how many, their
 alpha_gt (10/50/90th percentiles), their distance to the unknown region
 (median, max), and the windowed cues there against the correctly called
 pixels of the same class (median |I_P - I_F|^2, the background cue, and
-|I_P - I_B|^2, the foreground cue; Gaussian window sigma 2).  The camera's
+|I_P - I_B (x) disk(r_p)|^2, the foreground cue; Gaussian window sigma 2).  The camera's
 pinhole blur is passed on as `pull` does."""
 import json
 import sys
@@ -16,22 +16,20 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 import numpy as np  # noqa: E402
 from scipy import ndimage  # noqa: E402
 
-import alphamatting, bench_quality, trimap_search  # noqa: E402
+import trimap_search  # noqa: E402
+from defocusmatte import metrics  # noqa: E402
 from defocusmatte import trimap as T  # noqa: E402
 
 
 def main():
-    sets = {"bench": trimap_search.bench_set, "tuning": trimap_search.tuning_set, "holdout": trimap_search.holdout_set}
-    scenes, rf, rb, camera = sets[sys.argv[1]]()
-    names = list(alphamatting.SCENES) + [kind for kind, _, _ in bench_quality.PROCEDURAL]
-    sensors, alpha = scenes[names.index(sys.argv[2])]
-    alpha = np.asarray(alpha, np.float64)
-    alpha = alpha / 255.0 if alpha.max() > 1.5 else alpha
-    options = {"pinhole_bg_radius": float(camera.pinhole_background_radius()),
-               **json.loads(sys.argv[3] if len(sys.argv) > 3 else "{}")}
-    tri = T.trimap_from_defocus(*sensors, rf, rb, T.TrimapOptions(**options))
+    scenes, rf, rb, camera = trimap_search.SETS[sys.argv[1]]()
+    sensors, alpha = scenes[trimap_search.SCENE_NAMES.index(sys.argv[2])]
+    alpha = metrics._as_alpha(alpha, "alpha_gt")
+    options = trimap_search.trimap_options(camera, json.loads(sys.argv[3] if len(sys.argv) > 3 else "{}"))
+    tri = T.trimap_from_defocus(*sensors, rf, rb, options)
     P, F, B = (np.asarray(s, np.float64) for s in sensors)
-    cues = {"bg cue": T._blur(np.sum((P - F) ** 2, axis=2), 2.0), "fg cue": T._blur(np.sum((P - B) ** 2, axis=2), 2.0)}
+    B_as_pinhole = T._disk(B, options.pinhole_bg_radius) if options.pinhole_bg_radius else B  # as the fg cue
+    cues = {"bg cue": T._blur(T._sq(P - F), 2.0), "fg cue": T._blur(T._sq(P - B_as_pinhole), 2.0)}
     to_unknown = ndimage.distance_transform_edt(tri != T.UNKNOWN)
     for label, code, wrong_alpha in (("foreground", T.FOREGROUND, alpha < 0.95), ("background", T.BACKGROUND, alpha > 0.05)):
         called = tri == code

@@ -8,10 +8,11 @@ import json
 import sys
 from pathlib import Path
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 import numpy as np  # noqa: E402
 
-import bench_video  # noqa: E402
+import bench_video, trimap_search  # noqa: E402
 from defocusmatte import metrics, synth  # noqa: E402
 from defocusmatte import trimap as T  # noqa: E402
 
@@ -20,12 +21,12 @@ def main():
     camera = synth.Camera()
     rf, rb = camera.radii()
     frames = bench_video._clip(int(sys.argv[1]), camera)
-    pinhole = {"pinhole_bg_radius": float(camera.pinhole_background_radius())}
     for arg in sys.argv[2:]:
+        options = trimap_search.trimap_options(camera, json.loads(arg))
         rows = []
         for frame in frames:
             alpha = frame.scene.alpha
-            tri = T.trimap_from_defocus(*frame.sensors, rf, rb, T.TrimapOptions(**{**pinhole, **json.loads(arg)}))
+            tri = T.trimap_from_defocus(*frame.sensors, rf, rb, options)
             errors = metrics.trimap_errors(tri, alpha)
             rows.append((100 * errors["bg_wrong"], 100 * errors["known_wrong"],
                          100 * np.count_nonzero((tri == T.BACKGROUND) & (alpha <= 0)) / np.count_nonzero(alpha <= 0)))
