@@ -72,8 +72,9 @@ def scene_alpha(strands, width=1.5, peak=0.9):
     return alpha
 
 
-def render(alpha, fg, bg, r, rng, noise):
-    images = reference.composite(alpha, fg, bg, reference.three_sensor_rig(r, r))
+def render(alpha, fg, bg, r, rng, noise, rig=None):
+    """The three sensors (rig: reference.composite's; default r_F = r_B = r) plus Gaussian noise."""
+    images = reference.composite(alpha, fg, bg, rig or reference.three_sensor_rig(r, r))
     return [np.clip(i + rng.normal(0.0, noise, i.shape), 0.0, 1.0).astype(np.float32) for i in images]
 
 
@@ -224,8 +225,7 @@ def test_pinhole_bg_radius_keeps_a_slightly_blurred_background_out_of_the_foregr
     fg = rng.uniform(0.2, 0.9, (SIZE, SIZE, 3))
     bg = rng.uniform(0.05, 0.6, (SIZE, SIZE, 3))
     rig = [(0.0, 1.0, 0.25), (0.0, 6.7, 1.0), (6.7, 0.0, 1.0)]  # (fg blur, bg blur, weight)
-    images = [np.clip(i + rng.normal(0.0, 0.005, i.shape), 0.0, 1.0).astype(np.float32)
-              for i in reference.composite(alpha, fg, bg, rig)]
+    images = render(alpha, fg, bg, 6.7, rng, 0.005, rig)
     plain = trimap_from_defocus(*images, 6.7, 6.7)
     matched = trimap_from_defocus(*images, 6.7, 6.7, TrimapOptions(pinhole_bg_radius=1.0))
     assert np.count_nonzero(plain == BACKGROUND) < 0.1 * np.count_nonzero(alpha == 0)
@@ -362,8 +362,7 @@ def test_cross_cue_keeps_the_background_when_the_background_blur_is_small(rf, rb
     alpha = disc_alpha((SIZE, SIZE), CENTRE, DISC_RADIUS)
     fg = rng.uniform(0.2, 0.9, (SIZE, SIZE, 3))
     bg = rng.uniform(0.05, 0.6, (SIZE, SIZE, 3))
-    images = [np.clip(i + rng.normal(0.0, 0.005, i.shape), 0.0, 1.0).astype(np.float32)
-              for i in reference.composite(alpha, fg, bg, reference.three_sensor_rig(rf, rb))]
+    images = render(alpha, fg, bg, rf, rng, 0.005, reference.three_sensor_rig(rf, rb))
     plain = trimap_from_defocus(*images, rf, rb, TrimapOptions(cross_snr=0.0))
     crossed = trimap_from_defocus(*images, rf, rb)
     assert np.count_nonzero(crossed == BACKGROUND) > 0.85 * np.count_nonzero(plain == BACKGROUND)
