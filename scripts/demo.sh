@@ -4,4 +4,5 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
-exec .venv/bin/defocusmatte demo --out "${1:-demo_out}"
+# --overwrite replaces a previous demo output only, never files the tool did not write
+exec .venv/bin/defocusmatte demo --overwrite --out "${1:-demo_out}"

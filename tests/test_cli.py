@@ -35,7 +35,7 @@ def test_pull_end_to_end_with_automatic_trimap(scene_dir, tmp_path):
     assert main(args_for(scene_dir, out)) == 0
     names = {p.name for p in out.iterdir()}
     assert names == {"alpha.png", "foreground.png", "background.png", "trimap.png", "rgba.png",
-                     "preview.png", "report.json"}
+                     "preview.png", "report.json", ".defocusmatte-output"}
     alpha = io.read_grey(out / "alpha.png")
     gt = synth.read_scene(scene_dir).scene.alpha
     report = json.loads((out / "report.json").read_text())
@@ -49,9 +49,9 @@ def test_pull_end_to_end_with_automatic_trimap(scene_dir, tmp_path):
     assert ours < 0.5 * baseline, (ours, baseline)
     # composite over a new background
     bg = tmp_path / "bg.png"
-    io.write_image(bg, np.full((H // 2, W // 2, 3), 0.2, np.float32))
+    io.write_image(bg, np.full((H, W, 3), 0.2, np.float32))
     assert main(["composite", "--matte", str(out), "--over", str(bg), "--out", str(tmp_path / "c.png"),
-                 "--quiet"]) == 0
+                 "--linear", "--quiet"]) == 0
     comp = io.read_image(tmp_path / "c.png")
     fg = io.read_rgb(out / "foreground.png", encoding="linear")
     expected = alpha[..., None] * fg + (1 - alpha[..., None]) * 0.2
@@ -105,7 +105,7 @@ def test_bad_input_gives_one_line_and_exit_2(scene_dir, tmp_path, capsys):
     nan.write_bytes(f"PF\n{W} {H}\n-1.0\n".encode() + bad[::-1].astype("<f4").tobytes())
     assert "non-finite" in run_bad([*base(d)[:2], str(nan), *base(d)[3:], "--rf", "3", "--rb", "3"],
                                    tmp_path, capsys)
-    assert "positive" in run_bad([*base(d), "--rf", "0", "--rb", "3"], tmp_path, capsys)
+    assert "> 0" in run_bad([*base(d), "--rf", "0", "--rb", "3"], tmp_path, capsys)
     assert "quarter" in run_bad([*base(d), "--rf", "40", "--rb", "3"], tmp_path, capsys)
     assert "--rf" in run_bad(base(d), tmp_path, capsys)
     for key in ("focal_mm", "bg_depth_m"):

@@ -517,7 +517,7 @@ def test_write_and_read_scene_round_trip(tmp_path):
     out = synth.write_scene(tmp_path / "scene", sensors, scene, camera, radii=(3.0, 2.9),
                             metadata={"renderer": "filter"})
     assert sorted(os.listdir(out)) == sorted(writer_module.SENSOR_FILES + writer_module.GROUND_TRUTH_FILES
-                                             + (writer_module.CAMERA_FILE,))
+                                             + (writer_module.CAMERA_FILE, ".defocusmatte-output"))
     assert os.listdir(tmp_path) == ["scene"]  # no staging folder left behind
     record = synth.read_scene(out)
     step = 0.5 / 65535 + 1e-7
@@ -574,13 +574,16 @@ def test_writer_replaces_its_own_output_but_not_foreign_folders(tmp_path):
     out = tmp_path / "out"
     synth.write_scene(out, sensors, scene, camera)
     brighter = tuple(np.clip(s + 0.1, 0, 1) for s in sensors)
-    synth.write_scene(out, brighter, scene, camera)  # a previous output may be replaced
+    with pytest.raises(ValueError, match="--overwrite"):  # a previous output: only when asked
+        synth.write_scene(out, brighter, scene, camera)
+    synth.write_scene(out, brighter, scene, camera, overwrite=True)
     np.testing.assert_allclose(synth.read_scene(out).sensors[1], brighter[1], atol=1e-4)
     foreign = tmp_path / "mine"
     foreign.mkdir()
     (foreign / "notes.txt").write_text("keep me")
-    with pytest.raises(FileExistsError):
-        synth.write_scene(foreign, sensors, scene, camera)
+    for overwrite in (False, True):  # a folder of the user's: never, not even with overwrite
+        with pytest.raises(ValueError, match="did not write"):
+            synth.write_scene(foreign, sensors, scene, camera, overwrite=overwrite)
     assert os.listdir(foreign) == ["notes.txt"]
     assert sorted(os.listdir(tmp_path)) == ["mine", "out"]
     with pytest.raises(ValueError):

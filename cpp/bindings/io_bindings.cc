@@ -1,11 +1,15 @@
 // Bindings of cpp/io: OpenImageIO reading and writing.
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
 
+#include <memory>
 #include <string>
+#include <vector>
 
 #include "bindings/arrays.h"
 #include "io/image_io.h"
+#include "io/output_folder.h"
 
 namespace dm::py_bind {
 
@@ -16,6 +20,26 @@ Encoding ParseEncoding(const std::string& name) {
   if (name == "srgb") return Encoding::kSrgb;
   if (name == "linear") return Encoding::kLinear;
   throw py::value_error("encoding must be 'auto', 'srgb' or 'linear', got '" + name + "'");
+}
+
+OutputFolderOptions FolderOptions(const std::string& kind, const std::vector<std::string>& owned,
+                                  const std::vector<std::string>& inputs, bool overwrite, bool resume) {
+  OutputFolderOptions options;
+  options.kind = kind;
+  options.owned = owned;
+  options.inputs = inputs;
+  options.overwrite = overwrite;
+  options.resume = resume;
+  return options;
+}
+
+const char* StateName(OutputState state) {
+  switch (state) {
+    case OutputState::kAbsent: return "absent";
+    case OutputState::kEmpty: return "empty";
+    case OutputState::kPrevious: return "previous";
+  }
+  return "";
 }
 
 }  // namespace
@@ -49,6 +73,38 @@ void RegisterIo(py::module_& m) {
     WriteImage(path, image, bits, enc);
   }, py::arg("path"), py::arg("image"), py::arg("bits") = 16, py::arg("encoding") = "auto",
      "Writes linear float32 H x W (x C) values; atomically (temporary file, then rename).");
+
+  // Output folders (io/output_folder.h).  Paths go in and come out as bytes
+  // (os.fsencode / os.fsdecode), so any file name the OS accepts works.
+  m.attr("OUTPUT_MANIFEST") = kManifestName;
+  m.def("check_output_folder", [](const std::string& dest, const std::string& kind,
+                                  const std::vector<std::string>& owned, const std::vector<std::string>& inputs,
+                                  bool overwrite, bool resume) {
+    return std::string(StateName(CheckOutputFolder(dest, FolderOptions(kind, owned, inputs, overwrite, resume))));
+  }, py::arg("dest"), py::arg("kind"), py::arg("owned"), py::arg("inputs"), py::arg("overwrite") = false,
+     py::arg("resume") = false,
+     "'absent', 'empty' or 'previous'; ValueError when the folder may not receive the output.");
+  m.def("open_output_folder", [](const std::string& dest, const std::string& kind,
+                                 const std::vector<std::string>& owned, const std::vector<std::string>& inputs,
+                                 bool resume) {
+    return py::bytes(OpenOutputFolder(dest, FolderOptions(kind, owned, inputs, false, resume)));
+  }, py::arg("dest"), py::arg("kind"), py::arg("owned"), py::arg("inputs"), py::arg("resume") = false,
+     "Creates (or takes) a folder written in place, its manifest first; returns its absolute path.");
+  m.def("check_output_file", &CheckOutputFile, py::arg("dest"), py::arg("inputs"), py::arg("overwrite") = false,
+        "ValueError when a single-file output may not be written there.");
+  m.def("default_file_mode", &DefaultFileMode, "File mode bits a new file gets from the umask.");
+  py::class_<StagedOutputFolder>(m, "StagedOutputFolder",
+                                 "A folder output staged beside its destination (io/output_folder.h).")
+      .def(py::init([](const std::string& dest, const std::string& kind, const std::vector<std::string>& owned,
+                       const std::vector<std::string>& inputs, bool overwrite) {
+             return std::make_unique<StagedOutputFolder>(dest, FolderOptions(kind, owned, inputs, overwrite,
+                                                                             false));
+           }), py::arg("dest"), py::arg("kind"), py::arg("owned"), py::arg("inputs"),
+           py::arg("overwrite") = false)
+      .def_property_readonly("path", [](const StagedOutputFolder& f) { return py::bytes(f.path()); })
+      .def_property_readonly("dest", [](const StagedOutputFolder& f) { return py::bytes(f.dest()); })
+      .def("commit", &StagedOutputFolder::Commit)
+      .def("discard", &StagedOutputFolder::Discard);
 }
 
 }  // namespace dm::py_bind

@@ -32,7 +32,10 @@ bool IsSrgb(Encoding encoding, bool eight_bit) {
 }  // namespace
 
 Image ReadImage(const std::string& path, Encoding encoding) {
-  auto input = OIIO::ImageInput::open(path);
+  // RGB as stored: no premultiplication by an alpha channel on read.
+  OIIO::ImageSpec config;
+  config.attribute("oiio:UnassociatedAlpha", 1);
+  auto input = OIIO::ImageInput::open(path, &config);
   DM_CHECK(input, "cannot read image '" << path << "': " << OIIO::geterror());
   const OIIO::ImageSpec& spec = input->spec();
   DM_CHECK(spec.width > 0 && spec.height > 0 && spec.nchannels > 0,
@@ -84,7 +87,10 @@ void WriteImage(const std::string& path, const Image& image, int bits, Encoding 
   auto output = OIIO::ImageOutput::create(temp);
   DM_CHECK(output, "cannot write '" << path << "': unknown image format");
   OIIO::ImageSpec spec(image.width, image.height, image.channels, format);
-  if (has_alpha) spec.alpha_channel = image.channels - 1;
+  if (has_alpha) {
+    spec.alpha_channel = image.channels - 1;
+    spec.attribute("oiio:UnassociatedAlpha", 1);  // straight colour: stored as given
+  }
   if (!output->open(temp, spec)) {
     const std::string error = output->geterror();
     DM_CHECK(false, "cannot write '" << path << "': " << error);

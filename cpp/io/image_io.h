@@ -23,11 +23,13 @@ struct Image {
 float SrgbToLinear(float v);
 float LinearToSrgb(float v);
 
-// Reads `path` as linear floats in [0, 1].  Throws std::invalid_argument with a
+// Reads `path` as linear floats in [0, 1], colour channels as stored (an alpha
+// channel is returned as it is, never multiplied into the colours).  Throws std::invalid_argument with a
 // one-line reason when the file is missing, unreadable or holds non-finite values.
 Image ReadImage(const std::string& path, Encoding encoding = Encoding::kAuto);
 
-// Writes `image` (linear values, clamped to [0, 1] for integer formats).
+// Writes `image` (linear values, clamped to [0, 1] for integer formats).  With
+// 2 or 4 channels the last is alpha and the colours are stored straight.
 // bits: 8 or 16 for integer files (8-bit files are sRGB-encoded under kAuto),
 // 32 for float (EXR/TIFF).  Writes to a temporary name and renames, so a
 // failed write leaves no partial file.  Throws std::invalid_argument on failure.

@@ -1,13 +1,17 @@
 """The ``defocusmatte`` command: pull, composite, synth, demo and video.
 
 Every sub-command only parses its arguments and calls the library.  Bad input
-gives one line on stderr and exit code 2; an output folder is either written
-whole or not at all.
+gives one line on stderr and exit code 2; Ctrl-C exits 130.  An output is
+either written whole or not at all, and nothing at ``--out`` that the tool did
+not write is ever removed (`defocusmatte.outputs`); ``--out`` is checked before
+any work starts.
 """
 from __future__ import annotations
 
 import argparse
+import hashlib
 import json
+import os
 import sys
 from pathlib import Path
 
@@ -21,8 +25,44 @@ class UsageError(ValueError):
 
 
 class _Parser(argparse.ArgumentParser):
+    def __init__(self, *args, **kwargs):
+        kwargs.setdefault("formatter_class", argparse.ArgumentDefaultsHelpFormatter)
+        super().__init__(*args, **kwargs)
+
     def error(self, message):  # one line, exit 2 (argparse's own code for usage errors)
         raise UsageError(message)
+
+
+def _version():
+    from . import __version__
+    return __version__
+
+
+def _print_error(text):
+    """One line on stderr; paths with any bytes (surrogate-escaped) survive."""
+    sys.stderr.flush()
+    try:
+        sys.stderr.buffer.write(os.fsencode(text) + b"\n")
+        sys.stderr.buffer.flush()
+    except (AttributeError, ValueError):  # a text-only stream (e.g. a test's capture)
+        print(text.encode("utf-8", "backslashreplace").decode("utf-8"), file=sys.stderr)
+
+
+def _input_file(path, what):
+    """`path` as a Path, or UsageError naming `what` if it is not a file."""
+    path = Path(path)
+    if not path.is_file():
+        raise UsageError(f"{what} not found: {path}" if not path.exists() else f"{what} is not a file: {path}")
+    return path
+
+
+def _file_record(path):
+    """{path, bytes, sha256} of an input file, for report.json."""
+    digest = hashlib.sha256()
+    with open(path, "rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            digest.update(block)
+    return {"path": os.fsdecode(path), "bytes": Path(path).stat().st_size, "sha256": digest.hexdigest()}
 
 
 class _Progress:
@@ -58,9 +98,7 @@ def _read_images(args):
     enc = _encoding(args)
     images = []
     for name in ("pinhole", "foreground", "background"):
-        path = Path(getattr(args, name))
-        if not path.is_file():
-            raise UsageError(f"{name} image not found: {path}")
+        path = _input_file(getattr(args, name), f"{name} image")
         image = io.read_image(path, encoding=enc)
         if image.shape[2] not in (3, 4):
             raise UsageError(f"{name} image must be RGB, got {image.shape[2]} channel(s): {path}")
@@ -69,9 +107,7 @@ def _read_images(args):
 
 
 def _read_camera(path):
-    path = Path(path)
-    if not path.is_file():
-        raise UsageError(f"camera file not found: {path}")
+    path = _input_file(path, "camera file")
     try:
         camera = json.loads(path.read_text())
     except (json.JSONDecodeError, UnicodeDecodeError) as e:
@@ -83,16 +119,27 @@ def _read_camera(path):
 
 def _read_trimap(path):
     from . import io
-    path = Path(path)
-    if not path.is_file():
-        raise UsageError(f"trimap not found: {path}")
+    path = _input_file(path, "trimap")
     from .solver import as_trimap
     values = io.read_image(path, encoding="linear")[..., 0]
     return as_trimap(np.rint(values * 255.0).astype(np.int64))  # 0 / 255 known, else unknown
 
 
+def _pull_inputs(args):
+    """The files `pull` reads (checked to exist), in report order."""
+    names = [("pinhole", "pinhole image"), ("foreground", "foreground image"),
+             ("background", "background image"), ("camera", "camera file"), ("trimap", "trimap")]
+    return {k: _input_file(getattr(args, k), what) for k, what in names if getattr(args, k) is not None}
+
+
 def run_pull(args):
     from . import outputs, pipeline
+    if args.camera is None and (args.rf is None or args.rb is None):
+        raise UsageError("give --rf and --rb, or --camera")
+    if args.camera is not None and (args.rf is not None or args.rb is not None):
+        raise UsageError("give either --rf/--rb or --camera, not both")
+    inputs = _pull_inputs(args)
+    outputs.check_output_folder(args.out, inputs=inputs.values(), overwrite=args.overwrite)  # before the work
     images = _read_images(args)
     camera = _read_camera(args.camera) if args.camera else None
     trimap = _read_trimap(args.trimap) if args.trimap else None
@@ -106,9 +153,12 @@ def run_pull(args):
         result = pipeline.pull(*images, rf=args.rf, rb=args.rb, camera=camera, trimap=trimap,
                                options=options)
         progress("write")
-        outputs.write_matte_folder(args.out, result, images[0],
-                                   extra_report={"inputs": {k: str(getattr(args, k)) for k in
-                                                            ("pinhole", "foreground", "background")}})
+        report = {"version": _version(),
+                  "command": {"encoding": _encoding(args), "post_process": not args.no_post,
+                              "second_pass": args.second_pass, "rf": args.rf, "rb": args.rb},
+                  "inputs": {k: _file_record(p) for k, p in inputs.items()}}
+        outputs.write_matte_folder(args.out, result, images[0], extra_report=report,
+                                   inputs=inputs.values(), overwrite=args.overwrite)
     finally:
         progress.close()
     if not args.quiet:
@@ -118,20 +168,31 @@ def run_pull(args):
 
 
 def run_composite(args):
+    """The matte over a new background (or its own pulled one); sRGB unless --linear."""
     from . import io, outputs
-    alpha, foreground = outputs.read_matte_folder(args.matte)
-    over = Path(args.over)
-    if not over.is_file():
-        raise UsageError(f"background image not found: {over}")
-    background = io.read_rgb(over)
-    if background.shape[:2] != alpha.shape:
-        import cv2
-        background = cv2.resize(background, (alpha.shape[1], alpha.shape[0]), interpolation=cv2.INTER_AREA)
+    matte = Path(args.matte)
+    over = _input_file(args.over, "background image") if args.over else None
     out = Path(args.out)
-    bits = 8 if out.suffix.lower() in (".jpg", ".jpeg") else 16 if out.suffix.lower() != ".exr" else 32
-    io.write_image(out, outputs.composite_over(alpha, foreground, background), bits=bits)
+    suffix = out.suffix.lower()
+    if args.linear and suffix in (".jpg", ".jpeg"):
+        raise UsageError("--linear needs a 16-bit or float file (.png, .tif, .exr), not JPEG")
+    outputs.check_output_file(out, inputs=[matte / n for n in outputs.MATTE_FILES] + [over],
+                              overwrite=args.overwrite)
+    alpha, foreground = outputs.read_matte_folder(matte)
+    if over is None:
+        if not (matte / "background.png").is_file():
+            raise UsageError(f"{matte} has no background.png; give --over")
+        background = io.read_rgb(matte / "background.png", encoding="linear")
+    else:
+        background = io.read_rgb(over)
+    if background.shape[:2] != alpha.shape:
+        raise UsageError(f"the background is {background.shape[1]}x{background.shape[0]} but the matte is "
+                         f"{alpha.shape[1]}x{alpha.shape[0]}; resize it first")
+    bits = 8 if suffix in (".jpg", ".jpeg") else 32 if suffix == ".exr" else 16
+    encoding = "linear" if args.linear or bits == 32 else "srgb"
+    io.write_image(out, outputs.composite_over(alpha, foreground, background), bits=bits, encoding=encoding)
     if not args.quiet:
-        print(f"composite written to {out}")
+        print(f"composite written to {out} ({'linear' if encoding == 'linear' else 'sRGB'}, {bits}-bit)")
     return 0
 
 
@@ -139,6 +200,9 @@ def run_demo(args):
     """Render a built-in thin-lens hair scene, pull its matte unassisted, report the error."""
     from . import metrics, outputs, pipeline, synth
     out = Path(args.out)
+    demo_files = ("inputs/*", "matte/*")
+    outputs.check_output_folder(out, kind="demo", owned=demo_files, overwrite=args.overwrite)  # before the work
+    pipeline.check_radii(args.radius, args.radius, (args.height, args.width))
     scene = synth.hair_scene(args.height, args.width, seed=args.seed)
     camera = synth.camera_for_radius(args.radius)
     if not args.quiet:
@@ -152,10 +216,10 @@ def run_demo(args):
     finally:
         progress.close()
     sad = metrics.sad(result.alpha, scene.alpha)
-    with outputs.atomic_folder(out) as tmp:
+    with outputs.atomic_folder(out, kind="demo", owned=demo_files, overwrite=args.overwrite) as tmp:
         synth.write_scene(tmp / "inputs", sensors, scene, camera)
         outputs.write_matte_folder(tmp / "matte", result, sensors[0],
-                                   extra_report={"ground_truth_sad": sad})
+                                   extra_report={"version": _version(), "ground_truth_sad": sad})
     if not args.quiet:
         print(f"inputs (three sensor images, camera.json, ground truth): {out / 'inputs'}")
         print(f"matte (alpha, foreground, background, trimap, rgba, preview, report): {out / 'matte'}")
@@ -166,6 +230,8 @@ def run_demo(args):
 def run_video(args):
     """Pull mattes for every frame of three synchronised streams (video files or sequences)."""
     from . import pipeline, video
+    if args.resume and args.overwrite:
+        raise UsageError("give --resume (go on with a previous run) or --overwrite (replace it), not both")
     if args.camera is None and (args.rf is None or args.rb is None):
         raise UsageError("give --rf and --rb, or --camera")
     if args.camera is not None and (args.rf is not None or args.rb is not None):
@@ -179,7 +245,7 @@ def run_video(args):
     options = video.VideoOptions(pull=pipeline.PullOptions(post_process=not args.no_post), temporal=temporal,
                                  format=args.format, preview=args.preview, encoding=_encoding(args),
                                  jobs=args.jobs or 1, threads=args.threads, scheduler=args.scheduler,
-                                 resume=args.resume, quiet=args.quiet)
+                                 resume=args.resume, overwrite=args.overwrite, quiet=args.quiet)
     result = video.pull_video(args.pinhole, args.foreground, args.background, args.out, rf=args.rf, rb=args.rb,
                               camera=camera, frames=args.frames, options=options)
     if not args.quiet:
@@ -202,56 +268,117 @@ def _count(minimum):
     return parse
 
 
-def _parser():
-    p = _Parser(prog="defocusmatte", description="Alpha mattes from defocus (three sensors).")
-    sub = p.add_subparsers(dest="command", parser_class=_Parser)
+def _number(minimum=None, *, above=False, integer=False):
+    """An argparse type: a finite number (or integer) >= minimum (> with `above`)."""
+    def parse(text):
+        try:
+            value = int(text) if integer else float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected {'an integer' if integer else 'a number'}, "
+                                             f"got {text!r}") from None
+        if not integer and value != value or value in (float("inf"), float("-inf")):
+            raise argparse.ArgumentTypeError(f"expected a finite number, got {text!r}")
+        if minimum is not None and (value <= minimum if above else value < minimum):
+            raise argparse.ArgumentTypeError(f"expected a number {'>' if above else '>='} {minimum:g}, "
+                                             f"got {text!r}")
+        return value
+    return parse
 
-    q = sub.add_parser("pull", help="pull a matte from three images with no user input")
-    q.add_argument("--pinhole", required=True)
-    q.add_argument("--foreground", required=True, help="foreground-focused image")
-    q.add_argument("--background", required=True, help="background-focused image")
-    q.add_argument("--rf", type=float, help="blur (px) of the foreground plane in the background-focused image")
-    q.add_argument("--rb", type=float, help="blur (px) of the background plane in the foreground-focused image")
-    q.add_argument("--camera", help="CAMERA.json (instead of --rf/--rb)")
-    q.add_argument("--trimap", help="user trimap: 0 background, 255 foreground, else unknown")
-    enc = q.add_mutually_exclusive_group()
-    enc.add_argument("--linear", action="store_true", help="input files hold linear values")
-    enc.add_argument("--srgb", action="store_true", help="input files are sRGB-encoded")
-    q.add_argument("--no-post", action="store_true", help="write the raw solve")
+
+_RADIUS = _number(0, above=True)
+
+
+def _add_out(parser, help_text):
+    parser.add_argument("--out", required=True, metavar="DIR", help=help_text)
+    parser.add_argument("--overwrite", action="store_true",
+                        help="replace a previous output of defocusmatte at --out (files it did not write "
+                             "are never removed)")
+    parser.add_argument("--quiet", action="store_true", help="no progress display or summary line")
+
+
+def _add_encoding(parser, linear_help, srgb_help):
+    group = parser.add_mutually_exclusive_group()
+    group.add_argument("--linear", action="store_true", help=linear_help)
+    group.add_argument("--srgb", action="store_true", help=srgb_help)
+
+
+def _add_lens(parser):
+    parser.add_argument("--rf", type=_RADIUS, metavar="PX",
+                        help="blur (px) of the foreground plane in the background-focused image")
+    parser.add_argument("--rb", type=_RADIUS, metavar="PX",
+                        help="blur (px) of the background plane in the foreground-focused image")
+    parser.add_argument("--camera", metavar="CAMERA.json", help="lens and depths (instead of --rf/--rb)")
+
+
+def run_synth(args):
+    from . import synth
+    try:
+        synth.run(args)
+    except synth.SynthUsageError as e:
+        raise UsageError(str(e)) from None
+    return 0
+
+
+def _parser():
+    from . import synth
+    p = _Parser(prog="defocusmatte", description="Alpha mattes from defocus (three sensors).")
+    p.add_argument("--version", action="version", version=f"defocusmatte {_version()}")
+    sub = p.add_subparsers(dest="command", parser_class=_Parser, metavar="COMMAND")
+
+    q = sub.add_parser("pull", help="pull a matte from three images with no user input",
+                       description="Pull a matte (alpha, F, B) from three pixel-aligned images that differ "
+                                   "only in focus; the trimap comes from defocus unless --trimap is given.")
+    q.add_argument("--pinhole", required=True, metavar="IMAGE", help="small-aperture (pinhole) image")
+    q.add_argument("--foreground", required=True, metavar="IMAGE", help="foreground-focused image")
+    q.add_argument("--background", required=True, metavar="IMAGE", help="background-focused image")
+    _add_lens(q)
+    q.add_argument("--trimap", metavar="IMAGE", help="user trimap: 0 background, 255 foreground, else unknown")
+    _add_encoding(q, "input files hold linear values", "input files are sRGB-encoded "
+                  "(default: 8-bit files sRGB, 16-bit and float linear)")
+    q.add_argument("--no-post", action="store_true", help="write the raw solve (no post-processing)")
     q.add_argument("--second-pass", action="store_true", help="refine the trimap from a first solve")
-    q.add_argument("--quiet", action="store_true")
-    q.add_argument("--out", required=True)
+    _add_out(q, "output folder: alpha.png, foreground.png, background.png, trimap.png, rgba.png, "
+                "preview.png, report.json")
     q.set_defaults(run=run_pull)
 
-    c = sub.add_parser("composite", help="composite a pulled matte over a new background")
-    c.add_argument("--matte", required=True, help="a folder written by pull")
-    c.add_argument("--over", required=True, help="the new background image")
-    c.add_argument("--out", required=True)
-    c.add_argument("--quiet", action="store_true")
+    c = sub.add_parser("composite", help="composite a pulled matte over a background",
+                       description="Composite a pulled matte's foreground over a new background (or over "
+                                   "its own pulled background).")
+    c.add_argument("--matte", required=True, metavar="DIR", help="a folder written by pull")
+    c.add_argument("--over", metavar="IMAGE", help="the new background (default: the pulled background)")
+    c.add_argument("--out", required=True, metavar="FILE",
+                   help="image to write (.png 16-bit, .jpg 8-bit, .exr float)")
+    c.add_argument("--overwrite", action="store_true", help="replace an existing file at --out")
+    _add_encoding(c, "write linear 16-bit values", "write sRGB-encoded values (the default)")
+    c.add_argument("--quiet", action="store_true", help="no summary line")
     c.set_defaults(run=run_composite)
 
-    d = sub.add_parser("demo", help="render a built-in scene and pull its matte")
-    d.add_argument("--out", default="demo_out")
-    d.add_argument("--width", type=int, default=320)
-    d.add_argument("--height", type=int, default=240)
-    d.add_argument("--radius", type=float, default=6.7)
-    d.add_argument("--seed", type=int, default=0)
-    d.add_argument("--quiet", action="store_true")
+    d = sub.add_parser("demo", help="render a built-in scene and pull its matte",
+                       description="Render a built-in thin-lens hair scene, pull its matte unassisted and "
+                                   "report the error against the ground truth.")
+    d.add_argument("--width", type=_number(8, integer=True), default=320, help="frame width, px")
+    d.add_argument("--height", type=_number(8, integer=True), default=240, help="frame height, px")
+    d.add_argument("--radius", type=_RADIUS, default=6.7, help="blur radius of both planes, px")
+    d.add_argument("--seed", type=_number(0, integer=True), default=0, help="random seed")
+    d.add_argument("--out", default="demo_out", metavar="DIR",
+                   help="output folder: inputs/ (sensor images, camera.json, truth) and matte/")
+    d.add_argument("--overwrite", action="store_true", help="replace a previous demo output at --out")
+    d.add_argument("--quiet", action="store_true", help="no progress display or summary")
     d.set_defaults(run=run_demo)
 
-    v = sub.add_parser("video", help="pull mattes for every frame of three synchronised streams")
-    v.add_argument("--pinhole", required=True, help="video file or image-sequence pattern (pinhole_%%04d.png)")
-    v.add_argument("--foreground", required=True, help="foreground-focused stream")
-    v.add_argument("--background", required=True, help="background-focused stream")
-    v.add_argument("--rf", type=float, help="blur (px) of the foreground plane in the background-focused image")
-    v.add_argument("--rb", type=float, help="blur (px) of the background plane in the foreground-focused image")
-    v.add_argument("--camera", help="CAMERA.json (instead of --rf/--rb)")
-    v.add_argument("--out", required=True, help="output folder (sequences, preview.mp4, report.json)")
-    v.add_argument("--frames", help="A:B: frames numbered A to B-1 (either end may be left out)")
+    v = sub.add_parser("video", help="pull mattes for every frame of three synchronised streams",
+                       description="Pull a matte for every frame of three synchronised streams (video files "
+                                   "or image sequences).")
+    v.add_argument("--pinhole", required=True, metavar="STREAM",
+                   help="video file or image-sequence pattern (pinhole_%%04d.png)")
+    v.add_argument("--foreground", required=True, metavar="STREAM", help="foreground-focused stream")
+    v.add_argument("--background", required=True, metavar="STREAM", help="background-focused stream")
+    _add_lens(v)
+    v.add_argument("--frames", metavar="A:B", help="frames numbered A to B-1 (either end may be left out)")
     v.add_argument("--jobs", type=_count(1), help="local worker processes (default 1)")
     v.add_argument("--threads", type=_count(1), help="solver threads per frame (default: cores / jobs)")
-    v.add_argument("--scheduler", help="tcp://HOST:PORT of a Dask cluster to run the frames on")
-    v.add_argument("--resume", action="store_true", help="skip frames whose outputs all exist")
+    v.add_argument("--scheduler", metavar="tcp://HOST:PORT", help="a Dask cluster to run the frames on")
+    v.add_argument("--resume", action="store_true", help="go on with a previous run at --out: skip done frames")
     v.add_argument("--format", choices=("png", "exr"), default="png", help="16-bit PNG or 32-bit float EXR")
     v.add_argument("--preview", choices=("side", "composite", "none"), default="side",
                    help="preview.mp4: matte beside the pinhole, composite over a new background, or none")
@@ -261,39 +388,36 @@ def _parser():
                    help="frame i's matte (10 px in) limits frame i+1's known pixels (sequential)")
     v.add_argument("--start-from-previous", action="store_true",
                    help="start each solve from the previous frame's matte (sequential)")
-    venc = v.add_mutually_exclusive_group()
-    venc.add_argument("--linear", action="store_true", help="input files hold linear values")
-    venc.add_argument("--srgb", action="store_true", help="input files are sRGB-encoded")
+    _add_encoding(v, "input files hold linear values", "input files are sRGB-encoded")
     v.add_argument("--no-post", action="store_true", help="write the raw solves")
-    v.add_argument("--quiet", action="store_true")
+    _add_out(v, "output folder (sequences, preview.mp4, report.json)")
     v.set_defaults(run=run_video)
 
-    s = sub.add_parser("synth", help="render a synthetic scene (see defocusmatte synth --help)",
-                       add_help=False)
-    s.add_argument("rest", nargs=argparse.REMAINDER)
-    s.set_defaults(run=lambda a: __import__("defocusmatte.synth", fromlist=["synth_main"]).synth_main(a.rest))
+    s = sub.add_parser("synth", help="render a synthetic scene with its ground truth",
+                       description=synth.DESCRIPTION)
+    synth.add_arguments(s)
+    s.set_defaults(run=run_synth)
     return p
 
 
 def main(argv=None):
     argv = sys.argv[1:] if argv is None else list(argv)
-    name = argv[0] if argv else ""
+    name = argv[0] if argv and not argv[0].startswith("-") else ""
     try:
-        args = _parser().parse_args(argv)
+        parser = _parser()
+        args = parser.parse_args(argv)
         if not getattr(args, "command", None):
-            _parser().print_help()
+            parser.print_help(sys.stderr)
             return 2
-        if args.command == "pull" and args.camera is None and (args.rf is None or args.rb is None):
-            raise UsageError("give --rf and --rb, or --camera")
-        if args.command == "pull" and args.camera is not None and (args.rf is not None or args.rb is not None):
-            raise UsageError("give either --rf/--rb or --camera, not both")
         return int(args.run(args) or 0)
+    except SystemExit as stop:  # --help, --version
+        return int(stop.code or 0)
     except (UsageError, ValueError, OSError) as e:
-        message = str(e).strip().splitlines()[0] if str(e).strip() else type(e).__name__
-        print(f"defocusmatte {name}: {message}".replace("  ", " "), file=sys.stderr)
+        message = " ".join(str(e).split()) or type(e).__name__
+        _print_error(f"defocusmatte{' ' + name if name else ''}: {message}")
         return 2
     except KeyboardInterrupt:
-        print("defocusmatte: interrupted", file=sys.stderr)
+        _print_error("defocusmatte: interrupted")
         return 130
 
 

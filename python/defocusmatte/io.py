@@ -5,21 +5,42 @@ float files linear; ``encoding="srgb"`` or ``"linear"`` overrides that.
 """
 from __future__ import annotations
 
+import os
+
 import numpy as np
 
 from . import _core
 
-__all__ = ["read_image", "write_image", "read_rgb", "read_grey"]
+__all__ = ["read_image", "write_image", "read_rgb", "read_grey", "linear_to_srgb", "write_trimap",
+           "opencv_path"]
 
 
 def read_image(path, *, encoding="auto"):
     """Reads `path` as float32 (H, W, C) linear values in [0, 1]."""
-    return _core.read_image(str(path), encoding)
+    return _core.read_image(os.fsencode(os.fspath(path)), encoding)
 
 
 def write_image(path, image, *, bits=16, encoding="auto"):
     """Writes float32 (H, W) or (H, W, C) linear values; atomic (temp + rename)."""
-    _core.write_image(str(path), np.ascontiguousarray(image, dtype=np.float32), int(bits), encoding)
+    _core.write_image(os.fsencode(os.fspath(path)), np.ascontiguousarray(image, dtype=np.float32), int(bits),
+                      encoding)
+
+
+def write_trimap(path, trimap):
+    """Writes a trimap (H, W) of 0 / 128 / 255 as an 8-bit grey PNG, values as given."""
+    _core.write_image(os.fsencode(os.fspath(path)), np.asarray(trimap, np.float32) / np.float32(255.0), 8,
+                      "linear")
+
+
+def opencv_path(path):
+    """`path` as OpenCV's video functions take it; ValueError for a name that
+    is not UTF-8 (OpenCV cannot open one)."""
+    text = os.fsdecode(os.fspath(path))
+    try:
+        text.encode("utf-8")
+    except UnicodeEncodeError:
+        raise ValueError(f"OpenCV cannot open a path that is not UTF-8: {text}") from None
+    return text
 
 
 def read_rgb(path, *, encoding="auto"):
@@ -36,6 +57,12 @@ def read_rgb(path, *, encoding="auto"):
 def read_grey(path, *, encoding="linear"):
     """Reads one channel (the first) as (H, W); for mattes and trimaps."""
     return np.ascontiguousarray(read_image(path, encoding=encoding)[..., 0])
+
+
+def linear_to_srgb(v):
+    """sRGB encoding on [0, 1] (values outside are clipped), as the writer applies it."""
+    v = np.clip(np.asarray(v, np.float32), 0.0, 1.0)
+    return np.where(v <= 0.0031308, v * 12.92, 1.055 * v ** (1 / 2.4) - 0.055).astype(np.float32)
 
 
 def _srgb_to_linear(v):

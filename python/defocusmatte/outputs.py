@@ -2,26 +2,25 @@
 
 alpha.png (16-bit grey), foreground.png and background.png (16-bit, straight,
 linear), trimap.png (8-bit 0/128/255), rgba.png (16-bit), preview.png (8-bit
-sRGB montage), report.json.  Everything is written into a temporary folder
-next to the destination and renamed into place, so a failure leaves nothing
-half-written.
+sRGB montage), report.json.  Everything is written into a staging folder
+next to the destination and moved into place whole, so a failure leaves nothing
+half-written, and nothing the tool did not write is ever removed
+(cpp/io/output_folder.h has the rules).
 """
 from __future__ import annotations
 
 import json
 import os
-import shutil
-import tempfile
 from pathlib import Path
 
-import cv2
 import numpy as np
 
-from . import io
+from . import _core, io
 from .io import _srgb_to_linear
 
 __all__ = ["write_matte_folder", "read_matte_folder", "composite_over", "preview_montage",
-           "checkerboard", "atomic_folder"]
+           "checkerboard", "atomic_folder", "check_output_folder", "check_output_file",
+           "open_folder_in_place", "MATTE_FILES"]
 
 
 def checkerboard(height, width, cell=16):
@@ -63,47 +62,72 @@ def preview_montage(pinhole, trimap, alpha, foreground):
     return np.concatenate(row, axis=1)
 
 
-class atomic_folder:
-    """Context manager: yields a temporary folder next to `dest`; on success
-    it replaces `dest`, on error it is removed and `dest` is untouched."""
+MATTE_FILES = ("alpha.png", "foreground.png", "background.png", "trimap.png", "rgba.png", "preview.png",
+               "report.json")
 
-    def __init__(self, dest):
+
+def _fs(path):
+    """A path as bytes for the core: any name the OS accepts (os.fsencode)."""
+    return os.fsencode(os.fspath(path))
+
+
+def check_output_folder(dest, *, kind="matte", owned=MATTE_FILES, inputs=(), overwrite=False, resume=False):
+    """'absent', 'empty' or 'previous' (a previous output of this tool that
+    `overwrite` or `resume` lets us replace); ValueError with a one-line reason
+    when `dest` may not receive the output: a file, a folder holding files the
+    tool did not write, the working folder, a folder holding one of `inputs`,
+    a missing or read-only parent.  Call it before the work (cpp/io/output_folder.h)."""
+    return _core.check_output_folder(_fs(dest), kind, list(owned), [_fs(p) for p in inputs if p is not None],
+                                     bool(overwrite), bool(resume))
+
+
+def check_output_file(dest, *, inputs=(), overwrite=False):
+    """ValueError unless a single-file output may be written at `dest` (an
+    existing file only with `overwrite`, never one of `inputs` or a folder)."""
+    _core.check_output_file(_fs(dest), [_fs(p) for p in inputs if p is not None], bool(overwrite))
+
+
+def open_folder_in_place(dest, *, kind, owned, inputs=(), resume=False):
+    """Create `dest` (or take an empty folder, or with `resume` a previous
+    output of the same kind) for files written one by one; its manifest is
+    written first.  Returns the absolute Path."""
+    path = _core.open_output_folder(_fs(dest), kind, list(owned), [_fs(p) for p in inputs if p is not None],
+                                    bool(resume))
+    return Path(os.fsdecode(path))
+
+
+class atomic_folder:
+    """Context manager: yields a staging folder beside `dest`; on success it
+    takes `dest`'s place whole, on error it is removed and `dest` is untouched.
+    `dest` is checked on entry (`check_output_folder`); a previous output of
+    this tool is replaced only with `overwrite`, anything else never."""
+
+    def __init__(self, dest, *, kind="matte", owned=MATTE_FILES, inputs=(), overwrite=False):
         self.dest = Path(dest)
+        self._args = (_fs(dest), kind, list(owned), [_fs(p) for p in inputs if p is not None], bool(overwrite))
 
     def __enter__(self):
-        parent = self.dest.resolve().parent
-        if not parent.is_dir():
-            raise ValueError(f"output folder's parent does not exist: {parent}")
-        if self.dest.exists() and not self.dest.is_dir():
-            raise ValueError(f"output path exists and is not a folder: {self.dest}")
-        self.tmp = Path(tempfile.mkdtemp(prefix=f".{self.dest.name}.tmp-", dir=parent))
-        return self.tmp
+        self._staged = _core.StagedOutputFolder(*self._args)
+        return Path(os.fsdecode(self._staged.path))
 
     def __exit__(self, kind, value, tb):
-        if kind is not None:
-            shutil.rmtree(self.tmp, ignore_errors=True)
-            return False
-        old = None
-        if self.dest.exists():
-            old = self.dest.with_name(f".{self.dest.name}.old-{os.getpid()}")
-            os.replace(self.dest, old)
-        os.replace(self.tmp, self.dest)
-        if old is not None:
-            shutil.rmtree(old, ignore_errors=True)
+        if kind is None:
+            self._staged.commit()
+        self._staged.discard()
         return False
 
 
-def write_matte_folder(dest, result, pinhole, *, extra_report=None):
+def write_matte_folder(dest, result, pinhole, *, extra_report=None, inputs=(), overwrite=False):
     """Write a PullResult (or anything with alpha/foreground/background/trimap
-    and report()) into `dest` atomically."""
+    and report()) into `dest` atomically (`atomic_folder`)."""
     report = result.report()
     if extra_report:
         report.update(extra_report)
-    with atomic_folder(dest) as tmp:
+    with atomic_folder(dest, inputs=inputs, overwrite=overwrite) as tmp:
         io.write_image(tmp / "alpha.png", result.alpha, bits=16)
         io.write_image(tmp / "foreground.png", result.foreground, bits=16)
         io.write_image(tmp / "background.png", result.background, bits=16)
-        cv2.imwrite(str(tmp / "trimap.png"), np.asarray(result.trimap, np.uint8))
+        io.write_trimap(tmp / "trimap.png", result.trimap)
         rgba = np.concatenate([result.foreground, result.alpha[..., None]], axis=2)
         io.write_image(tmp / "rgba.png", rgba, bits=16)
         io.write_image(tmp / "preview.png",

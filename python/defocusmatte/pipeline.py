@@ -17,7 +17,7 @@ from .model import camera_radii
 
 __all__ = ["PullOptions", "PullResult", "pull", "check_sensor_images", "radii_from_camera",
            "pinhole_background_radius", "real_camera_solve_options", "trimap_options_for", "check_radii",
-           "CAMERA_KEYS"]
+           "CAMERA_KEYS", "camera_values"]
 
 CAMERA_KEYS = ("focal_mm", "pixel_um", "fg_depth_m", "bg_depth_m", "lens_fnumber")
 
@@ -36,14 +36,50 @@ REAL_CAMERA_SOLVE = {"matting_laplacian": 0.1, "discrimination": 0.03, "paint_un
                      "backtracking_steps": 3, "bound_margin": 0.01}
 
 
+OPTIONAL_CAMERA_KEYS = ("pinhole_fnumber",)
+
+
+def camera_values(camera):
+    """The CAMERA.json numbers as floats (required keys, and the optional
+    ones present), or ValueError naming the key: missing, not a number (true
+    and "2" are not numbers), not finite, or not positive.  Unknown keys are
+    ignored (NOTES §4)."""
+    if not isinstance(camera, dict):
+        raise ValueError("camera must be a mapping with keys " + ", ".join(CAMERA_KEYS))
+    missing = [k for k in CAMERA_KEYS if k not in camera]
+    if missing:
+        raise ValueError("camera file is missing " + ", ".join(missing))
+    values = {}
+    for k in CAMERA_KEYS + tuple(k for k in OPTIONAL_CAMERA_KEYS if k in camera):
+        v = camera[k]
+        if isinstance(v, bool) or not isinstance(v, (int, float)):
+            raise ValueError(f"camera value {k} must be a number, got {json_repr(v)}")
+        if not np.isfinite(v) or v <= 0:
+            raise ValueError(f"camera value {k} must be a positive number, got {v!r}")
+        values[k] = float(v)
+    if values["bg_depth_m"] <= values["fg_depth_m"]:
+        raise ValueError(f"background depth ({values['bg_depth_m']} m) must be behind the "
+                         f"foreground ({values['fg_depth_m']} m)")
+    return values
+
+
+def json_repr(value):
+    """`value` as it reads in a JSON file (for messages)."""
+    import json
+    try:
+        return json.dumps(value)
+    except (TypeError, ValueError):
+        return repr(value)
+
+
 def pinhole_background_radius(camera):
     """Blur (px) of the background in the pinhole image of a real f/N lens
     focused on the foreground (Eq. 2 with the camera's pinhole_fnumber), or 0."""
     if not isinstance(camera, dict) or "pinhole_fnumber" not in camera:
         return 0.0
     from .model import psf_radius
-    r = psf_radius(float(camera["focal_mm"]), float(camera["pinhole_fnumber"]), float(camera["pixel_um"]),
-                   float(camera["fg_depth_m"]), float(camera["bg_depth_m"]))
+    c = camera_values(camera)
+    r = psf_radius(c["focal_mm"], c["pinhole_fnumber"], c["pixel_um"], c["fg_depth_m"], c["bg_depth_m"])
     return r if r >= 0.5 else 0.0
 
 
@@ -92,7 +128,7 @@ class PullResult:
         """A JSON-friendly report: radii, size, seconds per stage, the solve."""
         height, width = self.alpha.shape
         unknown = float(np.mean((self.trimap != 0) & (self.trimap != 255)))
-        return {"rf_px": self.rf, "rb_px": self.rb, "width": width, "height": height,
+        return {"rf_px": round(self.rf, 4), "rb_px": round(self.rb, 4), "width": width, "height": height,
                 "trimap": {"source": self.trimap_source, "unknown_share": unknown},
                 "seconds": self.seconds, "iterations": self.solve.iterations,
                 "cg_iterations": self.solve.cg_iterations, "termination": self.solve.termination,
@@ -131,21 +167,7 @@ def check_sensor_images(pinhole, foreground, background):
 
 def radii_from_camera(camera):
     """(r_F, r_B) from a CAMERA.json mapping; ValueError naming what is wrong."""
-    if not isinstance(camera, dict):
-        raise ValueError("camera must be a mapping with keys " + ", ".join(CAMERA_KEYS))
-    missing = [k for k in CAMERA_KEYS if k not in camera]
-    if missing:
-        raise ValueError("camera file is missing " + ", ".join(missing))
-    values = {}
-    for k in CAMERA_KEYS:
-        try:
-            values[k] = float(camera[k])
-        except (TypeError, ValueError):
-            raise ValueError(f"camera value {k} must be a number, got {camera[k]!r}") from None
-    if values["bg_depth_m"] <= values["fg_depth_m"]:
-        raise ValueError(f"background depth ({values['bg_depth_m']} m) must be behind the "
-                         f"foreground ({values['fg_depth_m']} m)")
-    return camera_radii(values)
+    return camera_radii(camera_values(camera))
 
 
 def check_radii(rf, rb, shape):
@@ -205,6 +227,11 @@ def pull(pinhole, foreground, background, *, rf=None, rb=None, camera=None, trim
     else:
         tri = trimap_module.trimap_from_defocus(*images, rf, rb, trimap_options)
         source = "defocus"
+        if not np.any((tri == 0) | (tri == 255)):
+            height, width = tri.shape
+            raise ValueError(f"the automatic trimap found no definite foreground or background in this "
+                             f"{width}x{height} frame (the background needs texture, and the frame must be "
+                             f"several blur radii wide); give a trimap (--trimap)")
     trimap_module.validate_trimap(tri, images[0].shape[:2])
     seconds["trimap"] = time.perf_counter() - t0
 

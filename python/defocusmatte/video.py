@@ -85,7 +85,7 @@ from pathlib import Path
 import cv2
 import numpy as np
 
-from . import io
+from . import _core, io
 from . import outputs as outputs_module
 from . import pipeline
 from . import post as post_module
@@ -127,6 +127,10 @@ PROPAGATE_MERGES = ("both", "paper")
 ENCODINGS = ("auto", "srgb", "linear")
 OUTPUT_KINDS = ("alpha", "foreground", "background", "rgba", "trimap")
 STAGING = ".staging"
+# What a video run may leave in its folder (the manifest of outputs.open_folder_in_place).
+VIDEO_FILES = tuple(f"{kind}/*" for kind in (*OUTPUT_KINDS, "frames")) + (
+    "report.json", ".report.json.tmp-*", "preview.mp4", "preview.avi", ".preview-*", f"{STAGING}/*",
+    f"{STAGING}/*/*")
 # What a video run changes from `pull`'s solver settings, for throughput:
 # looser stopping (alpha step and CG residual) and at most 20 CG iterations
 # per step.  Every third frame of the benchmark's 30-frame clip, 1 thread
@@ -194,7 +198,8 @@ class VideoOptions:
     scheduler: str | None = None  # "tcp://host:port": run the frames on this Dask cluster
     shared: bool | None = None  # cluster: workers read and write paths directly; None: test it, False: ship arrays
     connect_timeout: float = 30.0  # seconds to wait for the scheduler
-    resume: bool = False  # skip frames whose outputs all exist
+    resume: bool = False  # go on with a previous run at `out`: skip frames whose outputs all exist
+    overwrite: bool = False  # replace a previous run at `out` (staged beside it, swapped in at the end)
     quiet: bool = False  # no progress bar or messages
 
     def check(self) -> None:
@@ -215,6 +220,8 @@ class VideoOptions:
             raise ValueError(f"scheduler must be an address such as tcp://host:8786, got {self.scheduler!r}")
         if self.scheduler is not None and self.jobs != 1:
             raise ValueError("give jobs (local processes) or a scheduler (a Dask cluster), not both")
+        if self.resume and self.overwrite:
+            raise ValueError("give resume (go on with a previous run) or overwrite (replace it), not both")
         if not isinstance(self.pull, pipeline.PullOptions):
             raise ValueError("pull must be a PullOptions")
         if self.pull.solve is not None and not isinstance(self.pull.solve, dict):
@@ -397,7 +404,7 @@ class VideoFile:
     def _open(self):
         if self._cap is not None:
             self._cap.release()
-        self._cap = cv2.VideoCapture(self.file)
+        self._cap = cv2.VideoCapture(io.opencv_path(self.file))
         if not self._cap.isOpened():
             raise ValueError(f"{self.name} stream: cannot open video {self.file}")
         self._next = 0
@@ -926,8 +933,7 @@ def _write_frame(out, number, fmt, arrays, report):
         io.write_image(staged["background"], arrays["background"], bits=bits)
         io.write_image(staged["rgba"], np.concatenate([arrays["foreground"], alpha[..., None]], axis=2),
                        bits=bits)
-        if not cv2.imwrite(str(staged["trimap"]), np.asarray(arrays["trimap"], np.uint8)):
-            raise OSError(f"cannot write {staged['trimap']}")
+        io.write_trimap(staged["trimap"], arrays["trimap"])
         staged["report"].write_text(json.dumps(report, indent=2, default=_json_default) + "\n")
         for kind in (*OUTPUT_KINDS, "report"):
             os.replace(staged[kind], final[kind])
@@ -976,6 +982,7 @@ def _write_json_atomic(path, data):
     path = Path(path)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.tmp-", dir=path.parent)
     try:
+        os.fchmod(fd, _core.default_file_mode())  # mkstemp makes it 0600
         with os.fdopen(fd, "w") as f:
             f.write(json.dumps(data, indent=2, default=_json_default) + "\n")
         os.replace(tmp, path)
@@ -1027,11 +1034,20 @@ def _load(ref, encoding):
     return np.ascontiguousarray(ref, dtype=np.float32)
 
 
-def _init_worker(threads):
-    """Worker process set-up: Ctrl-C is the parent's business; bounded threads."""
+def _init_worker(threads, parent):
+    """Worker process set-up: Ctrl-C is the parent's business; bounded
+    threads; the worker ends itself when its parent `parent` (a pid) is gone."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     os.environ["OMP_NUM_THREADS"] = str(threads)
     cv2.setNumThreads(int(threads))
+    threading.Thread(target=_exit_with_parent, args=(parent,), daemon=True, name="parent-watch").start()
+
+
+def _exit_with_parent(parent, period=0.25):
+    """Ends this process as soon as `parent` is no longer its parent (killed)."""
+    while os.getppid() == parent:
+        time.sleep(period)
+    os._exit(3)
 
 
 def run_frame_task(task):
@@ -1098,7 +1114,7 @@ class _ProcessExecutor:
     def __init__(self, jobs, threads):
         self.slots = jobs
         self.pool = cf.ProcessPoolExecutor(max_workers=jobs, mp_context=multiprocessing.get_context("spawn"),
-                                           initializer=_init_worker, initargs=(threads,))
+                                           initializer=_init_worker, initargs=(threads, os.getpid()))
 
     def submit(self, fn, *args):
         return self.pool.submit(fn, *args)
@@ -1267,13 +1283,25 @@ def pull_video(pinhole, foreground, background, out, *, rf=None, rb=None, camera
     # throughput: VIDEO_SOLVE beneath the user's own solver options
     opts.pull = dataclasses.replace(opts.pull, solve={**VIDEO_SOLVE, **(opts.pull.solve or {})})
     rf, rb, camera = _radii(rf, rb, camera)
+    sources = (pinhole, foreground, background)
+    inputs = [str(p) for p in sources if isinstance(p, (str, os.PathLike))]
+    state = outputs_module.check_output_folder(out, kind="video", owned=VIDEO_FILES, inputs=inputs,
+                                               overwrite=opts.overwrite, resume=opts.resume)
     clip = open_streams(pinhole, foreground, background, frames=frames, encoding=opts.encoding)
     try:
         width, height = clip.size
         if min(width, height) < 8:
             raise ValueError(f"the frames are too small ({width}x{height})")
         pipeline.check_radii(rf, rb, (height, width))  # the same limits as a single pull
-        return _run(clip, rf, rb, camera, Path(out), opts, on_frame, (pinhole, foreground, background))
+        if state == "previous" and not opts.resume:  # replace a previous run whole, at the end
+            with outputs_module.atomic_folder(out, kind="video", owned=VIDEO_FILES, inputs=inputs,
+                                              overwrite=True) as staging:
+                result = _run(clip, rf, rb, camera, staging, opts, on_frame, sources)
+            result.out = Path(out)
+            return result
+        folder = outputs_module.open_folder_in_place(out, kind="video", owned=VIDEO_FILES, inputs=inputs,
+                                                     resume=opts.resume)
+        return _run(clip, rf, rb, camera, folder, opts, on_frame, sources)
     finally:
         clip.close()
 
@@ -1295,7 +1323,6 @@ def _run(clip, rf, rb, camera, out, opts, on_frame, sources):
     fmt = opts.format
     temporal = opts.temporal
     sequential = temporal.sequential
-    out.mkdir(parents=True, exist_ok=True)
     shutil.rmtree(out / STAGING, ignore_errors=True)  # left by a killed run
     reports = {}
     skipped = []
@@ -1473,7 +1500,7 @@ def _write_preview(out, clip, fmt, opts):
     background = outputs_module.new_background(height, width)
     for fourcc, name in (("mp4v", "preview.mp4"), ("MJPG", "preview.avi")):
         tmp = out / f".{Path(name).stem}-{os.getpid()}.tmp{Path(name).suffix}"
-        writer = cv2.VideoWriter(str(tmp), cv2.VideoWriter_fourcc(*fourcc), float(fps), (frame_width, height))
+        writer = cv2.VideoWriter(io.opencv_path(tmp), cv2.VideoWriter_fourcc(*fourcc), float(fps), (frame_width, height))
         if writer.isOpened():
             break
         writer.release()

@@ -42,7 +42,7 @@ from .thinlens import (
     samples_for_radius,
 )
 from .video import Frame, render_clip
-from .writer import SceneRecord, read_scene, write_scene
+from .writer import SCENE_FILES, SceneRecord, read_scene, write_scene
 
 __all__ = [
     "BACKGROUND_KINDS",
@@ -73,6 +73,9 @@ __all__ = [
     "sensor_transforms",
     "square_scene",
     "synth_main",
+    "add_arguments",
+    "run",
+    "SynthUsageError",
     "write_scene",
 ]
 
@@ -81,8 +84,12 @@ _MAX_SIDE = 8192
 _DEFAULT_RF = 6.7  # the paper's worked example: foreground 2 m, background 3 m
 
 
-class _UsageError(Exception):
+class SynthUsageError(ValueError):
     """A mistake in the command line; reported in one line, exit code 2."""
+
+
+_UsageError = SynthUsageError
+DESCRIPTION = "Render a synthetic three-sensor scene with its ground truth."
 
 
 class _Parser(argparse.ArgumentParser):
@@ -139,7 +146,13 @@ def _seed(text):
 
 def build_parser():
     """The ``defocusmatte synth`` argument parser (errors raise instead of exiting)."""
-    parser = _Parser(prog=_PROG, description="Render a synthetic three-sensor scene with its ground truth.")
+    parser = _Parser(prog=_PROG, description=DESCRIPTION)
+    add_arguments(parser)
+    return parser
+
+
+def add_arguments(parser):
+    """Adds the ``synth`` options to `parser` (also the ``defocusmatte synth`` sub-parser)."""
     parser.add_argument("--scene", required=True, choices=SCENE_NAMES, help="which procedural scene")
     parser.add_argument("--size", type=_size, default=(320, 240), metavar="WxH",
                         help="image size, width x height (default 320x240)")
@@ -162,9 +175,18 @@ def build_parser():
     parser.add_argument("--supersample", type=_positive_int, default=2, metavar="S",
                         help="thin-lens sub-pixel positions per axis (default 2)")
     parser.add_argument("--seed", type=_seed, default=0, metavar="N", help="random seed (default 0)")
-    parser.add_argument("--overwrite", action="store_true", help="replace --out even if it holds other files")
+    parser.add_argument("--overwrite", action="store_true",
+                        help="replace a previous output of defocusmatte at --out (files it did not write "
+                             "are never removed)")
     parser.add_argument("--out", required=True, metavar="DIR", help="output folder (written atomically)")
-    return parser
+    parser.add_argument("--quiet", action="store_true", help="no summary line")
+
+
+def run(args):
+    """Render and write the scene `args` (parsed by `add_arguments`) describes."""
+    from ..outputs import check_output_folder
+    check_output_folder(args.out, kind="scene", owned=SCENE_FILES, overwrite=args.overwrite)  # before the work
+    _run(args)
 
 
 def _run(args):
@@ -197,8 +219,9 @@ def _run(args):
         metadata["background"] = "flat"
     out = write_scene(args.out, sensors, scene, camera, radii=radii, metadata=metadata,
                       overwrite=args.overwrite)
-    print(f"{_PROG}: wrote {out} ({args.scene}, {width}x{height}, {args.renderer}, "
-          f"rf={radii[0]:.2f} px, rb={radii[1]:.2f} px)")
+    if not args.quiet:
+        print(f"{_PROG}: wrote {out} ({args.scene}, {width}x{height}, {args.renderer}, "
+              f"rf={radii[0]:.2f} px, rb={radii[1]:.2f} px)")
 
 
 def synth_main(argv: Optional[List[str]] = None) -> int:
@@ -223,7 +246,7 @@ def synth_main(argv: Optional[List[str]] = None) -> int:
     except SystemExit as stop:  # --help
         return int(stop.code or 0)
     try:
-        _run(args)
+        run(args)
     except (_UsageError, ValueError, FileExistsError) as error:
         print(f"{_PROG}: error: {_one_line(error)}", file=sys.stderr)
         return 2

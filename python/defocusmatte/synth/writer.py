@@ -15,9 +15,6 @@ from __future__ import annotations
 
 import json
 import math
-import os
-import shutil
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Tuple
@@ -33,7 +30,7 @@ __all__ = ["SENSOR_FILES", "GROUND_TRUTH_FILES", "CAMERA_FILE", "SceneRecord", "
 SENSOR_FILES = ("pinhole.png", "foreground.png", "background.png")
 GROUND_TRUTH_FILES = ("alpha_gt.png", "foreground_gt.png", "background_gt.png")
 CAMERA_FILE = "camera.json"
-_WRITTEN_FILES = frozenset(SENSOR_FILES + GROUND_TRUTH_FILES + (CAMERA_FILE,))
+SCENE_FILES = SENSOR_FILES + GROUND_TRUTH_FILES + (CAMERA_FILE,)
 _PNG16_MAX = 65535
 
 
@@ -47,13 +44,15 @@ def _write_png16(path, array):
     quantised = np.round(np.clip(array, 0.0, 1.0) * _PNG16_MAX).astype(np.uint16)
     if quantised.ndim == 3:
         quantised = np.ascontiguousarray(quantised[..., ::-1])  # OpenCV stores BGR
-    if not cv2.imwrite(str(path), quantised):
+    ok, encoded = cv2.imencode(".png", quantised)  # bytes through Python: any file name works
+    if not ok:
         raise OSError(f"could not write {path}")
+    Path(path).write_bytes(encoded.tobytes())
 
 
 def _read_png16(path):
     """Read a 16-bit PNG as float32 in [0, 1]: H×W for grey, H×W×3 (RGB) for colour."""
-    data = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
+    data = cv2.imdecode(np.fromfile(path, np.uint8), cv2.IMREAD_UNCHANGED) if Path(path).is_file() else None
     if data is None:
         raise OSError(f"could not read {path}")
     if data.dtype != np.uint16:
@@ -82,22 +81,16 @@ def _json_number(value, what):
     return value
 
 
-def _replaceable(directory, overwrite):
-    """Whether an existing output directory may be replaced."""
-    if not directory.is_dir():
-        raise FileExistsError(f"{directory} exists and is not a directory")
-    entries = set(os.listdir(directory))
-    return overwrite or entries <= _WRITTEN_FILES
-
-
 def write_scene(out_dir, sensors, scene, camera, *, radii=None, metadata=None, overwrite=False):
     """Write a scene folder atomically.
 
     Parameters
     ----------
     out_dir : str or Path
-        Folder to create.  An existing folder is replaced only if it is empty,
-        holds nothing but the files this function writes, or ``overwrite`` is true.
+        Folder to create.  An existing folder is taken only if it is empty,
+        or, with ``overwrite``, if it is a previous output of this tool
+        (`defocusmatte.outputs.atomic_folder`); files the tool did not write
+        are never removed.
     sensors : sequence of three ndarray, H×W×3
         ``(pinhole, foreground_focused, background_focused)``, linear [0, 1].
     scene : Scene
@@ -110,7 +103,7 @@ def write_scene(out_dir, sensors, scene, camera, *, radii=None, metadata=None, o
     metadata : dict, optional
         Extra JSON-serialisable keys for camera.json (may not replace the camera's keys).
     overwrite : bool
-        Replace an existing folder whatever it holds.
+        Replace a previous output of this tool.
 
     Returns
     -------
@@ -119,10 +112,8 @@ def write_scene(out_dir, sensors, scene, camera, *, radii=None, metadata=None, o
 
     Raises
     ------
-    FileExistsError
-        If ``out_dir`` exists and may not be replaced.
     ValueError
-        If the images do not fit the scene.
+        If ``out_dir`` may not receive the scene, or the images do not fit it.
     """
     out_dir = Path(out_dir).absolute()
     images = [np.asarray(image) for image in sensors]
@@ -138,39 +129,15 @@ def write_scene(out_dir, sensors, scene, camera, *, radii=None, metadata=None, o
             raise ValueError(f"metadata may not replace camera.json key {key!r}")
         info[key] = value
     text = json.dumps(info, indent=2, sort_keys=False) + "\n"
-    if out_dir.exists() and not _replaceable(out_dir, overwrite):
-        raise FileExistsError(f"{out_dir} exists and holds other files; choose another folder")
-    out_dir.parent.mkdir(parents=True, exist_ok=True)
-    staging = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.tmp-", dir=out_dir.parent))
-    try:
+    from ..outputs import atomic_folder  # the one output-folder rule (cpp/io/output_folder.h)
+    with atomic_folder(out_dir, kind="scene", owned=SCENE_FILES, overwrite=overwrite) as staging:
         for name, image in zip(SENSOR_FILES, images):
             _write_png16(staging / name, image)
         _write_png16(staging / "alpha_gt.png", scene.alpha)
         _write_png16(staging / "foreground_gt.png", scene.foreground)
         _write_png16(staging / "background_gt.png", scene.background)
         (staging / CAMERA_FILE).write_text(text, encoding="utf-8")
-        _move_into_place(staging, out_dir, overwrite)
-    except BaseException:
-        shutil.rmtree(staging, ignore_errors=True)
-        raise
     return out_dir
-
-
-def _move_into_place(staging, out_dir, overwrite):
-    if not out_dir.exists():
-        os.rename(staging, out_dir)
-        return
-    if not _replaceable(out_dir, overwrite):
-        raise FileExistsError(f"{out_dir} exists and holds other files; choose another folder")
-    retired = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.old-", dir=out_dir.parent))
-    os.rmdir(retired)
-    os.rename(out_dir, retired)
-    try:
-        os.rename(staging, out_dir)
-    except BaseException:
-        os.rename(retired, out_dir)
-        raise
-    shutil.rmtree(retired, ignore_errors=True)
 
 
 def read_scene(directory):
