@@ -355,7 +355,7 @@ def test_a_path_that_is_not_utf8_gives_one_line(tmp_path):
     assert (out / "alpha.png").is_file()
 
 
-COMMANDS = ("pull", "composite", "demo", "video", "synth")
+COMMANDS = ("pull", "composite", "refocus", "demo", "video", "synth")
 
 
 @pytest.mark.parametrize("command", COMMANDS)
@@ -386,6 +386,8 @@ def test_pull_and_video_through_the_entry_point(scene, tmp_path):
     result = cli(*pull_args(scene, out))
     assert result.returncode == 0, result.stderr
     assert (out / "alpha.png").is_file()
+    result = cli("composite", "--matte", out, "--out", tmp_path / "c.jpg", "--quiet")
+    assert result.returncode == 0 and (tmp_path / "c.jpg").stat().st_size > 0, result.stderr
     seq = tmp_path / "seq"
     seq.mkdir()
     for n in ("pinhole", "foreground", "background"):

@@ -261,7 +261,7 @@ void StagedOutputFolder::Commit() {
   if (state != OutputState::kPrevious) {
     DM_CHECK(std::rename(staging_.c_str(), dest_.c_str()) == 0,
              "cannot move the output into '" << dest_ << "': " << std::strerror(errno)
-                 << " (it changed during the run; the new output is in '" << staging_ << "')");
+                 << " (it changed during the run)");
     done_ = true;
     return;
   }

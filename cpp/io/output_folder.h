@@ -65,7 +65,7 @@ class StagedOutputFolder {
   const std::string& dest() const { return dest_; }
   // Writes the manifest, checks `dest` again and moves the staged folder into
   // place.  Throws std::invalid_argument if `dest` may no longer be replaced
-  // (the staged folder then stays until destruction).
+  // (it changed during the run); `dest` is then untouched.
   void Commit();
   // Removes the staging folder now (also done by the destructor).
   void Discard();

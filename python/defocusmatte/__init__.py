@@ -32,6 +32,8 @@ _LAZY = {
     "solve": "defocusmatte.solver",
     "SolveOptions": "defocusmatte.solver",
     "pull": "defocusmatte.pipeline",
+    "refocus": "defocusmatte.layers",
+    "filtered_composite": "defocusmatte.layers",
     "PullOptions": "defocusmatte.pipeline",
 }
 

@@ -1,4 +1,4 @@
-"""The ``defocusmatte`` command: pull, composite, synth, demo and video.
+"""The ``defocusmatte`` command: pull, composite, refocus, synth, demo and video.
 
 Every sub-command only parses its arguments and calls the library.  Bad input
 gives one line on stderr and exit code 2; Ctrl-C exits 130.  An output is
@@ -168,8 +168,9 @@ def run_pull(args):
 
 
 def run_composite(args):
-    """The matte over a new background (or its own pulled one); sRGB unless --linear."""
-    from . import io, outputs
+    """The matte over a new background (or its own pulled one), each layer
+    through its filters; sRGB unless --linear."""
+    from . import io, layers, outputs
     matte = Path(args.matte)
     over = _input_file(args.over, "background image") if args.over else None
     out = Path(args.out)
@@ -178,21 +179,66 @@ def run_composite(args):
         raise UsageError("--linear needs a 16-bit or float file (.png, .tif, .exr), not JPEG")
     outputs.check_output_file(out, inputs=[matte / n for n in outputs.MATTE_FILES] + [over],
                               overwrite=args.overwrite)
-    alpha, foreground = outputs.read_matte_folder(matte)
-    if over is None:
-        if not (matte / "background.png").is_file():
-            raise UsageError(f"{matte} has no background.png; give --over")
-        background = io.read_rgb(matte / "background.png", encoding="linear")
-    else:
+    alpha, foreground, background = _matte_layers(matte, need_background=over is None)
+    if over is not None:
         background = io.read_rgb(over)
     if background.shape[:2] != alpha.shape:
         raise UsageError(f"the background is {background.shape[1]}x{background.shape[0]} but the matte is "
                          f"{alpha.shape[1]}x{alpha.shape[0]}; resize it first")
+    image = layers.filtered_composite(alpha, foreground, background, args.fg_filter, args.bg_filter)
+    _write_picture(out, image, args)
+    return 0
+
+
+def _write_picture(out, image, args):
+    """An image for people to look at: sRGB unless --linear (EXR: always linear floats)."""
+    from . import io
+    suffix = Path(out).suffix.lower()
     bits = 8 if suffix in (".jpg", ".jpeg") else 32 if suffix == ".exr" else 16
     encoding = "linear" if args.linear or bits == 32 else "srgb"
-    io.write_image(out, outputs.composite_over(alpha, foreground, background), bits=bits, encoding=encoding)
+    io.write_image(out, image, bits=bits, encoding=encoding)
     if not args.quiet:
-        print(f"composite written to {out} ({'linear' if encoding == 'linear' else 'sRGB'}, {bits}-bit)")
+        print(f"{args.command} written to {out} ({'linear' if encoding == 'linear' else 'sRGB'}, {bits}-bit)")
+
+
+def _matte_layers(matte, need_background=True):
+    """(alpha, foreground, background or None) of a matte folder written by pull."""
+    from . import io, outputs
+    alpha, foreground = outputs.read_matte_folder(matte)
+    if not (Path(matte) / "background.png").is_file():
+        if need_background:
+            raise UsageError(f"{matte} has no background.png")
+        return alpha, foreground, None
+    return alpha, foreground, io.read_rgb(Path(matte) / "background.png", encoding="linear")
+
+
+def _pair(text):
+    try:
+        dx, dy = (float(v) for v in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected DX,DY (two numbers), got {text!r}") from None
+    if not all(np.isfinite([dx, dy])):
+        raise argparse.ArgumentTypeError(f"expected finite numbers, got {text!r}")
+    return dx, dy
+
+
+def _filter(text):
+    from . import layers
+    try:
+        return layers.parse_filter(text)
+    except ValueError as e:
+        raise argparse.ArgumentTypeError(str(e)) from None
+
+
+def run_refocus(args):
+    """The pulled layers re-rendered with new blurs (synthetic depth of field)."""
+    from . import layers, outputs
+    matte = Path(args.matte)
+    outputs.check_output_file(args.out, inputs=[matte / n for n in outputs.MATTE_FILES], overwrite=args.overwrite)
+    if args.linear and Path(args.out).suffix.lower() in (".jpg", ".jpeg"):
+        raise UsageError("--linear needs a 16-bit or float file (.png, .tif, .exr), not JPEG")
+    image = layers.refocus(_matte_layers(matte), args.rf, args.rb, shift=args.shift, zoom=args.zoom)
+    _write_picture(args.out, image, args)
     return 0
 
 
@@ -348,10 +394,32 @@ def _parser():
     c.add_argument("--over", metavar="IMAGE", help="the new background (default: the pulled background)")
     c.add_argument("--out", required=True, metavar="FILE",
                    help="image to write (.png 16-bit, .jpg 8-bit, .exr float)")
+    c.add_argument("--fg-filter", type=_filter, action="append", default=[], metavar="F",
+                   help="filter the foreground layer: desaturate, blur:R, hue:DEG, gain:X (repeat for more)")
+    c.add_argument("--bg-filter", type=_filter, action="append", default=[], metavar="F",
+                   help="filter the background layer: desaturate, blur:R, hue:DEG, gain:X (repeat for more)")
     c.add_argument("--overwrite", action="store_true", help="replace an existing file at --out")
     _add_encoding(c, "write linear 16-bit values", "write sRGB-encoded values (the default)")
     c.add_argument("--quiet", action="store_true", help="no summary line")
     c.set_defaults(run=run_composite)
+
+    r = sub.add_parser("refocus", help="re-render a pulled matte with new blurs (synthetic depth of field)",
+                       description="Re-render the pulled layers by the filter model: the foreground blurred "
+                                   "by --rf, the background by --rb (0 0 gives the pinhole image back), the "
+                                   "foreground optionally shifted and zoomed against the background.")
+    r.add_argument("--matte", required=True, metavar="DIR", help="a folder written by pull")
+    r.add_argument("--rf", required=True, type=_number(0), metavar="PX", help="blur of the foreground plane, px")
+    r.add_argument("--rb", required=True, type=_number(0), metavar="PX", help="blur of the background plane, px")
+    r.add_argument("--shift", type=_pair, default=(0.0, 0.0), metavar="DX,DY",
+                   help="move the foreground by DX,DY px against the background")
+    r.add_argument("--zoom", type=_number(0, above=True), default=1.0, metavar="Z",
+                   help="scale the foreground about the frame centre")
+    r.add_argument("--out", required=True, metavar="FILE",
+                   help="image to write (.png 16-bit, .jpg 8-bit, .exr float)")
+    r.add_argument("--overwrite", action="store_true", help="replace an existing file at --out")
+    _add_encoding(r, "write linear 16-bit values", "write sRGB-encoded values (the default)")
+    r.add_argument("--quiet", action="store_true", help="no summary line")
+    r.set_defaults(run=run_refocus)
 
     d = sub.add_parser("demo", help="render a built-in scene and pull its matte",
                        description="Render a built-in thin-lens hair scene, pull its matte unassisted and "
