@@ -116,3 +116,34 @@ def test_refocus_and_filtered_composite_through_the_cli(truth, tmp_path, capsys)
 def test_refocus_answers_help_through_the_entry_point():
     result = subprocess.run([sys.executable, "-m", "defocusmatte.cli", "refocus", "--help"], capture_output=True)
     assert result.returncode == 0 and b"--shift" in result.stdout
+
+
+def test_keyframes_interpolate_and_hold():
+    k = layers.parse_keyframes("0:2,30:12")
+    assert (k(-5), k(0), k(15), k(30), k(99)) == (2.0, 2.0, 7.0, 12.0, 12.0)
+    assert layers.parse_keyframes("6.5") == 6.5
+    for bad in ("30:1,0:2", "0:x", "-1", "0:-2", "a"):
+        with pytest.raises(ValueError):
+            layers.parse_keyframes(bad)
+
+
+def test_refocus_a_video_folder_with_a_focus_pull(truth, tmp_path):
+    alpha, fg, bg = truth
+    video_out = tmp_path / "video"
+    for kind, data in (("alpha", alpha), ("foreground", fg), ("background", bg)):
+        (video_out / kind).mkdir(parents=True)
+        for n in (0, 1, 2):
+            io.write_image(video_out / kind / f"{kind}_{n:04d}.png", data)
+    out = tmp_path / "focus_pull"
+    assert main(["refocus", "--matte", str(video_out), "--rf", "0", "--rb", "0:0,2:4", "--linear", "--quiet",
+                 "--out", str(out)]) == 0
+    read = (io.read_grey(video_out / "alpha" / "alpha_0000.png"),
+            io.read_rgb(video_out / "foreground" / "foreground_0000.png", encoding="linear"),
+            io.read_rgb(video_out / "background" / "background_0000.png", encoding="linear"))
+    for n, rb in ((0, 0.0), (1, 2.0), (2, 4.0)):
+        np.testing.assert_allclose(io.read_image(out / f"refocus_{n:04d}.png"), layers.refocus(read, 0, rb),
+                                   atol=2e-4)
+    single = tmp_path / "single"
+    write_matte(single, *truth)
+    assert main(["refocus", "--matte", str(single), "--rf", "0", "--rb", "0:0,2:4", "--out",
+                 str(tmp_path / "x.png")]) == 2

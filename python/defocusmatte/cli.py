@@ -231,15 +231,59 @@ def _filter(text):
 
 
 def run_refocus(args):
-    """The pulled layers re-rendered with new blurs (synthetic depth of field)."""
+    """The pulled layers re-rendered with new blurs (synthetic depth of field):
+    one image from a pull folder, or a sequence from a video folder (radii
+    per frame as keyframes)."""
     from . import layers, outputs
     matte = Path(args.matte)
+    if (matte / "alpha").is_dir():
+        return _refocus_video(args, matte)
+    if not all(isinstance(r, float) for r in (args.rf, args.rb)):
+        raise UsageError("radii per frame (FRAME:VALUE,...) need a video output folder as --matte")
     outputs.check_output_file(args.out, inputs=[matte / n for n in outputs.MATTE_FILES], overwrite=args.overwrite)
     if args.linear and Path(args.out).suffix.lower() in (".jpg", ".jpeg"):
         raise UsageError("--linear needs a 16-bit or float file (.png, .tif, .exr), not JPEG")
     image = layers.refocus(_matte_layers(matte), args.rf, args.rb, shift=args.shift, zoom=args.zoom)
     _write_picture(args.out, image, args)
     return 0
+
+
+def _refocus_video(args, matte):
+    """refocus_NNNN.png for every frame of a video output folder, into the folder --out."""
+    import re
+
+    from . import io, layers, outputs, video
+    numbers = sorted(int(m.group(1)) for p in (matte / "alpha").iterdir()
+                     if (m := re.fullmatch(r"alpha_(\d+)\.(png|exr)", p.name)))
+    if not numbers:
+        raise UsageError(f"{matte} holds no video frames (alpha/alpha_NNNN.png)")
+    fmt = "exr" if (matte / "alpha" / f"alpha_{numbers[0]:04d}.exr").is_file() else "png"
+    owned = ("refocus_*.png",)
+    outputs.check_output_folder(args.out, kind="refocus", owned=owned, inputs=[matte / "alpha"],
+                                overwrite=args.overwrite)
+    radius = lambda spec, n: spec(n) if callable(spec) else spec  # noqa: E731
+    with outputs.atomic_folder(args.out, kind="refocus", owned=owned, inputs=[matte / "alpha"],
+                               overwrite=args.overwrite) as staging:
+        for n in numbers:
+            paths = video.frame_paths(matte, n, fmt)
+            frame = (io.read_grey(paths["alpha"], encoding="linear"),
+                     io.read_rgb(paths["foreground"], encoding="linear"),
+                     io.read_rgb(paths["background"], encoding="linear"))
+            image = layers.refocus(frame, radius(args.rf, n), radius(args.rb, n), shift=args.shift,
+                                   zoom=args.zoom)
+            io.write_image(staging / f"refocus_{n:04d}.png", image, bits=16,
+                           encoding="linear" if args.linear else "srgb")
+    if not args.quiet:
+        print(f"refocus: {len(numbers)} frames written to {args.out}")
+    return 0
+
+
+def _radius_or_keyframes(text):
+    from . import layers
+    try:
+        return layers.parse_keyframes(text)
+    except ValueError as e:
+        raise argparse.ArgumentTypeError(str(e)) from None
 
 
 def run_demo(args):
@@ -408,14 +452,17 @@ def _parser():
                                    "by --rf, the background by --rb (0 0 gives the pinhole image back), the "
                                    "foreground optionally shifted and zoomed against the background.")
     r.add_argument("--matte", required=True, metavar="DIR", help="a folder written by pull")
-    r.add_argument("--rf", required=True, type=_number(0), metavar="PX", help="blur of the foreground plane, px")
-    r.add_argument("--rb", required=True, type=_number(0), metavar="PX", help="blur of the background plane, px")
+    r.add_argument("--rf", required=True, type=_radius_or_keyframes, metavar="PX",
+                   help="blur of the foreground plane, px; for a video folder also per frame: 0:2,30:12")
+    r.add_argument("--rb", required=True, type=_radius_or_keyframes, metavar="PX",
+                   help="blur of the background plane, px; for a video folder also per frame: 0:2,30:12")
     r.add_argument("--shift", type=_pair, default=(0.0, 0.0), metavar="DX,DY",
                    help="move the foreground by DX,DY px against the background")
     r.add_argument("--zoom", type=_number(0, above=True), default=1.0, metavar="Z",
                    help="scale the foreground about the frame centre")
     r.add_argument("--out", required=True, metavar="FILE",
-                   help="image to write (.png 16-bit, .jpg 8-bit, .exr float)")
+                   help="image to write (.png 16-bit, .jpg 8-bit, .exr float); for a video folder, a folder "
+                        "of refocus_NNNN.png")
     r.add_argument("--overwrite", action="store_true", help="replace an existing file at --out")
     _add_encoding(r, "write linear 16-bit values", "write sRGB-encoded values (the default)")
     r.add_argument("--quiet", action="store_true", help="no summary line")

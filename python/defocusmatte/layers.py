@@ -17,7 +17,8 @@ import numpy as np
 
 from .model import Model, Rig, disk_filter
 
-__all__ = ["refocus", "LayerFilter", "parse_filter", "apply_filters", "filtered_composite", "FILTER_NAMES"]
+__all__ = ["refocus", "LayerFilter", "parse_filter", "apply_filters", "filtered_composite", "FILTER_NAMES",
+           "Keyframes", "parse_keyframes"]
 
 _LUMA = np.array([0.2126, 0.7152, 0.0722], np.float32)  # Rec. 709 weights on linear RGB
 FILTER_NAMES = ("desaturate", "blur", "hue", "gain")
@@ -92,6 +93,42 @@ def refocus(result, rf, rb, shift=(0.0, 0.0), zoom=1.0, *, num_threads=0):
     model = Model(Rig([(float(rf), float(rb), 1.0)]), *alpha.shape, 3, num_threads)
     model.set_scene(alpha, fg, bg)
     return np.asarray(model.composites()[0], np.float32)
+
+
+@dataclass(frozen=True)
+class Keyframes:
+    """A value per video frame, linearly interpolated between keyframes
+    ``(frame, value)`` and held beyond the first and last (a focus pull)."""
+
+    frames: tuple
+    values: tuple
+
+    def __call__(self, frame):
+        return float(np.interp(frame, self.frames, self.values))
+
+
+def parse_keyframes(text):
+    """A float from ``"6.5"``, or Keyframes from ``"0:2,30:12"`` (frame:value
+    pairs, frames ascending); ValueError otherwise.  Values must be >= 0."""
+    text = str(text).strip()
+    if ":" not in text:
+        value = float(text)
+        if not math.isfinite(value) or value < 0:
+            raise ValueError(f"expected a number >= 0, got {text!r}")
+        return value
+    frames, values = [], []
+    for part in text.split(","):
+        frame, _, value = part.partition(":")
+        try:
+            frames.append(int(frame))
+            values.append(float(value))
+        except ValueError:
+            raise ValueError(f"expected FRAME:VALUE pairs such as 0:2,30:12, got {text!r}") from None
+    if any(b <= a for a, b in zip(frames, frames[1:])):
+        raise ValueError(f"keyframes must ascend, got {text!r}")
+    if not all(math.isfinite(v) and v >= 0 for v in values):
+        raise ValueError(f"keyframe values must be numbers >= 0, got {text!r}")
+    return Keyframes(tuple(frames), tuple(values))
 
 
 @dataclass(frozen=True)
