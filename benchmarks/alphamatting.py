@@ -1,8 +1,9 @@
-"""The six real scenes of the alpha matting benchmark, ready for defocus renders.
+"""The real scenes of the alpha matting benchmark, ready for defocus renders.
 
 Benchmark-only (needs pymatting and scikit-image).  The data -- the low
 resolution training set of Rhemann et al., CVPR 2009: GT01, GT03, GT05, GT10,
-GT14, GT16 -- is research data and not part of the repository; it is read
+GT14, GT16 (:data:`SCENES`, the "quality" section's) and eleven more
+(:data:`ALL_SCENES`) -- is research data and not part of the repository; it is read
 from ``<repo>/../shared/data/alphamatting`` (:data:`DATA_DIR`) with
 
 * ``GroundTruth/GTnn.png``: the ground-truth alpha (8-bit, channels equal),
@@ -39,6 +40,7 @@ __all__ = [
     "DataUnavailable",
     "Scene",
     "SCENES",
+    "ALL_SCENES",
     "BACKGROUNDS",
     "DEFAULT_SIZE",
     "DATA_DIR",
@@ -46,6 +48,7 @@ __all__ = [
     "load_scene",
     "load_scenes",
     "background",
+    "photo_background",
     "srgb_to_linear",
 ]
 
@@ -53,6 +56,12 @@ REPO_ROOT = Path(__file__).resolve().parents[1]
 #: Where the data is looked for; tests may point it elsewhere.
 DATA_DIR = REPO_ROOT.parent / "shared" / "data" / "alphamatting"
 SCENES = ("GT01", "GT03", "GT05", "GT10", "GT14", "GT16")
+#: All seventeen mattes of ``../shared/data/alphamatting``: the six above (the
+#: benchmark's and tuning's from the start) and eleven added later (see
+#: ``validation_split.py`` for which split each belongs to).  :func:`load_scene`
+#: reads any of them; the "quality" section keeps to :data:`SCENES`.
+ALL_SCENES = ("GT01", "GT03", "GT05", "GT06", "GT07", "GT09", "GT10", "GT12", "GT14", "GT15",
+              "GT16", "GT17", "GT18", "GT19", "GT20", "GT22", "GT23")
 #: Target size as (width, height).
 DEFAULT_SIZE = (320, 240)
 #: Textured colour photographs bundled with scikit-image (no download), none
@@ -125,20 +134,22 @@ def _scene_paths(name, data_dir):
     return {folder: data_dir / folder / f"{name}.png" for folder in _SUBFOLDERS}
 
 
-def available(data_dir=None):
-    """Whether all six scenes can be read.
+def available(data_dir=None, names=SCENES):
+    """Whether all the named scenes (default: the six of :data:`SCENES`) can be read.
 
     Parameters
     ----------
     data_dir : path-like, optional
         Defaults to :data:`DATA_DIR`.
+    names : sequence of str, default SCENES
+        Which scenes to look for (e.g. :data:`ALL_SCENES`).
 
     Returns
     -------
     bool
     """
     root = _data_dir(data_dir)
-    return all(path.is_file() for name in SCENES for path in _scene_paths(name, root).values())
+    return all(path.is_file() for name in names for path in _scene_paths(name, root).values())
 
 
 def _read_png(path, flags):
@@ -203,7 +214,7 @@ def load_scene(name, size=DEFAULT_SIZE, *, fit="crop", data_dir=None):
     Parameters
     ----------
     name : str
-        One of :data:`SCENES`.
+        One of :data:`ALL_SCENES` (the six of :data:`SCENES` or the eleven added later).
     size : (int, int) or None, default (320, 240)
         Target (width, height); None keeps the native resolution.
     fit : {"crop", "stretch"}, default "crop"
@@ -222,8 +233,8 @@ def load_scene(name, size=DEFAULT_SIZE, *, fit="crop", data_dir=None):
     ValueError
         For an unknown scene name, size or fit.
     """
-    if name not in SCENES:
-        raise ValueError(f"unknown scene {name!r}; expected one of {SCENES}")
+    if name not in ALL_SCENES:
+        raise ValueError(f"unknown scene {name!r}; expected one of {ALL_SCENES}")
     size = _check_size_and_fit(size, fit)
     root = _data_dir(data_dir)
     if not root.is_dir():
@@ -284,9 +295,38 @@ def background(name="coffee", size=DEFAULT_SIZE):
     """
     if name not in BACKGROUNDS:
         raise ValueError(f"unknown background {name!r}; expected one of {BACKGROUNDS}")
+    return photo_background(name, size)
+
+
+def photo_background(name, size=DEFAULT_SIZE):
+    """Any photograph bundled with scikit-image (no download) as a background.
+
+    Parameters
+    ----------
+    name : str
+        A ``skimage.data`` function name: a colour image (its first three
+        channels), a grey one (repeated into three channels) or a stereo pair
+        such as ``"stereo_motorcycle"`` (its left image).
+    size : (int, int) or None, default (320, 240)
+        As for :func:`background`.
+
+    Returns
+    -------
+    numpy.ndarray of float32, shape (H, W, 3)
+        Linear RGB in [0, 1] (decoded from 8-bit sRGB).
+    """
     size = _check_size_and_fit(size, "crop")
     import skimage.data  # benchmark dependency
 
-    photo_8bit = getattr(skimage.data, name)()[:, :, :3]
+    loader = getattr(skimage.data, name, None)
+    if not callable(loader):
+        raise ValueError(f"skimage.data has no image {name!r}")
+    image = loader()
+    if isinstance(image, tuple):  # a stereo pair (left, right, disparity)
+        image = image[0]
+    image = np.asarray(image)
+    if image.ndim == 2:
+        image = np.repeat(image[:, :, None], 3, axis=2)
+    photo_8bit = image[:, :, :3]
     linear = srgb_to_linear(photo_8bit.astype(np.float64) / 255.0).astype(np.float32)
     return np.clip(_resample(linear, size, "crop"), 0.0, 1.0)
