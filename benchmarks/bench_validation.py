@@ -141,8 +141,30 @@ def run_noise_scene(spec, peer_names, size=split_module.SIZE):
     return row
 
 
+#: Where each run leaves its measurements as JSON (ignored by git), one file per split.
+JSON_DIR = common.BENCH_DIR / "_work" / "validation"
+
+
+def _jsonable(row):
+    return {k: (dict(v.__dict__, background=None if v.background is None else v.background.__dict__)
+                if k == "spec" else v) for k, v in row.items()}
+
+
+def save_json(split, rows, noise_row, notes, quick):
+    """Write the raw measurements of a split run to JSON_DIR/<split>[-quick].json."""
+    import json
+
+    JSON_DIR.mkdir(parents=True, exist_ok=True)
+    path = JSON_DIR / f"{split}{'-quick' if quick else ''}.json"
+    path.write_text(json.dumps({"commit": common.git_commit(), "split": split, "quick": bool(quick),
+                                "rows": [_jsonable(r) for r in rows],
+                                "noise": None if noise_row is None else _jsonable(noise_row),
+                                "notes": notes}, indent=1))
+    return path
+
+
 def measure(split, quick=False, peer_names=DEFAULT_PEERS):
-    """Run one split; returns (rows, noise_row or None, notes)."""
+    """Run one split; returns (rows, noise_row or None, notes) and saves them (save_json)."""
     _warm_up(peer_names)
     specs = split_module.scene_specs(split)
     if quick:
@@ -174,6 +196,7 @@ def measure(split, quick=False, peer_names=DEFAULT_PEERS):
             noise_row = run_noise_scene(spec, peer_names)
         except Exception as error:  # noqa: BLE001
             notes.append(f"noise-on-noise: {_first_line(error)}")
+    log(f"validation/{split}: measurements in {save_json(split, rows, noise_row, notes, quick)}")
     return rows, noise_row, notes
 
 
@@ -213,7 +236,10 @@ COMPARISONS = (
 
 
 def summary(rows, peer_name):
-    """{comparison label: (mean ratio, worst ratio, worst scene, wins, scenes)}."""
+    """{comparison label: (mean ratio, worst ratio, worst scene, wins, scenes, median ratio)}.
+
+    The median is there because one catastrophic scene (ratios of 100 and more
+    over smooth tuning backgrounds) decides the mean on its own."""
     out = {}
     for label, ours, theirs in COMPARISONS:
         ratios = [(_ratio(r[ours], r[f"{peer_name}_{theirs}"]), r["spec"].label) for r in rows]
@@ -222,7 +248,8 @@ def summary(rows, peer_name):
             continue
         worst = max(ratios)
         out[label] = (float(np.mean([v for v, _ in ratios])), worst[0], worst[1],
-                      sum(1 for v, _ in ratios if v < 1.0), len(ratios))
+                      sum(1 for v, _ in ratios if v < 1.0), len(ratios),
+                      float(np.median([v for v, _ in ratios])))
     return out
 
 
@@ -264,8 +291,9 @@ def report(split, rows, noise_row, notes, peer_names, quick=False):
                        "ratio shipped"], sad_rows), ""]
         summ = summary(rows, peer)
         out += [f"Summary against **{peer}** ({len(rows)} scenes):\n",
-                table(["comparison", "mean ratio", "worst ratio", "worst scene", f"beats {peer} on"],
-                      [[label, m, w, name, f"{wins} of {n}"] for label, (m, w, name, wins, n) in summ.items()]),
+                table(["comparison", "mean ratio", "median ratio", "worst ratio", "worst scene", f"beats {peer} on"],
+                      [[label, m, med, w, name, f"{wins} of {n}"]
+                       for label, (m, w, name, wins, n, med) in summ.items()]),
                 ""]
     time_rows = [[r["spec"].label, r["auto_s"], r["user_s"]] + [r[f"{p}_s"] for p in peer_names] + [r["scene_s"]]
                  for r in rows]

@@ -133,3 +133,24 @@ def test_bench_validation_imports_and_skips_without_data(tmp_path, monkeypatch, 
     assert "Skipped" in bench.run(quick=True)
     assert bench.main(["--split", "validation", "--quick"]) == 0
     assert "skipped" in capsys.readouterr().out
+
+
+def test_report_renders_ratios_like_for_like_from_fake_measurements(tmp_path, monkeypatch):
+    bench = _benchmark_module("bench_validation")
+    specs = split.scene_specs("tuning")[:2]
+    rows = []
+    for spec, ours in zip(specs, (0.5, 3.0)):
+        rows.append({"spec": spec, "rf": 5.0, "rb": 5.0, "pinhole_blur": 0.6, "user_unknown": 0.1,
+                     "auto_unknown": 0.3, "trimap_wrong": 0.01, "trimap_fg_wrong": 0.01, "trimap_bg_wrong": 0.0,
+                     "auto_raw": 2 * ours, "auto_post": ours, "auto_s": 1.0, "user_raw": 0.4, "user_post": 0.3,
+                     "user_s": 1.0, "closed_form_raw": 1.0, "closed_form_post": 0.5, "closed_form_s": 0.1,
+                     "scene_s": 3.0})
+    summ = bench.summary(rows, "closed_form")
+    mean, worst, name, wins, count, median = summ["`pull`, auto trimap, post (as shipped) vs peer raw"]
+    assert (mean, worst, name, wins, count, median) == (1.75, 3.0, specs[1].label, 1, 2, 1.75)
+    assert summ["`pull`, auto trimap, post vs peer post"][:2] == (3.5, 6.0)  # post against post
+    assert summ["`pull`, auto trimap, raw vs peer raw"][:2] == (3.5, 6.0)    # raw against raw
+    text = bench.report("tuning", rows, None, [], ("closed_form",))
+    assert specs[0].label in text and "median ratio" in text
+    monkeypatch.setattr(bench, "JSON_DIR", tmp_path)
+    assert bench.save_json("tuning", rows, None, [], True).name == "tuning-quick.json"
