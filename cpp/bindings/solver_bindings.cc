@@ -3,10 +3,14 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <functional>
+#include <optional>
+
 #include "bindings/arrays.h"
 #include "solver/ceres_path.h"
 #include "solver/levenberg_marquardt.h"
 #include "solver/initial.h"
+#include "solver/interrupt.h"
 #include "solver/options.h"
 #include "solver/problem.h"
 
@@ -15,6 +19,40 @@ namespace dm::py_bind {
 namespace {
 
 using TrimapArray = py::array_t<uint8_t, py::array::c_style>;
+
+// Whether the calling thread is Python's main thread, the only one that runs
+// signal handlers.  Needs the GIL.
+bool OnMainThread() {
+  const auto main = py::module_::import("threading").attr("main_thread")().attr("ident");
+  return main.cast<unsigned long>() == PyThread_get_thread_ident();
+}
+
+// Runs `solve` with the GIL released.  On the main thread the solver polls
+// the Python signal handlers (PyErr_CheckSignals, with the GIL re-acquired);
+// when one raises (KeyboardInterrupt for Ctrl-C) the solve stops and that
+// Python exception is raised here.  A handler that does not raise lets the
+// solve go on.
+void SolveWithoutGil(const std::function<void()>& solve) {
+  std::optional<py::error_already_set> raised;  // destroyed with the GIL held
+  std::function<bool()> poll;
+  if (OnMainThread())
+    poll = [&raised] {
+      py::gil_scoped_acquire gil;
+      if (PyErr_CheckSignals() == 0) return false;
+      raised.emplace();  // takes the pending Python error
+      return true;
+    };
+  {
+    py::gil_scoped_release release;
+    ScopedInterruptPoll scoped(poll);
+    try {
+      solve();
+    } catch (const Interrupted&) {
+      if (!raised) throw;  // RequestInterrupt(): _core.Interrupted
+    }
+  }
+  if (raised) throw std::move(*raised);
+}
 
 py::dict Solve(const py::handle& pinhole, const py::handle& foreground, const py::handle& background,
                const py::handle& trimap, double rf, double rb, const SolveOptions& options,
@@ -39,8 +77,7 @@ py::dict Solve(const py::handle& pinhole, const py::handle& foreground, const py
     ibg = CheckedArray(start[2], "initial background", 3, {H, W, C});
   }
   MattingResult result;
-  {
-    py::gil_scoped_release release;
+  SolveWithoutGil([&] {
     MattingInput input = ThreeSensorInput(p.data(), f.data(), b.data(), t.data(), static_cast<int>(H),
                                           static_cast<int>(W), static_cast<int>(C), rf, rb, options);
     if (has_initial) {
@@ -49,7 +86,7 @@ py::dict Solve(const py::handle& pinhole, const py::handle& foreground, const py
       input.initial_bg = ibg.data();
     }
     result = SolveMatte(input, options);
-  }
+  });
   FloatArray alpha = NewArray({H, W}), fg = NewArray({H, W, C}), bg = NewArray({H, W, C});
   std::copy(result.alpha.begin(), result.alpha.end(), alpha.mutable_data());
   std::copy(result.fg.begin(), result.fg.end(), fg.mutable_data());
@@ -174,6 +211,11 @@ py::tuple MatrixFreeCheck(const py::handle& pinhole, const py::handle& foregroun
 }  // namespace
 
 void RegisterSolver(py::module_& m) {
+  py::register_exception<Interrupted>(m, "Interrupted", PyExc_KeyboardInterrupt);
+  py::module_ testing = m.def_submodule("_testing", "Hooks for the tests; not part of the API.");
+  testing.def("request_interrupt", &RequestInterrupt,
+              "Sets the process-wide stop request (what a C++ SIGINT handler calls).");
+  testing.def("clear_interrupt", &ClearInterrupt, "Clears it.");
   py::class_<RegularizationWeights>(m, "RegularizationWeights")
       .def(py::init<>())
       .def_readwrite("alpha_coherence", &RegularizationWeights::alpha_coherence)

@@ -12,6 +12,7 @@
 #include "core/check.h"
 #include "core/disk.h"
 #include "core/parallel.h"
+#include "solver/interrupt.h"
 #include "solver/initial.h"
 #include "solver/regularization.h"
 
@@ -210,6 +211,7 @@ CeresMattingProblem::CeresMattingProblem(const MattingInput& in, const SolveOpti
     const DenseKernel h(sensor.fg_radius), g(sensor.bg_radius);
     const int R = std::max(h.extent, g.extent);
     for (int y = 0; y < H; ++y) {
+      ThrowIfInterrupted();
       for (int x = 0; x < W; ++x) {
         std::map<int, std::pair<double, double>> weights;  // pixel -> (h, g), edge-extended
         for (int dy = -R; dy <= R; ++dy)
@@ -314,6 +316,17 @@ double EstimatedJacobianBytes(const MattingInput& in, const Unknowns& u) {
 
 namespace {
 
+// Ends the Ceres solve at the next iteration once a stop is requested.
+class InterruptCallback final : public ceres::IterationCallback {
+ public:
+  ceres::CallbackReturnType operator()(const ceres::IterationSummary&) override {
+    if (!InterruptRequested()) return ceres::SOLVER_CONTINUE;
+    interrupted = true;
+    return ceres::SOLVER_ABORT;
+  }
+  bool interrupted = false;
+};
+
 ceres::Solver::Options CeresOptions(const SolveOptions& options) {
   DM_CHECK(options.regularization.matting_laplacian == 0,
            "the matting Laplacian prior is only on the matrix-free path");
@@ -346,10 +359,13 @@ ceres::Solver::Options CeresOptions(const SolveOptions& options) {
 
 void MinimizeLevelCeres(const MattingInput& input, const SolveOptions& options, Unknowns* u,
                         SolveSummary* summary) {
-  const ceres::Solver::Options solver_options = CeresOptions(options);  // checked before building
+  ceres::Solver::Options solver_options = CeresOptions(options);  // checked before building
   CeresMattingProblem problem(input, options, *u);
+  InterruptCallback interrupt;
+  solver_options.callbacks.push_back(&interrupt);
   ceres::Solver::Summary ceres_summary;
   ceres::Solve(solver_options, &problem.problem(), &ceres_summary);
+  if (interrupt.interrupted) throw Interrupted();
   problem.Extract(u);
   summary->iterations += static_cast<int>(ceres_summary.iterations.size());
   for (const auto& it : ceres_summary.iterations) {

@@ -10,6 +10,7 @@
 
 #include "core/check.h"
 #include "core/parallel.h"
+#include "solver/interrupt.h"
 #include "solver/objective.h"
 
 namespace dm {
@@ -180,6 +181,7 @@ void MinimizeLevel(const MattingInput& input, const SolveOptions& options, int l
   double first_gradient_norm = -1.0;
   const float bound_margin = static_cast<float>(options.bound_margin);
   for (int iteration = 0; iteration < options.max_iterations; ++iteration) {
+    ThrowIfInterrupted();
     ++summary->iterations;
     objective.Gradient(u->values, &g);
     double projected_norm = 0.0;
@@ -233,6 +235,7 @@ void MinimizeLevel(const MattingInput& input, const SolveOptions& options, int l
         ? std::clamp(std::sqrt(r0 / std::max(first_gradient_norm, 1e-300)), options.cg_tolerance, 0.1)
         : options.cg_tolerance;
     for (int k = 0; k < options.max_cg_iterations; ++k) {
+      ThrowIfInterrupted();
       ++summary->cg_iterations;
       objective.NormalTimes(u->values, p, &q);
       double pq = 0.0;

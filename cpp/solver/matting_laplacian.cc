@@ -2,6 +2,8 @@
 
 #include <Eigen/Dense>
 
+#include "solver/interrupt.h"
+
 namespace dm {
 
 void MattingLaplacian::Build(const float* image, const Unknowns& u, double epsilon) {
@@ -9,6 +11,7 @@ void MattingLaplacian::Build(const float* image, const Unknowns& u, double epsil
   std::vector<Eigen::Triplet<float>> triplets;
   const int window = 9;
   for (int cy = 1; cy + 1 < H; ++cy) {
+    ThrowIfInterrupted();
     for (int cx = 1; cx + 1 < W; ++cx) {
       int idx[9];
       bool any_free = false;

@@ -45,7 +45,9 @@ struct MattingResult {
 // Minimises the data rows of every sensor plus the regularisation rows over
 // alpha, F and B (bounds [0, 1]) in the unknown region and what the data
 // needs around it; known pixels stay fixed.  Coarse-to-fine, matrix-free
-// Levenberg-Marquardt with block-Jacobi preconditioned CG.
+// Levenberg-Marquardt with block-Jacobi preconditioned CG.  Throws
+// std::invalid_argument for bad input or options and dm::Interrupted
+// (solver/interrupt.h) when a stop is requested during the solve.
 MattingResult SolveMatte(const MattingInput& input, const SolveOptions& options);
 
 // The three-sensor convenience: images = pinhole, foreground-focused,

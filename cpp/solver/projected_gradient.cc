@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "solver/interrupt.h"
 #include "solver/objective.h"
 
 namespace dm {
@@ -20,11 +21,13 @@ void MinimizeLevelProjectedGradient(const MattingInput& input, const SolveOption
   std::vector<float> g, d(size), trial(size), best(size);
   double radius = 1.0;  // S, carried from one iteration to the next
   auto step_to = [&](double s, std::vector<float>* out) {
+    ThrowIfInterrupted();
     for (size_t k = 0; k < size; ++k)
       (*out)[k] = u->free[k] ? std::clamp(u->values[k] + static_cast<float>(s) * d[k], 0.0f, 1.0f) : u->values[k];
     return objective.Evaluate(*out, nullptr);
   };
   for (int iteration = 0; iteration < options.max_iterations; ++iteration) {
+    ThrowIfInterrupted();
     ++summary->iterations;
     objective.Gradient(u->values, &g);
     double norm2 = 0.0;

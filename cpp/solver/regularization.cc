@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "core/convolve.h"
+#include "solver/interrupt.h"
 
 namespace dm {
 
@@ -47,6 +48,7 @@ void Regularization::Build(const Unknowns& u, const float* pinhole, const float*
                              static_cast<float>(weight), target, static_cast<unsigned char>(term)});
   };
   for (int y = 0; y < H; ++y) {
+    if (y % 16 == 0) ThrowIfInterrupted();
     for (int x = 0; x < W; ++x) {
       const size_t i = static_cast<size_t>(y) * W + x;
       for (dir = 0; dir < 2; ++dir) {

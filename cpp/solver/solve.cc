@@ -7,6 +7,7 @@
 #include "core/check.h"
 #include "solver/ceres_path.h"
 #include "solver/initial.h"
+#include "solver/interrupt.h"
 #include "solver/levenberg_marquardt.h"
 #include "solver/projected_gradient.h"
 #include "solver/problem.h"
@@ -198,6 +199,7 @@ MattingResult SolveMatte(const MattingInput& input, const SolveOptions& options)
   auto t_start = Clock::now();
   if (seed_levels) starts.push_back(StartOf(input, options));
   for (int k = 1; k < levels; ++k) {
+    ThrowIfInterrupted();
     if (std::min(finer->height, finer->width) / 2 < options.min_level_size) break;
     Level level = Downsample(*finer, seed_levels ? &starts.back() : nullptr);
     size_t unknown = 0;
@@ -213,6 +215,7 @@ MattingResult SolveMatte(const MattingInput& input, const SolveOptions& options)
   Unknowns solution;
   for (int k = static_cast<int>(coarse.size()); k >= 0; --k) {
     const MattingInput& level = k == 0 ? input : coarse[k - 1].input;
+    ThrowIfInterrupted();
     auto t0 = Clock::now();
     Unknowns u = seed_levels ? std::move(starts[k]) : StartOf(level, options);
     if (k < static_cast<int>(coarse.size())) Prolong(solution, &u);  // start + up(coarse - down(start))
@@ -220,6 +223,7 @@ MattingResult SolveMatte(const MattingInput& input, const SolveOptions& options)
     summary.seconds["initial_level" + std::to_string(k)] = Seconds(t0);
     t0 = Clock::now();
     SolveSummary level_summary;
+    ThrowIfInterrupted();
     if (k == 0) summary.initial_costs = EvaluateTerms(level, options, u);
     if (options.path == SolverPath::kProjectedGradient) {
       MinimizeLevelProjectedGradient(level, options, &u, &level_summary);
