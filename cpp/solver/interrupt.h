@@ -6,8 +6,10 @@
 // matting Laplacian, the regularisation rows, the Ceres problem), always on
 // the thread that called SolveMatte and outside OpenMP regions; when it says
 // yes the solve throws dm::Interrupted and frees what it allocated.  Measured
-// at 640 x 480: a solve stops within about 0.1 s of the request (see
-// tests/test_solver_safety.py).
+// at 640 x 480 (2 cores, 24 request times over the whole solve, default and
+// pull's options): the matrix-free and projected-gradient paths stop within
+// 0.035 s of the request.  The Ceres path stops at its next iteration only
+// (its CG has no hook): up to 1.4 s at 320 x 240 with 7.8k unknown pixels.
 //
 // Two sources, either is enough:
 //   - RequestInterrupt(): a process-wide flag, async-signal-safe (one
