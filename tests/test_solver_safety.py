@@ -6,35 +6,21 @@ import sys
 import textwrap
 import threading
 import time
+from pathlib import Path
 
-import numpy as np
 import pytest
+from solver_scenes import small_problem
 
-from defocusmatte import _core, simulate_sensors, solver, synth
+from defocusmatte import _core, solver
 
-# A 320 x 240 noise scene with a wide unknown band and options under which one
-# Levenberg-Marquardt step runs hundreds of CG iterations: about 9 s per step
-# on one core of the development machine.
-SCENE = textwrap.dedent("""
-    import time
-    import numpy as np
-    from scipy import ndimage
-    from defocusmatte import simulate_sensors, solver, synth
-
-    def long_solve():
-        scene = synth.noise_scene(240, 320, seed=1)
-        images = simulate_sensors(scene.alpha, scene.foreground, scene.background, 6.7, 6.7)
-        low = ndimage.minimum_filter(scene.alpha, 25)
-        high = ndimage.maximum_filter(scene.alpha, 25)
-        trimap = np.where(high <= 0, 0, np.where(low >= 1, 255, 128)).astype(np.uint8)
-        options = dict(levels=1, num_threads=1, max_iterations=1000, max_cg_iterations=10000,
-                       cg_tolerance=1e-9, function_tolerance=0, alpha_tolerance=0, step_tolerance=0)
-        return images, trimap, options
-""")
+HERE = Path(__file__).resolve().parent
 
 
 def _python(code):
-    return subprocess.Popen([sys.executable, "-c", SCENE + textwrap.dedent(code)], stdout=subprocess.PIPE,
+    """A Python subprocess running `code` with solver_scenes importable."""
+    preamble = (f"import sys, time; sys.path.insert(0, {str(HERE)!r})\n"
+                "from solver_scenes import *\nfrom defocusmatte import solver\n")
+    return subprocess.Popen([sys.executable, "-c", preamble + textwrap.dedent(code)], stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True)
 
 
@@ -45,6 +31,8 @@ def _wait_ready(process):
 
 def test_ctrl_c_stops_a_solve_promptly():
     code = """
+        import signal
+        signal.signal(signal.SIGINT, signal.default_int_handler)  # even where the parent ignores SIGINT
         images, trimap, options = long_solve()
         print("ready", flush=True)
         solver.solve(*images, trimap, 6.7, 6.7, options)
@@ -106,10 +94,7 @@ def test_a_signal_handler_that_does_not_raise_lets_the_solve_finish():
 
 @pytest.mark.parametrize("path", ["matrix_free", "projected_gradient", "ceres"])
 def test_interrupt_request_stops_every_path(path):
-    scene = synth.noise_scene(48, 64, seed=1)
-    images = simulate_sensors(scene.alpha, scene.foreground, scene.background, 3.0, 3.0)
-    trimap = np.full((48, 64), 128, np.uint8)
-    trimap[:, :4] = 0
+    images, trimap = small_problem()
     options = dict(path=path, levels=1, max_iterations=100000, max_cg_iterations=10000, cg_tolerance=1e-9,
                    function_tolerance=0, alpha_tolerance=0, step_tolerance=0)
     timer = threading.Timer(0.3, _core._testing.request_interrupt)
@@ -124,3 +109,24 @@ def test_interrupt_request_stops_every_path(path):
     assert isinstance(raised.value, _core.Interrupted)
     assert time.monotonic() - start < 3.3
     solver.solve(*images, trimap, 3.0, 3.0, dict(max_iterations=1))  # cleared: solves again
+
+
+def test_a_huge_thread_count_is_clamped_to_the_cores():
+    """num_threads=10000 made libgomp abort the interpreter under a memory limit
+    (thread stacks); it now means all cores, the same result as num_threads=0."""
+    code = """
+        import hashlib, resource
+        resource.setrlimit(resource.RLIMIT_AS, (3 << 30, 3 << 30))
+        images, trimap = small_problem()
+        for threads in (10000, 0):
+            result = solver.solve(*images, trimap, 3.0, 3.0, dict(num_threads=threads, max_iterations=1))
+            print(threads, hashlib.sha1(result.alpha.tobytes() + result.foreground.tobytes()).hexdigest(),
+                  flush=True)
+    """
+    process = _python(code)
+    out, err = process.communicate(timeout=300)
+    assert process.returncode == 0, err
+    lines = [line.split() for line in out.splitlines()]
+    assert [line[0] for line in lines] == ["10000", "0"]
+    assert lines[0][1] == lines[1][1]
+

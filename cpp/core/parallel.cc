@@ -6,8 +6,8 @@
 namespace dm {
 
 int ResolveThreads(int requested) {
-  if (requested > 0) return requested;
-  return std::max(1u, std::thread::hardware_concurrency());
+  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  return requested > 0 ? std::min(requested, cores) : cores;
 }
 
 }  // namespace dm

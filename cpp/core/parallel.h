@@ -11,7 +11,11 @@
 
 namespace dm {
 
-// The number of worker threads to use for `requested` (<= 0 means all cores).
+// The number of worker threads to use for `requested`: <= 0 means all cores,
+// and more than the cores is clamped to the cores (std::thread::
+// hardware_concurrency), so no user value reaches OpenMP or Ceres unbounded
+// (10000 threads made libgomp abort the process under a memory limit).
+// Every thread count of the core and the solver goes through here.
 int ResolveThreads(int requested);
 
 // Splits [0, n) into `parts` contiguous ranges; returns the start of range i.

@@ -69,7 +69,7 @@ struct SolveOptions {
   int levels = 3;                      // coarse-to-fine levels (1 = the full size only)
   bool start_at_every_level = false;   // a given start seeds every level (averaged down), not only the full size
   int min_level_size = 48;             // no level smaller than this (pixels, shorter side)
-  int num_threads = 0;                 // <= 0: all cores
+  int num_threads = 0;                 // <= 0: all cores; more than the cores: the cores
 
   // Throws std::invalid_argument for out-of-range values.
   void Check() const;
