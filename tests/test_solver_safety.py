@@ -130,3 +130,31 @@ def test_a_huge_thread_count_is_clamped_to_the_cores():
     assert [line[0] for line in lines] == ["10000", "0"]
     assert lines[0][1] == lines[1][1]
 
+
+def test_solve_refuses_a_radius_larger_than_a_quarter_of_the_frame():
+    """dm.solve with radius 500 on 96 x 72 ran 172 s; pull refused it, now the solver does."""
+    images, trimap = small_problem(72, 96)
+    start = time.monotonic()
+    for rf, rb in ((500.0, 3.0), (3.0, 500.0), (18.5, 3.0)):
+        with pytest.raises(ValueError, match=r"r[fb] = .* px is larger than a quarter of the image \(18 px\)"):
+            solver.solve(*images, trimap, rf, rb)
+    with pytest.raises(ValueError, match="pinhole_bg_radius = 30 px is larger than a quarter"):
+        solver.solve(*images, trimap, 3.0, 3.0, dict(pinhole_bg_radius=30.0))
+    for bad in (float("nan"), float("inf"), -1.0):
+        with pytest.raises(ValueError, match="rf must be a finite number of pixels >= 0"):
+            solver.solve(*images, trimap, bad, 3.0)
+    assert time.monotonic() - start < 5.0
+    solver.solve(*images, trimap, 18.0, 3.0, dict(max_iterations=0))  # a quarter exactly is allowed
+
+
+def test_pull_refuses_a_large_radius_before_its_trimap_stage():
+    from defocusmatte import pipeline
+
+    images, _ = small_problem(72, 96)
+    stages = []
+    with pytest.raises(ValueError, match=r"rf = 500 px is larger than a quarter of the image \(18 px\)"):
+        pipeline.pull(*images, rf=500.0, rb=3.0, options=pipeline.PullOptions(progress=stages.append))
+    assert stages == []
+    with pytest.raises(ValueError, match="rb must be a positive number of pixels"):
+        pipeline.check_radii(3.0, 0.0, (72, 96))
+    pipeline.check_radii(18.0, 18.0, (72, 96))

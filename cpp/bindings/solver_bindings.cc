@@ -271,6 +271,10 @@ void RegisterSolver(py::module_& m) {
       .def_readwrite("min_level_size", &SolveOptions::min_level_size)
       .def_readwrite("num_threads", &SolveOptions::num_threads)
       .def("check", &SolveOptions::Check);
+  m.def("check_blur_radius", &CheckBlurRadius, py::arg("name"), py::arg("radius"), py::arg("height"),
+        py::arg("width"),
+        "ValueError unless `radius` is finite, >= 0 and at most a quarter of the shorter side "
+        "(the solver's own rule).");
   m.def("ceres_check", &CeresCheck, py::arg("pinhole"), py::arg("foreground"), py::arg("background"),
         py::arg("trimap"), py::arg("rf"), py::arg("rb"), py::arg("options"), py::arg("alpha"),
         py::arg("fg"), py::arg("bg"), py::arg("max_blocks") = 50);

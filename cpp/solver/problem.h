@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "core/camera.h"
@@ -30,10 +31,20 @@ struct MattingInput {
   const float* initial_fg = nullptr;
   const float* initial_bg = nullptr;
 
-  // Throws std::invalid_argument for a bad rig, sizes, non-finite pixel
-  // values, or a trimap without unknown pixels.
+  // Throws std::invalid_argument for a bad rig, a radius CheckBlurRadius
+  // refuses, sizes, non-finite pixel values, or a trimap without unknown
+  // pixels.
   void Check() const;
 };
+
+// The blur radii a solve accepts on a `height` x `width` frame: finite, >= 0
+// and at most a quarter of the shorter side (a larger disk leaves little of
+// the frame that constrains alpha, and the solve crawls: 500 px on 96 x 72
+// took 172 s).  Throws std::invalid_argument naming `name`, e.g. "rf = 40 px
+// is larger than a quarter of the image (18 px)".  Every front end gets this
+// through ThreeSensorInput and MattingInput::Check; `pull` calls it before
+// its trimap stage (the binding _core.check_blur_radius).
+void CheckBlurRadius(const std::string& name, double radius, int height, int width);
 
 struct MattingResult {
   std::vector<float> alpha;  // H x W
@@ -52,6 +63,7 @@ MattingResult SolveMatte(const MattingInput& input, const SolveOptions& options)
 
 // The three-sensor convenience: images = pinhole, foreground-focused,
 // background-focused; rig = Rig::ThreeSensor(rf, rb, options.pinhole_weight).
+// Checks rf, rb and options.pinhole_bg_radius with CheckBlurRadius.
 MattingInput ThreeSensorInput(const float* pinhole, const float* foreground_focused,
                               const float* background_focused, const uint8_t* trimap, int height,
                               int width, int channels, double rf, double rb,

@@ -142,9 +142,21 @@ bool UseCeres(const MattingInput& level, const SolveOptions& options, const Unkn
 
 }  // namespace
 
+void CheckBlurRadius(const std::string& name, double radius, int height, int width) {
+  DM_CHECK(std::isfinite(radius) && radius >= 0, name << " must be a finite number of pixels >= 0, got " << radius);
+  const double limit = std::min(height, width) / 4.0;
+  DM_CHECK(height <= 0 || width <= 0 || radius <= limit,
+           name << " = " << radius << " px is larger than a quarter of the image (" << limit << " px)");
+}
+
 void MattingInput::Check() const {
   rig.Check();
   DM_CHECK(height > 0 && width > 0, "image size must be positive");
+  for (const Sensor& s : rig.sensors) {
+    const std::string sensor = s.name.empty() ? std::string("a sensor's") : "sensor '" + s.name + "':";
+    CheckBlurRadius(sensor + " foreground blur", s.fg_radius, height, width);
+    CheckBlurRadius(sensor + " background blur", s.bg_radius, height, width);
+  }
   DM_CHECK(channels >= 1 && channels <= 16, "channel count must be in [1, 16]");
   DM_CHECK(images.size() == rig.sensors.size(), "one image per sensor is needed (" << rig.sensors.size()
                                                    << "), got " << images.size());
@@ -170,6 +182,9 @@ void MattingInput::Check() const {
 MattingInput ThreeSensorInput(const float* pinhole, const float* foreground_focused,
                               const float* background_focused, const uint8_t* trimap, int height,
                               int width, int channels, double rf, double rb, const SolveOptions& options) {
+  CheckBlurRadius("rf", rf, height, width);
+  CheckBlurRadius("rb", rb, height, width);
+  CheckBlurRadius("pinhole_bg_radius", options.pinhole_bg_radius, height, width);
   MattingInput in;
   in.rig = Rig::ThreeSensor(rf, rb, options.pinhole_weight);
   in.rig.sensors[0].bg_radius = options.pinhole_bg_radius;

@@ -11,6 +11,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from . import _core
 from . import post as post_module
 from . import solver, trimap as trimap_module
 from .model import camera_radii
@@ -149,13 +150,13 @@ def radii_from_camera(camera):
 
 
 def check_radii(rf, rb, shape):
-    """ValueError unless both radii are positive and at most a quarter of the image."""
-    limit = min(shape[:2]) / 4.0
+    """ValueError unless both radii are positive (the trimap needs blur) and
+    pass the solver's own check (at most a quarter of the image), so that
+    `pull` fails before its trimap stage."""
     for name, r in (("rf", rf), ("rb", rb)):
         if r is None or not np.isfinite(r) or r <= 0:
             raise ValueError(f"{name} must be a positive number of pixels, got {r}")
-        if r > limit:
-            raise ValueError(f"{name} = {r:g} px is larger than a quarter of the image ({limit:g} px)")
+        _core.check_blur_radius(name, float(r), int(shape[0]), int(shape[1]))
 
 
 def pull(pinhole, foreground, background, *, rf=None, rb=None, camera=None, trimap=None,
