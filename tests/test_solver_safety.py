@@ -158,3 +158,57 @@ def test_pull_refuses_a_large_radius_before_its_trimap_stage():
     with pytest.raises(ValueError, match="rb must be a positive number of pixels"):
         pipeline.check_radii(3.0, 0.0, (72, 96))
     pipeline.check_radii(18.0, 18.0, (72, 96))
+
+
+MEASURE = """
+    import json
+    def status(key):
+        with open("/proc/self/status") as lines:
+            return next(int(line.split()[1]) * 1024 for line in lines if line.startswith(key))
+    images, trimap = small_problem(HEIGHT, WIDTH)
+    with open("/proc/self/clear_refs", "w") as clear:
+        clear.write("5")  # peak RSS := RSS
+    before = status("VmRSS:")
+    solver.solve(*images, trimap, 3.0, 3.0, dict(OPTIONS, max_iterations=1))
+    print(json.dumps([float((trimap == 128).mean()), status("VmHWM:") - before]), flush=True)
+"""
+
+
+@pytest.mark.parametrize("options", [{}, {"path": "projected_gradient"}, {"matting_laplacian": 0.1}])
+def test_memory_estimate_matches_the_measured_peak(options):
+    """Peak RSS of a solve, each size in a fresh process (a heap that has
+    been freed and is reused would hide the peak), against the estimate."""
+    import json
+
+    for height, width in ((192, 256), (288, 384)):
+        process = _python(f"HEIGHT, WIDTH, OPTIONS = {height}, {width}, {options!r}\n" + textwrap.dedent(MEASURE))
+        out, err = process.communicate(timeout=300)
+        assert process.returncode == 0, err
+        share, measured = json.loads(out)
+        estimate = solver.estimate_memory(height, width, share, options, radius=3.0)
+        assert 0.65 * measured <= estimate <= 1.35 * measured, (height, width, estimate, measured)
+
+
+def test_a_solve_too_large_for_the_memory_is_refused_before_it_starts():
+    images, trimap = small_problem()
+    needed = solver.estimate_memory(48, 64, float((trimap == 128).mean()))
+    start = time.monotonic()
+    with pytest.raises(ValueError, match=r"^this 64x48 solve needs about 0\.\d+ GB, 0\.\d+ GB is allowed "
+                                         r"\(memory_limit_bytes\); solve a smaller frame or raise "
+                                         r"memory_limit_bytes / --max-memory$"):
+        solver.solve(*images, trimap, 3.0, 3.0, dict(memory_limit_bytes=needed / 2))
+    assert time.monotonic() - start < 1.0
+    solver.solve(*images, trimap, 3.0, 3.0, dict(memory_limit_bytes=needed * 1.01, max_iterations=1))
+    # the 5000 x 5000 pull that reached 8 GB: about 1.3 KB a pixel, more than a small machine has
+    big = solver.estimate_memory(5000, 5000)
+    assert 25e9 < big < 45e9
+    assert solver.estimate_memory(5000, 5000, 0.1) < 0.7 * big  # the frame-sized buffers stay
+    with pytest.raises(ValueError, match="memory_limit_bytes must be >= 0"):
+        solver.make_options(dict(memory_limit_bytes=-1))
+
+
+def test_available_memory_reads_the_machine():
+    available = solver.available_memory()
+    with open("/proc/meminfo") as lines:
+        total = next(int(line.split()[1]) * 1024 for line in lines if line.startswith("MemTotal:"))
+    assert 0 < available <= total

@@ -9,6 +9,7 @@
 #include "bindings/arrays.h"
 #include "solver/ceres_path.h"
 #include "solver/levenberg_marquardt.h"
+#include "solver/memory.h"
 #include "solver/initial.h"
 #include "solver/interrupt.h"
 #include "solver/options.h"
@@ -270,11 +271,15 @@ void RegisterSolver(py::module_& m) {
       .def_readwrite("levels", &SolveOptions::levels)
       .def_readwrite("min_level_size", &SolveOptions::min_level_size)
       .def_readwrite("num_threads", &SolveOptions::num_threads)
+      .def_readwrite("memory_limit_bytes", &SolveOptions::memory_limit_bytes)
       .def("check", &SolveOptions::Check);
   m.def("check_blur_radius", &CheckBlurRadius, py::arg("name"), py::arg("radius"), py::arg("height"),
         py::arg("width"),
         "ValueError unless `radius` is finite, >= 0 and at most a quarter of the shorter side "
         "(the solver's own rule).");
+  m.def("estimate_solve_bytes", &EstimateSolveBytes, py::arg("height"), py::arg("width"), py::arg("channels"),
+        py::arg("unknown_pixels"), py::arg("options"), py::arg("max_radius") = 0.0);
+  m.def("available_memory_bytes", &AvailableMemoryBytes);
   m.def("ceres_check", &CeresCheck, py::arg("pinhole"), py::arg("foreground"), py::arg("background"),
         py::arg("trimap"), py::arg("rf"), py::arg("rb"), py::arg("options"), py::arg("alpha"),
         py::arg("fg"), py::arg("bg"), py::arg("max_blocks") = 50);

@@ -8,8 +8,17 @@ namespace dm {
 
 void MattingLaplacian::Build(const float* image, const Unknowns& u, double epsilon) {
   const int H = u.layout.height, W = u.layout.width, C = u.layout.channels;
-  std::vector<Eigen::Triplet<float>> triplets;
   const int window = 9;
+  size_t windows = 0;  // reserved exactly: the estimate in memory.cc counts on it
+  for (int cy = 1; cy + 1 < H; ++cy)
+    for (int cx = 1; cx + 1 < W; ++cx) {
+      bool any_free = false;
+      for (int k = 0; k < window && !any_free; ++k)
+        any_free = u.free[u.layout.alpha((cy - 1 + k / 3) * W + (cx - 1 + k % 3))];
+      windows += any_free;
+    }
+  std::vector<Eigen::Triplet<float>> triplets;
+  triplets.reserve(windows * window * window);
   for (int cy = 1; cy + 1 < H; ++cy) {
     ThrowIfInterrupted();
     for (int cx = 1; cx + 1 < W; ++cx) {

@@ -38,6 +38,7 @@ void SolveOptions::Check() const {
   DM_CHECK(std::isfinite(ceres_memory_limit_mb) && ceres_memory_limit_mb > 0, "ceres_memory_limit_mb must be > 0");
   DM_CHECK(levels >= 1 && levels <= 8, "levels must be in [1, 8]");
   DM_CHECK(min_level_size >= 8, "min_level_size must be >= 8");
+  DM_CHECK(finite_nonneg(memory_limit_bytes), "memory_limit_bytes must be >= 0 (0: the available memory)");
 }
 
 }  // namespace dm

@@ -70,6 +70,8 @@ struct SolveOptions {
   bool start_at_every_level = false;   // a given start seeds every level (averaged down), not only the full size
   int min_level_size = 48;             // no level smaller than this (pixels, shorter side)
   int num_threads = 0;                 // <= 0: all cores; more than the cores: the cores
+  double memory_limit_bytes = 0;       // refuse a solve estimated to need more (0: what the process may
+                                       // still allocate; see solver/memory.h)
 
   // Throws std::invalid_argument for out-of-range values.
   void Check() const;

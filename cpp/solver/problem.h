@@ -57,7 +57,9 @@ struct MattingResult {
 // alpha, F and B (bounds [0, 1]) in the unknown region and what the data
 // needs around it; known pixels stay fixed.  Coarse-to-fine, matrix-free
 // Levenberg-Marquardt with block-Jacobi preconditioned CG.  Throws
-// std::invalid_argument for bad input or options and dm::Interrupted
+// std::invalid_argument for bad input or options, or when the solve would
+// need more memory than options.memory_limit_bytes allows (solver/memory.h;
+// checked before anything large is allocated), and dm::Interrupted
 // (solver/interrupt.h) when a stop is requested during the solve.
 MattingResult SolveMatte(const MattingInput& input, const SolveOptions& options);
 

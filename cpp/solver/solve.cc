@@ -9,6 +9,7 @@
 #include "solver/initial.h"
 #include "solver/interrupt.h"
 #include "solver/levenberg_marquardt.h"
+#include "solver/memory.h"
 #include "solver/projected_gradient.h"
 #include "solver/problem.h"
 
@@ -199,6 +200,15 @@ MattingInput ThreeSensorInput(const float* pinhole, const float* foreground_focu
 MattingResult SolveMatte(const MattingInput& input, const SolveOptions& options) {
   options.Check();
   input.Check();
+  {
+    const size_t n = static_cast<size_t>(input.height) * input.width;
+    size_t unknown = 0;
+    for (size_t i = 0; i < n; ++i)
+      unknown += input.trimap[i] != kTrimapForeground && input.trimap[i] != kTrimapBackground;
+    double max_radius = 0.0;
+    for (const Sensor& s : input.rig.sensors) max_radius = std::max({max_radius, s.fg_radius, s.bg_radius});
+    CheckSolveMemory(input.height, input.width, input.channels, unknown, options, max_radius);
+  }
   const auto start = Clock::now();
   MattingResult result;
   SolveSummary& summary = result.summary;

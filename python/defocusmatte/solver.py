@@ -12,7 +12,8 @@ import numpy as np
 
 from . import _core
 
-__all__ = ["solve", "SolveOptions", "SolveResult", "make_options", "as_trimap"]
+__all__ = ["solve", "SolveOptions", "SolveResult", "make_options", "as_trimap", "estimate_memory",
+           "available_memory"]
 
 SolveOptions = _core.SolveOptions
 RegularizationWeights = _core.RegularizationWeights
@@ -93,6 +94,24 @@ def make_options(options=None):
         setattr(out, key, value)
     out.check()
     return out
+
+
+def estimate_memory(height, width, unknown_share=1.0, options=None, *, channels=3, radius=0.0):
+    """Bytes a solve of a `height` x `width` frame needs (peak, the images not
+    included) when `unknown_share` of its pixels are unknown; `radius`, the
+    largest blur, matters only where the Ceres path runs.  `solve` refuses
+    (ValueError) when this exceeds ``memory_limit_bytes`` (0: available_memory())."""
+    if not 0.0 <= float(unknown_share) <= 1.0:
+        raise ValueError(f"unknown_share must lie in [0, 1], got {unknown_share}")
+    unknown = int(round(float(unknown_share) * int(height) * int(width)))
+    return _core.estimate_solve_bytes(int(height), int(width), int(channels), unknown, make_options(options),
+                                      float(radius))
+
+
+def available_memory():
+    """Bytes this process may still allocate: MemAvailable, or less where
+    its cgroup (v2) memory limit is lower; 0 where neither can be read."""
+    return _core.available_memory_bytes()
 
 
 def as_trimap(trimap):
