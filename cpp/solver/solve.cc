@@ -7,7 +7,9 @@
 #include "core/check.h"
 #include "solver/ceres_path.h"
 #include "solver/initial.h"
+#include "solver/interrupt.h"
 #include "solver/levenberg_marquardt.h"
+#include "solver/memory.h"
 #include "solver/projected_gradient.h"
 #include "solver/problem.h"
 
@@ -141,9 +143,21 @@ bool UseCeres(const MattingInput& level, const SolveOptions& options, const Unkn
 
 }  // namespace
 
+void CheckBlurRadius(const std::string& name, double radius, int height, int width) {
+  DM_CHECK(std::isfinite(radius) && radius >= 0, name << " must be a finite number of pixels >= 0, got " << radius);
+  const double limit = std::min(height, width) / 4.0;
+  DM_CHECK(height <= 0 || width <= 0 || radius <= limit,
+           name << " = " << radius << " px is larger than a quarter of the image (" << limit << " px)");
+}
+
 void MattingInput::Check() const {
   rig.Check();
   DM_CHECK(height > 0 && width > 0, "image size must be positive");
+  for (const Sensor& s : rig.sensors) {
+    const std::string sensor = s.name.empty() ? std::string("a sensor's") : "sensor '" + s.name + "':";
+    CheckBlurRadius(sensor + " foreground blur", s.fg_radius, height, width);
+    CheckBlurRadius(sensor + " background blur", s.bg_radius, height, width);
+  }
   DM_CHECK(channels >= 1 && channels <= 16, "channel count must be in [1, 16]");
   DM_CHECK(images.size() == rig.sensors.size(), "one image per sensor is needed (" << rig.sensors.size()
                                                    << "), got " << images.size());
@@ -169,6 +183,9 @@ void MattingInput::Check() const {
 MattingInput ThreeSensorInput(const float* pinhole, const float* foreground_focused,
                               const float* background_focused, const uint8_t* trimap, int height,
                               int width, int channels, double rf, double rb, const SolveOptions& options) {
+  CheckBlurRadius("rf", rf, height, width);
+  CheckBlurRadius("rb", rb, height, width);
+  CheckBlurRadius("pinhole_bg_radius", options.pinhole_bg_radius, height, width);
   MattingInput in;
   in.rig = Rig::ThreeSensor(rf, rb, options.pinhole_weight);
   in.rig.sensors[0].bg_radius = options.pinhole_bg_radius;
@@ -183,6 +200,15 @@ MattingInput ThreeSensorInput(const float* pinhole, const float* foreground_focu
 MattingResult SolveMatte(const MattingInput& input, const SolveOptions& options) {
   options.Check();
   input.Check();
+  {
+    const size_t n = static_cast<size_t>(input.height) * input.width;
+    size_t unknown = 0;
+    for (size_t i = 0; i < n; ++i)
+      unknown += input.trimap[i] != kTrimapForeground && input.trimap[i] != kTrimapBackground;
+    double max_radius = 0.0;
+    for (const Sensor& s : input.rig.sensors) max_radius = std::max({max_radius, s.fg_radius, s.bg_radius});
+    CheckSolveMemory(input.height, input.width, input.channels, unknown, options, max_radius);
+  }
   const auto start = Clock::now();
   MattingResult result;
   SolveSummary& summary = result.summary;
@@ -198,6 +224,7 @@ MattingResult SolveMatte(const MattingInput& input, const SolveOptions& options)
   auto t_start = Clock::now();
   if (seed_levels) starts.push_back(StartOf(input, options));
   for (int k = 1; k < levels; ++k) {
+    ThrowIfInterrupted();
     if (std::min(finer->height, finer->width) / 2 < options.min_level_size) break;
     Level level = Downsample(*finer, seed_levels ? &starts.back() : nullptr);
     size_t unknown = 0;
@@ -213,6 +240,7 @@ MattingResult SolveMatte(const MattingInput& input, const SolveOptions& options)
   Unknowns solution;
   for (int k = static_cast<int>(coarse.size()); k >= 0; --k) {
     const MattingInput& level = k == 0 ? input : coarse[k - 1].input;
+    ThrowIfInterrupted();
     auto t0 = Clock::now();
     Unknowns u = seed_levels ? std::move(starts[k]) : StartOf(level, options);
     if (k < static_cast<int>(coarse.size())) Prolong(solution, &u);  // start + up(coarse - down(start))
@@ -220,6 +248,7 @@ MattingResult SolveMatte(const MattingInput& input, const SolveOptions& options)
     summary.seconds["initial_level" + std::to_string(k)] = Seconds(t0);
     t0 = Clock::now();
     SolveSummary level_summary;
+    ThrowIfInterrupted();
     if (k == 0) summary.initial_costs = EvaluateTerms(level, options, u);
     if (options.path == SolverPath::kProjectedGradient) {
       MinimizeLevelProjectedGradient(level, options, &u, &level_summary);
