@@ -6,7 +6,7 @@ cd "$(dirname "$0")/.."
 
 DEBIAN_PACKAGES="build-essential cmake ninja-build pkg-config python3-dev python3-venv
   libceres-dev libeigen3-dev libgoogle-glog-dev libgflags-dev libsuitesparse-dev
-  libopencv-dev libopencv-contrib-dev libopenimageio-dev openimageio-tools"
+  libopencv-dev libopencv-contrib-dev libopenimageio-dev openimageio-tools libcli11-dev"
 missing=""
 for p in $DEBIAN_PACKAGES; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing="$missing $p"

@@ -1,7 +1,13 @@
-"""defocusmatte-cli (the C++ tool): solve gives what the Python API gives; bad input exits 2."""
+"""defocusmatte-cli (the C++ tool): solve gives what the Python API gives; bad input exits 2.
+
+DEFOCUSMATTE_CLI=PATH runs these tests against another build of the tool (an
+older commit's, to see which tests it fails).
+"""
 import glob
+import importlib.metadata
 import json
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -15,6 +21,8 @@ from defocusmatte import io, simulate_sensors, solver, synth
 
 
 def find_cli():
+    if os.environ.get("DEFOCUSMATTE_CLI"):
+        return os.environ["DEFOCUSMATTE_CLI"]
     candidates = [Path(sys.executable).parent / "defocusmatte-cli", shutil.which("defocusmatte-cli")]
     root = Path(__file__).resolve().parents[1]
     candidates += sorted(glob.glob(str(root / "build" / "*" / "defocusmatte-cli")))
@@ -86,3 +94,108 @@ def test_cli_rejects_a_trimap_without_unknown_pixels(inputs, tmp_path):
     args[args.index("--trimap") + 1] = str(tmp_path / "t.png")
     run = subprocess.run([cli, *args], capture_output=True, text=True)
     assert run.returncode == 2 and "no unknown" in run.stderr
+
+
+# --- a well-made command-line tool -------------------------------------------------------------------
+# Each test below fails on the tool of commit 6a989c5 (checked by running them with DEFOCUSMATTE_CLI
+# set to its build), for the reason in its comment; rows marked "refused too" are guards of what the
+# hand-written parser already got right.
+
+SOLVE_OPTIONS = ["--pinhole", "--foreground", "--background", "--trimap", "--rf", "--rb", "--out",
+                 "--linear", "--srgb", "--threads", "--max-iterations", "--quiet", "--help"]
+BENCH_OPTIONS = ["--width", "--height", "--radius", "--threads", "--repeats", "--help"]
+NOISE = ("Traceback", "terminate called", "what()", "Run with", "Abort")
+
+
+def run_cli(*args, cwd=None, timeout=300):
+    return subprocess.run([find_cli(), *args], capture_output=True, cwd=cwd, timeout=timeout)
+
+
+def usage_error(run):
+    """The one-line reason of a run that must exit with code 2."""
+    err = run.stderr.decode(errors="replace").strip()
+    assert run.returncode == 2, (run.returncode, err)
+    assert len(err.splitlines()) == 1 and not any(word in err for word in NOISE), err
+    return err
+
+
+def option_lines(help_text):
+    """{option: its help line(s)} of a CLI11 help page."""
+    lines = help_text.splitlines()
+    found = {}
+    for i, line in enumerate(lines):
+        for name in re.findall(r"(?:^\s+|,)(--[\w-]+)", line):
+            rest = line + (" " + lines[i + 1] if i + 1 < len(lines) else "")
+            found[name] = rest
+    return found
+
+
+def test_the_tool_answers_help_and_lists_its_commands():
+    # old: `--help` printed a usage but not `--version`; `-h` for a command was an unknown option
+    for flag in ("--help", "-h"):
+        run = run_cli(flag)
+        text = run.stdout.decode()
+        assert run.returncode == 0 and not run.stderr, run.stderr
+        assert "solve" in text and "bench-model" in text and "--version" in text
+
+
+@pytest.mark.parametrize("command, options", [("solve", SOLVE_OPTIONS), ("bench-model", BENCH_OPTIONS)])
+def test_every_command_answers_help_with_its_options_and_defaults(command, options):
+    # old: `solve --help` was "unknown option --help", exit code 2
+    run = run_cli(command, "--help")
+    assert run.returncode == 0 and not run.stderr, run.stderr
+    found = option_lines(run.stdout.decode())
+    assert set(options) <= set(found), set(options) - set(found)
+    for name, line in found.items():  # help text after the option's name and type
+        assert len(re.split(r"\s{2,}", line.strip())) >= 2, line
+    defaults = {"solve": ["--threads INT=0", "--max-iterations INT=60"],
+                "bench-model": ["--width INT=320", "--radius PX=6.7", "--repeats INT=21"]}[command]
+    for default in defaults:
+        assert default in run.stdout.decode()
+
+
+def test_version_is_the_packages():
+    # old: "unknown command '--version'", exit code 2
+    import defocusmatte
+    version = importlib.metadata.version("defocusmatte")
+    assert defocusmatte.__version__ == version
+    run = run_cli("--version")
+    assert run.returncode == 0 and run.stdout.decode().strip() == f"defocusmatte-cli {version}", run
+
+
+def with_option(args, key, *values):
+    """`args` with option `key` set to `values` (replaced where present, else added)."""
+    if key in args:
+        i = args.index(key)
+        return args[:i] + [key, *values] + args[i + 2:]
+    return args + [key, *values]
+
+
+@pytest.mark.parametrize("change, message", [
+    (lambda a: with_option(a, "--threads", "-1"), "--threads"),            # old: accepted (all cores)
+    (lambda a: with_option(a, "--threads", "2.7"), "--threads"),           # old: truncated to 2
+    (lambda a: with_option(a, "--max-iterations", "0"), "--max-iterations"),  # old: accepted
+    (lambda a: with_option(a, "--max-iterations", "2.5"), "--max-iterations"),  # old: truncated
+    (lambda a: with_option(a, "--rf", "nan"), "--rf"),    # old: refused too (kept as a guard)
+    (lambda a: with_option(a, "--rb", "inf"), "--rb"),    # old: refused too
+    (lambda a: with_option(a, "--rb", "-2"), "--rb"),     # old: refused too
+    (lambda a: a + ["--linear", "--srgb"], "--srgb"),     # old: refused too
+    (lambda a: a + ["--bogus", "1"], "--bogus"),          # old: refused too
+    (lambda a: a[:a.index("--out")] + a[a.index("--out") + 2:], "--out"),  # old: refused too
+    (lambda a: a + ["--rf", "3"], "--rf"),                # old: the last one won
+])
+def test_bad_values_are_one_line_usage_errors(inputs, tmp_path, change, message):
+    d, _, _ = inputs
+    out = tmp_path / "m"
+    err = usage_error(run_cli(*change(cli_args(d, out))))
+    assert message in err and err.startswith("defocusmatte-cli solve: ")
+    assert not out.exists()
+
+
+@pytest.mark.parametrize("args", [[], ["bogus"], ["--bogus"], ["bench-model", "--width", "0"],
+                                  ["bench-model", "--radius", "nan"], ["bench-model", "--threads", "-1"],
+                                  ["bench-model", "--repeats", "1.5"]])
+def test_usage_errors_of_the_tool_and_bench_model(args):
+    # old: no command printed the usage (several lines); the bench-model values were cast to int
+    err = usage_error(run_cli(*args))
+    assert err.startswith("defocusmatte-cli")

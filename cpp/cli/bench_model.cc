@@ -1,26 +1,27 @@
+#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <memory>
 #include <random>
 #include <vector>
 
 #include "cli/commands.h"
-#include "core/check.h"
+#include "cli/options.h"
 #include "core/model.h"
 
 namespace dm::cli {
+namespace {
+
+struct BenchModelArgs {
+  int width = 320, height = 240, threads = 0, repeats = 21;
+  double radius = 6.7;
+};
 
 // Times SetScene + Residuals + J^T e (composite and exact gradient) on random
 // images and prints one JSON line with the median milliseconds.
-int RunBenchModel(const std::vector<std::string>& args) {
-  const auto options = ParseOptions(args, {"width", "height", "radius", "threads", "repeats"}, {});
-  const int W = static_cast<int>(ParseNumber(options, "width", 320));
-  const int H = static_cast<int>(ParseNumber(options, "height", 240));
-  const double r = ParseNumber(options, "radius", 6.7);
-  const int threads = static_cast<int>(ParseNumber(options, "threads", 0));
-  const int repeats = static_cast<int>(ParseNumber(options, "repeats", 21));
-  DM_CHECK(W > 0 && H > 0 && repeats > 0, "sizes and repeats must be positive");
-  const int C = 3;
+int RunBenchModel(const BenchModelArgs& a) {
+  const int W = a.width, H = a.height, C = 3;
   const size_t n = static_cast<size_t>(H) * W;
   std::mt19937 rng(1);
   std::uniform_real_distribution<float> u(0.0f, 1.0f);
@@ -36,9 +37,9 @@ int RunBenchModel(const std::vector<std::string>& args) {
   const float* image_ptr[3] = {images[0].data(), images[1].data(), images[2].data()};
   float* res_ptr[3] = {residuals[0].data(), residuals[1].data(), residuals[2].data()};
   const float* res_cptr[3] = {residuals[0].data(), residuals[1].data(), residuals[2].data()};
-  CompositeModel model(Rig::ThreeSensor(r, r), H, W, C, threads);
+  CompositeModel model(Rig::ThreeSensor(a.radius, a.radius), H, W, C, a.threads);
   std::vector<double> ms;
-  for (int i = 0; i < repeats + 2; ++i) {
+  for (int i = 0; i < a.repeats + 2; ++i) {
     const auto t0 = std::chrono::steady_clock::now();
     model.SetScene(alpha.data(), fg.data(), bg.data());
     model.Residuals(image_ptr, res_ptr);
@@ -48,8 +49,23 @@ int RunBenchModel(const std::vector<std::string>& args) {
   }
   std::sort(ms.begin(), ms.end());
   std::printf("{\"width\": %d, \"height\": %d, \"radius\": %g, \"threads\": %d, \"median_ms\": %.4f, "
-              "\"min_ms\": %.4f}\n", W, H, r, threads, ms[ms.size() / 2], ms.front());
+              "\"min_ms\": %.4f}\n", W, H, a.radius, a.threads, ms[ms.size() / 2], ms.front());
   return 0;
+}
+
+}  // namespace
+
+Runner AddBenchModelCommand(CLI::App* command) {
+  auto a = std::make_shared<BenchModelArgs>();
+  command->add_option("--width", a->width, "image width (px)")->check(IntAtLeast(1))->capture_default_str();
+  command->add_option("--height", a->height, "image height (px)")->check(IntAtLeast(1))->capture_default_str();
+  command->add_option("--radius", a->radius, "blur radius of both planes (px, > 0)")
+      ->check(PositiveFinite())->type_name("PX")->capture_default_str();
+  command->add_option("--threads", a->threads, "OpenMP threads (0: all cores)")
+      ->check(IntAtLeast(0))->capture_default_str();
+  command->add_option("--repeats", a->repeats, "timed repetitions (after 2 warm-ups)")
+      ->check(IntAtLeast(1))->capture_default_str();
+  return [a] { return RunBenchModel(*a); };
 }
 
 }  // namespace dm::cli

@@ -1,22 +1,23 @@
-// Sub-commands of defocusmatte-cli.  Each throws std::invalid_argument for bad
-// input (main turns it into one line on stderr and exit code 2).
+// Sub-commands of defocusmatte-cli (the table in main.cc).
+//
+// Each AddXCommand declares the command's options on its CLI11 sub-command
+// (help text, defaults, ranges: a bad value is a usage error) and returns the
+// function that runs the command once they are parsed: RunX, which only calls
+// tested library functions.  A run throws std::invalid_argument for bad input
+// (main: one line on stderr, exit code 2); it returns the exit code otherwise.
 #pragma once
 
-#include <map>
-#include <string>
-#include <vector>
+#include <functional>
+
+namespace CLI {
+class App;
+}
 
 namespace dm::cli {
 
-// Parses "--key value" pairs and "--flag" switches (listed in `flags`).
-// Throws std::invalid_argument on unknown options or missing values.
-std::map<std::string, std::string> ParseOptions(const std::vector<std::string>& args,
-                                                const std::vector<std::string>& valued,
-                                                const std::vector<std::string>& flags);
-double ParseNumber(const std::map<std::string, std::string>& options, const std::string& key,
-                   double fallback);
+using Runner = std::function<int()>;
 
-int RunSolve(const std::vector<std::string>& args);
-int RunBenchModel(const std::vector<std::string>& args);
+Runner AddSolveCommand(CLI::App* command);
+Runner AddBenchModelCommand(CLI::App* command);
 
 }  // namespace dm::cli

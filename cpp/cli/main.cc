@@ -1,12 +1,12 @@
 // defocusmatte-cli: the C++ command-line tool.
 //
-// A table of sub-commands; each RunX only parses its options and calls a
-// tested library function.  Bad input: a one-line message, exit code 2.
+// A table of sub-commands (commands.h).  Usage errors and bad input: one line
+// on stderr, exit code 2; --help and --version: stdout, exit code 0.
 #include <unistd.h>
 
+#include <CLI/CLI.hpp>
 #include <cstdio>
 #include <cstdlib>
-#include <cstring>
 #include <exception>
 #include <stdexcept>
 #include <string>
@@ -19,17 +19,26 @@ namespace {
 struct Command {
   const char* name;
   const char* summary;
-  int (*run)(const std::vector<std::string>& args);
+  dm::cli::Runner (*add)(CLI::App* command);
 };
 
 const Command kCommands[] = {
-    {"solve", "solve for alpha, F and B given three images, radii and a trimap", dm::cli::RunSolve},
-    {"bench-model", "time the composite + gradient of the three-sensor model", dm::cli::RunBenchModel},
+    {"solve", "solve for alpha, F and B given three images, radii and a trimap", dm::cli::AddSolveCommand},
+    {"bench-model", "time the composite + gradient of the three-sensor model", dm::cli::AddBenchModelCommand},
 };
 
-void PrintUsage() {
-  std::printf("usage: defocusmatte-cli <command> [options]\n\ncommands:\n");
-  for (const Command& c : kCommands) std::printf("  %-12s %s\n", c.name, c.summary);
+// `message` on one line (CLI11's messages may hold newlines).
+void PrintError(const std::string& prefix, const std::string& message) {
+  std::string line = message;
+  for (char& c : line)
+    if (c == '\n' || c == '\r') c = ' ';
+  std::fprintf(stderr, "%s: %s\n", prefix.c_str(), line.c_str());
+}
+
+std::string CommandNames() {
+  std::string names;
+  for (const Command& c : kCommands) names += std::string(names.empty() ? "" : ", ") + c.name;
+  return names;
 }
 
 }  // namespace
@@ -44,23 +53,49 @@ int main(int argc, char** argv) {
     setenv("GOMP_SPINCOUNT", "50000", 1);
     execv("/proc/self/exe", argv);  // on failure just go on with the default
   }
-  if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h")) {
-    PrintUsage();
-    return argc < 2 ? 2 : 0;
-  }
-  const std::vector<std::string> args(argv + 2, argv + argc);
+
+  CLI::App app("Alpha mattes from defocus (three sensors): the C++ tool.", "defocusmatte-cli");
+  app.set_version_flag("--version", "defocusmatte-cli " DM_VERSION, "print the version and exit");
+  app.set_help_flag("-h,--help", "print this help and exit");
+  app.require_subcommand(0, 1);
+  std::vector<std::pair<CLI::App*, dm::cli::Runner>> runners;
   for (const Command& c : kCommands) {
-    if (std::strcmp(argv[1], c.name) != 0) continue;
+    CLI::App* command = app.add_subcommand(c.name, c.summary);
+    command->set_help_flag("-h,--help", "print this help and exit");
+    runners.emplace_back(command, c.add(command));
+  }
+  std::string prefix = "defocusmatte-cli";
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
+    CLI::App* in = &app;
+    for (const auto& [command, run] : runners)
+      if (command->parsed()) prefix += " " + command->get_name(), in = command;
+    std::string message = std::string(e.what()) + " (see --help)";
+    if (dynamic_cast<const CLI::ExtrasError*>(&e)) {  // CLI11 lists these in reverse order
+      std::string extras;
+      for (const std::string& arg : in->remaining()) extras += (extras.empty() ? "" : " ") + arg;
+      const bool command = in == &app && argc > 1 && argv[1][0] != '-';
+      message = command ? "unknown command '" + std::string(argv[1]) + "': " + CommandNames() + " (see --help)"
+                        : "unknown option or argument: " + extras + " (see --help)";
+    }
+    PrintError(prefix, message);
+    return 2;
+  }
+  for (const auto& [command, run] : runners) {
+    if (!command->parsed()) continue;
+    prefix += " " + command->get_name();
     try {
-      return c.run(args);
+      return run();
     } catch (const std::invalid_argument& e) {
-      std::fprintf(stderr, "defocusmatte-cli %s: %s\n", c.name, e.what());
+      PrintError(prefix, e.what());
       return 2;
     } catch (const std::exception& e) {
-      std::fprintf(stderr, "defocusmatte-cli %s: internal error: %s\n", c.name, e.what());
+      PrintError(prefix, std::string("internal error: ") + e.what());
       return 1;
     }
   }
-  std::fprintf(stderr, "defocusmatte-cli: unknown command '%s' (see --help)\n", argv[1]);
+  PrintError(prefix, "a command is required: " + CommandNames() + " (see --help)");
   return 2;
 }

@@ -1,22 +1,34 @@
 // defocusmatte-cli solve: the C++ twin of `defocusmatte pull --trimap`, without post-processing.
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <random>
+#include <memory>
 #include <sstream>
 #include <string>
 #include <vector>
 
-#include <unistd.h>
-
 #include "cli/commands.h"
+#include "cli/options.h"
 #include "core/check.h"
 #include "io/image_io.h"
 #include "solver/problem.h"
 
 namespace dm::cli {
 namespace {
+
+struct SolveArgs {
+  std::string pinhole, foreground, background, trimap, out;
+  double rf = 0, rb = 0;
+  int threads = 0;
+  int max_iterations = SolveOptions().max_iterations;
+  bool linear = false, srgb = false, quiet = false;
+
+  Encoding encoding() const { return linear ? Encoding::kLinear : srgb ? Encoding::kSrgb : Encoding::kAuto; }
+};
 
 namespace fs = std::filesystem;
 
@@ -97,26 +109,17 @@ void WriteOutputs(const fs::path& dir, const MattingResult& r, const Image& pinh
   DM_CHECK(report.good(), "cannot write report.json");
 }
 
-}  // namespace
-
-int RunSolve(const std::vector<std::string>& args) {
-  const auto o = ParseOptions(args, {"pinhole", "foreground", "background", "trimap", "rf", "rb", "out",
-                                     "threads", "max-iterations"},
-                              {"linear", "srgb", "quiet"});
-  for (const char* key : {"pinhole", "foreground", "background", "trimap", "rf", "rb", "out"})
-    DM_CHECK(o.count(key), "--" << key << " is required");
-  DM_CHECK(!(o.count("linear") && o.count("srgb")), "give --linear or --srgb, not both");
-  const Encoding encoding = o.count("linear") ? Encoding::kLinear : o.count("srgb") ? Encoding::kSrgb
-                                                                                    : Encoding::kAuto;
-  const Image pinhole = ReadRgb(o.at("pinhole"), encoding, "pinhole");
-  const Image foreground = ReadRgb(o.at("foreground"), encoding, "foreground");
-  const Image background = ReadRgb(o.at("background"), encoding, "background");
+int RunSolve(const SolveArgs& a) {
+  const Encoding encoding = a.encoding();
+  const Image pinhole = ReadRgb(a.pinhole, encoding, "pinhole");
+  const Image foreground = ReadRgb(a.foreground, encoding, "foreground");
+  const Image background = ReadRgb(a.background, encoding, "background");
   for (const Image* image : {&foreground, &background})
     DM_CHECK(image->height == pinhole.height && image->width == pinhole.width,
              "the three images differ in size: " << pinhole.width << "x" << pinhole.height << " vs "
                                                   << image->width << "x" << image->height);
-  DM_CHECK(fs::is_regular_file(o.at("trimap")), "trimap not found: " << o.at("trimap"));
-  const Image trimap_image = ReadImage(o.at("trimap"), Encoding::kLinear);
+  DM_CHECK(fs::is_regular_file(a.trimap), "trimap not found: " << a.trimap);
+  const Image trimap_image = ReadImage(a.trimap, Encoding::kLinear);
   DM_CHECK(trimap_image.height == pinhole.height && trimap_image.width == pinhole.width,
            "trimap is " << trimap_image.width << "x" << trimap_image.height << " but the images are "
                         << pinhole.width << "x" << pinhole.height);
@@ -129,22 +132,20 @@ int RunSolve(const std::vector<std::string>& args) {
     known += trimap[i] != kTrimapUnknown;
   }
   DM_CHECK(known > 0, "trimap has no known pixels");
-  const double rf = ParseNumber(o, "rf", 0), rb = ParseNumber(o, "rb", 0);
+  const double rf = a.rf, rb = a.rb;
   const double limit = std::min(pinhole.height, pinhole.width) / 4.0;
-  for (double r : {rf, rb}) {
-    DM_CHECK(r > 0, "radii must be positive numbers of pixels, got " << r);
+  for (double r : {rf, rb})
     DM_CHECK(r <= limit, "radius " << r << " px is larger than a quarter of the image (" << limit << " px)");
-  }
   SolveOptions options;
-  options.num_threads = static_cast<int>(ParseNumber(o, "threads", 0));
-  options.max_iterations = static_cast<int>(ParseNumber(o, "max-iterations", options.max_iterations));
+  options.num_threads = a.threads;
+  options.max_iterations = a.max_iterations;
   const MattingInput input = ThreeSensorInput(pinhole.pixels.data(), foreground.pixels.data(),
                                               background.pixels.data(), trimap.data(), pinhole.height,
                                               pinhole.width, 3, rf, rb, options);
   const MattingResult result = SolveMatte(input, options);  // checks the trimap's unknown pixels
 
   // Write into a temporary folder next to --out, then rename: never half-written.
-  const fs::path out = fs::absolute(o.at("out"));
+  const fs::path out = fs::absolute(a.out);
   DM_CHECK(fs::is_directory(out.parent_path()), "output folder's parent does not exist: " << out.parent_path());
   DM_CHECK(!fs::exists(out) || fs::is_directory(out), "output path exists and is not a folder: " << out);
   const fs::path temp = out.parent_path() / ("." + out.filename().string() + ".tmp-" + std::to_string(getpid()));
@@ -159,10 +160,37 @@ int RunSolve(const std::vector<std::string>& args) {
     fs::remove_all(temp, ignored);
     throw;
   }
-  if (!o.count("quiet"))
+  if (!a.quiet)
     std::printf("matte written to %s (%d iterations, stopped: %s)\n", out.c_str(), result.summary.iterations,
                 result.summary.termination.c_str());
   return 0;
+}
+
+}  // namespace
+
+Runner AddSolveCommand(CLI::App* command) {
+  auto a = std::make_shared<SolveArgs>();
+  command->add_option("--pinhole", a->pinhole, "the all-in-focus (pinhole) image")->required()->type_name("FILE");
+  command->add_option("--foreground", a->foreground, "the foreground-focused image")->required()->type_name("FILE");
+  command->add_option("--background", a->background, "the background-focused image")->required()->type_name("FILE");
+  command->add_option("--trimap", a->trimap, "0 = background, 255 = foreground, anything else unknown")
+      ->required()->type_name("FILE");
+  command->add_option("--rf", a->rf, "blur (px, > 0) of the foreground plane in the background-focused image")
+      ->required()->check(PositiveFinite())->type_name("PX");
+  command->add_option("--rb", a->rb, "blur (px, > 0) of the background plane in the foreground-focused image")
+      ->required()->check(PositiveFinite())->type_name("PX");
+  command->add_option("--out", a->out, "the matte folder to write (replaced whole)")
+      ->required()->type_name("DIR");
+  CLI::Option* linear = command->add_flag("--linear", a->linear, "the images hold linear values");
+  CLI::Option* srgb = command->add_flag("--srgb", a->srgb, "the images hold sRGB-encoded values "
+                                                           "(default: 8-bit files sRGB, others linear)");
+  linear->excludes(srgb);
+  command->add_option("--threads", a->threads, "OpenMP threads (0: all cores)")
+      ->check(IntAtLeast(0))->capture_default_str();
+  command->add_option("--max-iterations", a->max_iterations, "outer Levenberg-Marquardt iterations per level")
+      ->check(IntAtLeast(1))->capture_default_str();
+  command->add_flag("--quiet", a->quiet, "print nothing on success");
+  return [a] { return RunSolve(*a); };
 }
 
 }  // namespace dm::cli
