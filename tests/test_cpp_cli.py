@@ -11,6 +11,7 @@ import re
 import shutil
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import cv2
@@ -61,7 +62,7 @@ def test_cli_solve_matches_python(inputs, tmp_path):
     run = subprocess.run([cli, *cli_args(d, out)], capture_output=True, text=True)
     assert run.returncode == 0, run.stderr
     assert {p.name for p in out.iterdir()} == {"alpha.png", "foreground.png", "background.png", "trimap.png",
-                                               "rgba.png", "preview.png", "report.json"}
+                                               "rgba.png", "preview.png", "report.json", ".defocusmatte-output"}
     ours = solver.solve(*images, trimap, 2.0, 2.0)
     alpha = io.read_grey(out / "alpha.png")
     np.testing.assert_allclose(alpha, ours.alpha, atol=2e-3)  # 16-bit quantisation, thread order
@@ -101,7 +102,7 @@ def test_cli_rejects_a_trimap_without_unknown_pixels(inputs, tmp_path):
 # set to its build), for the reason in its comment; rows marked "refused too" are guards of what the
 # hand-written parser already got right.
 
-SOLVE_OPTIONS = ["--pinhole", "--foreground", "--background", "--trimap", "--rf", "--rb", "--out",
+SOLVE_OPTIONS = ["--pinhole", "--foreground", "--background", "--trimap", "--rf", "--rb", "--out", "--overwrite",
                  "--linear", "--srgb", "--threads", "--max-iterations", "--quiet", "--help"]
 BENCH_OPTIONS = ["--width", "--height", "--radius", "--threads", "--repeats", "--help"]
 NOISE = ("Traceback", "terminate called", "what()", "Run with", "Abort")
@@ -199,3 +200,117 @@ def test_usage_errors_of_the_tool_and_bench_model(args):
     # old: no command printed the usage (several lines); the bench-model values were cast to int
     err = usage_error(run_cli(*args))
     assert err.startswith("defocusmatte-cli")
+
+
+# --- solve --out never loses a user's files (io/output_folder.h) ---------------------------------------
+
+def tree(folder):
+    folder = Path(folder)
+    return {str(p.relative_to(folder)): p.read_bytes() for p in sorted(folder.rglob("*")) if p.is_file()}
+
+
+def no_staging_left(*folders):
+    for f in folders:
+        left = [p.name for p in Path(f).iterdir() if re.search(r"\.(staging|tmp|old|probe)-", p.name)]
+        assert not left, left
+
+
+def copy_inputs(d, to):
+    to.mkdir(parents=True)
+    for name in ("pinhole.exr", "foreground.exr", "background.exr", "trimap.png"):
+        shutil.copy(d / name, to / name)
+    return to
+
+
+def test_a_users_folder_is_refused_even_with_overwrite(inputs, tmp_path):
+    # old: the whole folder was deleted and replaced
+    d, _, _ = inputs
+    mine = tmp_path / "mine"
+    mine.mkdir()
+    (mine / "holiday.jpg").write_bytes(b"mine")
+    for extra in ([], ["--overwrite"]):
+        err = usage_error(run_cli(*cli_args(d, mine, *extra)))
+        assert "did not write" in err
+    assert tree(mine) == {"holiday.jpg": b"mine"}
+    no_staging_left(tmp_path)
+
+
+def test_the_inputs_folder_is_refused(inputs, tmp_path):
+    # old: the inputs were deleted (the matte replaced the folder)
+    d = copy_inputs(inputs[0], tmp_path / "in")
+    before = tree(d)
+    err = usage_error(run_cli(*cli_args(d, d, "--overwrite")))
+    assert "holds the input" in err or "did not write" in err
+    assert tree(d) == before
+    no_staging_left(tmp_path)
+
+
+def test_the_working_folder_and_the_one_above_are_refused(inputs, tmp_path):
+    # old: `--out .` deleted what the working folder held
+    d, _, _ = inputs
+    work = tmp_path / "work"
+    work.mkdir()
+    (work / "mine.txt").write_text("keep")
+    for out in (".", "..", str(work)):
+        err = usage_error(run_cli(*cli_args(d, out, "--overwrite"), cwd=work))
+        assert "working folder" in err, err
+    assert tree(work) == {"mine.txt": b"keep"}
+    no_staging_left(work, tmp_path, tmp_path.parent)
+
+
+def test_a_previous_matte_is_replaced_only_with_overwrite(inputs, tmp_path):
+    # old: replaced without being asked
+    d, _, _ = inputs
+    out = tmp_path / "matte"
+    out.mkdir()  # an empty folder is taken
+    assert run_cli(*cli_args(d, out)).returncode == 0
+    first = tree(out)
+    assert ".defocusmatte-output" in first
+    assert "--overwrite" in usage_error(run_cli(*cli_args(d, out)))
+    assert tree(out) == first
+    assert run_cli(*cli_args(d, out, "--overwrite", "--max-iterations", "1")).returncode == 0
+    second = tree(out)
+    assert set(second) == set(first) and second["alpha.png"] != first["alpha.png"]
+    no_staging_left(tmp_path)
+    (out / "my_notes.txt").write_text("keep")  # now the user's folder
+    assert "my_notes.txt" in usage_error(run_cli(*cli_args(d, out, "--overwrite")))
+    assert (out / "my_notes.txt").read_text() == "keep" and tree(out)["alpha.png"] == second["alpha.png"]
+
+
+@pytest.mark.parametrize("bad", ["missing/m", "a_file/m", "a_file"])
+def test_a_bad_out_is_refused_before_the_inputs_are_read(inputs, tmp_path, bad):
+    # The trimap has no unknown pixels and the pinhole is missing: both would fail later (reading,
+    # solving), so the --out message shows the folder was checked first.  old: "not found" won.
+    d = copy_inputs(inputs[0], tmp_path / "in")
+    (d / "pinhole.exr").unlink()
+    (tmp_path / "a_file").write_text("keep")
+    start = time.monotonic()
+    err = usage_error(run_cli(*cli_args(d, tmp_path / bad)))
+    assert time.monotonic() - start < 5
+    assert "not found" not in err and ("does not exist" in err or "not a folder" in err), err
+    assert (tmp_path / "a_file").read_text() == "keep"
+    no_staging_left(tmp_path)
+
+
+def test_a_trimap_without_unknown_pixels_loses_to_a_bad_out(inputs, tmp_path):
+    # old: the solve ran and "no unknown pixels" won over the missing parent
+    d, _, trimap = inputs
+    io.write_image(tmp_path / "t.png", np.zeros(trimap.shape, np.float32), bits=8, encoding="linear")
+    args = with_option(cli_args(d, tmp_path / "missing" / "m"), "--trimap", str(tmp_path / "t.png"))
+    assert "does not exist" in usage_error(run_cli(*args))
+
+
+def test_report_holds_the_version_and_the_inputs_with_any_name(inputs, tmp_path):
+    # old: neither "version" nor "inputs" in report.json (and no JSON escaping)
+    name = os.fsencode('in "quoted" \\ back\tslash é ') + b"\xff"  # not UTF-8 either
+    d = copy_inputs(inputs[0], Path(os.fsdecode(os.fsencode(tmp_path) + b"/" + name)))
+    out = tmp_path / "m"
+    assert run_cli(*cli_args(d, out, "--threads", "1")).returncode == 0
+    report = json.loads((out / "report.json").read_bytes())
+    assert report["version"] == importlib.metadata.version("defocusmatte")
+    for key in ("pinhole", "foreground", "background"):
+        record = report["inputs"][key]
+        assert os.fsencode(record["path"]) == os.fsencode(d / f"{key}.exr")
+        assert record["bytes"] == (d / f"{key}.exr").stat().st_size
+    assert report["command"]["threads"] == 1 and report["command"]["encoding"] == "auto"
+    assert report["rf_px"] == 2.0 and report["width"] == 64

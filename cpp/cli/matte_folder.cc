@@ -1,0 +1,139 @@
+#include "cli/matte_folder.h"
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "cli/json.h"
+#include "core/check.h"
+
+namespace dm::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+Image ReadRgb(const std::string& path, Encoding encoding, const char* what) {
+  DM_CHECK(fs::is_regular_file(path), what << " image not found: " << path);
+  Image image = ReadImage(path, encoding);
+  DM_CHECK(image.channels == 3 || image.channels == 4,
+           what << " image must be RGB, got " << image.channels << " channel(s): " << path);
+  if (image.channels == 4) {
+    Image rgb{image.height, image.width, 3, {}};
+    rgb.pixels.reserve(static_cast<size_t>(image.height) * image.width * 3);
+    for (size_t i = 0; i < image.pixels.size(); i += 4)
+      rgb.pixels.insert(rgb.pixels.end(), image.pixels.begin() + i, image.pixels.begin() + i + 3);
+    return rgb;
+  }
+  return image;
+}
+
+std::string Json(const TermCosts& costs) {
+  std::string s = "{";
+  for (const auto& [k, v] : costs) s += (s.size() > 1 ? ", " : "") + JsonString(k) + ": " + JsonNumber(v);
+  return s + "}";
+}
+
+Image Preview(const MattingResult& r, const Image& pinhole, const std::vector<uint8_t>& trimap) {
+  // pinhole | trimap | alpha | F over a checkerboard | F over a new background
+  const int H = pinhole.height, W = pinhole.width;
+  const int gap = 4, panels = 5, PW = panels * W + (panels - 1) * gap;
+  Image preview{H, PW, 3, std::vector<float>(static_cast<size_t>(H) * PW * 3, 1.0f)};
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      const size_t i = static_cast<size_t>(y) * W + x;
+      const float a = r.alpha[i];
+      const float checker = ((y / 16 + x / 16) % 2) ? 0.75f : 0.25f;
+      const float fresh[3] = {0.15f + 0.6f * x / std::max(W - 1, 1), 0.3f + 0.3f * float(std::sin(M_PI * y / H)),
+                              0.7f - 0.5f * y / std::max(H - 1, 1)};
+      for (int c = 0; c < 3; ++c) {
+        const float values[panels] = {pinhole.pixels[i * 3 + c], SrgbToLinear(trimap[i] / 255.0f),
+                                      SrgbToLinear(a), a * r.fg[i * 3 + c] + (1 - a) * checker,
+                                      a * r.fg[i * 3 + c] + (1 - a) * fresh[c]};
+        for (int p = 0; p < panels; ++p)
+          preview.pixels[(static_cast<size_t>(y) * PW + p * (W + gap) + x) * 3 + c] = values[p];
+      }
+    }
+  return preview;
+}
+
+}  // namespace
+
+const std::vector<std::string>& MatteFiles() {
+  static const std::vector<std::string> files = {"alpha.png", "foreground.png", "background.png", "trimap.png",
+                                                 "rgba.png",  "preview.png",    "report.json"};
+  return files;
+}
+
+SolveInputs ReadSolveInputs(const std::string& pinhole, const std::string& foreground,
+                            const std::string& background, const std::string& trimap, Encoding encoding) {
+  SolveInputs in;
+  in.pinhole = ReadRgb(pinhole, encoding, "pinhole");
+  in.foreground = ReadRgb(foreground, encoding, "foreground");
+  in.background = ReadRgb(background, encoding, "background");
+  const int H = in.pinhole.height, W = in.pinhole.width;
+  for (const Image* image : {&in.foreground, &in.background})
+    DM_CHECK(image->height == H && image->width == W, "the three images differ in size: " << W << "x" << H
+                                                          << " vs " << image->width << "x" << image->height);
+  DM_CHECK(fs::is_regular_file(trimap), "trimap not found: " << trimap);
+  const Image t = ReadImage(trimap, Encoding::kLinear);
+  DM_CHECK(t.height == H && t.width == W,
+           "trimap is " << t.width << "x" << t.height << " but the images are " << W << "x" << H);
+  const size_t n = static_cast<size_t>(H) * W;
+  in.trimap.resize(n);
+  size_t known = 0;
+  for (size_t i = 0; i < n; ++i) {
+    const long v = std::lround(t.pixels[i * t.channels] * 255.0f);
+    in.trimap[i] = v == 0 ? kTrimapBackground : v == 255 ? kTrimapForeground : kTrimapUnknown;
+    known += in.trimap[i] != kTrimapUnknown;
+  }
+  DM_CHECK(known > 0, "trimap has no known pixels");
+  return in;
+}
+
+void WriteMatteFolder(const std::string& dir_name, const MattingResult& r, const SolveInputs& in, double rf,
+                      double rb, const ReportFields& extra) {
+  const fs::path dir(dir_name);
+  const int H = in.pinhole.height, W = in.pinhole.width;
+  const size_t n = static_cast<size_t>(H) * W;
+  WriteImage((dir / "alpha.png").string(), Image{H, W, 1, r.alpha}, 16);
+  WriteImage((dir / "foreground.png").string(), Image{H, W, 3, r.fg}, 16);
+  WriteImage((dir / "background.png").string(), Image{H, W, 3, r.bg}, 16);
+  Image tri{H, W, 1, std::vector<float>(n)};
+  for (size_t i = 0; i < n; ++i) tri.pixels[i] = in.trimap[i] / 255.0f;
+  WriteImage((dir / "trimap.png").string(), tri, 8, Encoding::kLinear);
+  Image rgba{H, W, 4, std::vector<float>(n * 4)};
+  for (size_t i = 0; i < n; ++i) {
+    for (int c = 0; c < 3; ++c) rgba.pixels[i * 4 + c] = r.fg[i * 3 + c];
+    rgba.pixels[i * 4 + 3] = r.alpha[i];
+  }
+  WriteImage((dir / "rgba.png").string(), rgba, 16);
+  WriteImage((dir / "preview.png").string(), Preview(r, in.pinhole, in.trimap), 8);
+
+  const SolveSummary& s = r.summary;
+  size_t unknown = 0;
+  for (uint8_t t : in.trimap) unknown += t == kTrimapUnknown;
+  ReportFields fields = extra;
+  fields.insert(fields.end(), {
+      {"rf_px", JsonNumber(rf)},
+      {"rb_px", JsonNumber(rb)},
+      {"width", std::to_string(W)},
+      {"height", std::to_string(H)},
+      {"trimap", "{\"source\": \"user\", \"unknown_share\": " + JsonNumber(double(unknown) / n) + "}"},
+      {"iterations", std::to_string(s.iterations)},
+      {"cg_iterations", std::to_string(s.cg_iterations)},
+      {"termination", JsonString(s.termination)},
+      {"seconds", Json(s.seconds)},
+      {"initial_costs", Json(s.initial_costs)},
+      {"final_costs", Json(s.final_costs)},
+  });
+  std::ofstream report(dir / "report.json");
+  report << "{";
+  for (size_t i = 0; i < fields.size(); ++i)
+    report << (i ? ",\n  " : "\n  ") << JsonString(fields[i].first) << ": " << fields[i].second;
+  report << "\n}\n";
+  report.close();
+  DM_CHECK(report.good(), "cannot write " << (dir / "report.json").string());
+}
+
+}  // namespace dm::cli
