@@ -9,6 +9,7 @@ import json
 import os
 import re
 import shutil
+import signal
 import subprocess
 import sys
 import time
@@ -314,3 +315,28 @@ def test_report_holds_the_version_and_the_inputs_with_any_name(inputs, tmp_path)
         assert record["bytes"] == (d / f"{key}.exr").stat().st_size
     assert report["command"]["threads"] == 1 and report["command"]["encoding"] == "auto"
     assert report["rf_px"] == 2.0 and report["width"] == 64
+
+
+def sigint_caught(pid):
+    try:
+        status = Path(f"/proc/{pid}/status").read_text()
+    except OSError:
+        return False
+    mask = int(re.search(r"^SigCgt:\s*([0-9a-f]+)", status, re.M).group(1), 16)
+    return bool(mask & (1 << (signal.SIGINT - 1)))
+
+
+def test_ctrl_c_exits_130_and_writes_nothing(inputs, tmp_path):
+    # old: no SIGINT handler (the process died of the signal, leaving its ".tmp-" folder when writing)
+    d, _, _ = inputs
+    out = tmp_path / "m"
+    proc = subprocess.Popen([find_cli(), *cli_args(d, out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    deadline = time.monotonic() + 60
+    while proc.poll() is None and not sigint_caught(proc.pid) and time.monotonic() < deadline:
+        time.sleep(0.001)
+    assert proc.poll() is None, "it ended without handling SIGINT"
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=300)
+    assert proc.returncode == 130 and err.decode().strip() == "defocusmatte-cli solve: interrupted", err
+    assert not out.exists()
+    no_staging_left(tmp_path)

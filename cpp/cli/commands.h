@@ -4,7 +4,8 @@
 // (help text, defaults, ranges: a bad value is a usage error) and returns the
 // function that runs the command once they are parsed: RunX, which only calls
 // tested library functions.  A run throws std::invalid_argument for bad input
-// (main: one line on stderr, exit code 2); it returns the exit code otherwise.
+// (main: one line on stderr, exit code 2) and dm::cli::Interrupted after
+// Ctrl-C (exit code 130); it returns the exit code otherwise.
 #pragma once
 
 #include <functional>

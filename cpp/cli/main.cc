@@ -1,7 +1,8 @@
 // defocusmatte-cli: the C++ command-line tool.
 //
 // A table of sub-commands (commands.h).  Usage errors and bad input: one line
-// on stderr, exit code 2; --help and --version: stdout, exit code 0.
+// on stderr, exit code 2; --help and --version: stdout, exit code 0; Ctrl-C:
+// exit code 130 with nothing written.
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
@@ -13,6 +14,7 @@
 #include <vector>
 
 #include "cli/commands.h"
+#include "cli/interrupt.h"
 
 namespace {
 
@@ -53,6 +55,7 @@ int main(int argc, char** argv) {
     setenv("GOMP_SPINCOUNT", "50000", 1);
     execv("/proc/self/exe", argv);  // on failure just go on with the default
   }
+  dm::cli::InstallInterruptHandler();
 
   CLI::App app("Alpha mattes from defocus (three sensors): the C++ tool.", "defocusmatte-cli");
   app.set_version_flag("--version", "defocusmatte-cli " DM_VERSION, "print the version and exit");
@@ -88,6 +91,9 @@ int main(int argc, char** argv) {
     prefix += " " + command->get_name();
     try {
       return run();
+    } catch (const dm::cli::Interrupted& e) {
+      PrintError(prefix, e.what());
+      return 130;
     } catch (const std::invalid_argument& e) {
       PrintError(prefix, e.what());
       return 2;

@@ -5,6 +5,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "cli/interrupt.h"
 #include "cli/json.h"
 #include "core/check.h"
 
@@ -97,18 +98,24 @@ void WriteMatteFolder(const std::string& dir_name, const MattingResult& r, const
   const int H = in.pinhole.height, W = in.pinhole.width;
   const size_t n = static_cast<size_t>(H) * W;
   WriteImage((dir / "alpha.png").string(), Image{H, W, 1, r.alpha}, 16);
+  ThrowIfInterrupted();
   WriteImage((dir / "foreground.png").string(), Image{H, W, 3, r.fg}, 16);
+  ThrowIfInterrupted();
   WriteImage((dir / "background.png").string(), Image{H, W, 3, r.bg}, 16);
+  ThrowIfInterrupted();
   Image tri{H, W, 1, std::vector<float>(n)};
   for (size_t i = 0; i < n; ++i) tri.pixels[i] = in.trimap[i] / 255.0f;
   WriteImage((dir / "trimap.png").string(), tri, 8, Encoding::kLinear);
+  ThrowIfInterrupted();
   Image rgba{H, W, 4, std::vector<float>(n * 4)};
   for (size_t i = 0; i < n; ++i) {
     for (int c = 0; c < 3; ++c) rgba.pixels[i * 4 + c] = r.fg[i * 3 + c];
     rgba.pixels[i * 4 + 3] = r.alpha[i];
   }
   WriteImage((dir / "rgba.png").string(), rgba, 16);
+  ThrowIfInterrupted();
   WriteImage((dir / "preview.png").string(), Preview(r, in.pinhole, in.trimap), 8);
+  ThrowIfInterrupted();
 
   const SolveSummary& s = r.summary;
   size_t unknown = 0;

@@ -34,7 +34,7 @@ using ReportFields = std::vector<std::pair<std::string, std::string>>;
 // Writes every file of MatteFiles() into the existing folder `dir` (a staged
 // output folder): the images of `result` and report.json, which holds `extra`
 // and then the radii, the size, the trimap's unknown share and the solve
-// summary.
+// summary.  Throws Interrupted between files after Ctrl-C.
 void WriteMatteFolder(const std::string& dir, const MattingResult& result, const SolveInputs& inputs,
                       double rf, double rb, const ReportFields& extra);
 

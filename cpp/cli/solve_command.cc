@@ -7,6 +7,7 @@
 #include <string>
 
 #include "cli/commands.h"
+#include "cli/interrupt.h"
 #include "cli/json.h"
 #include "cli/matte_folder.h"
 #include "cli/options.h"
@@ -59,6 +60,7 @@ int RunSolve(const SolveArgs& a) {
   CheckOutputFolder(a.out, out);  // before any work
   const SolveInputs in = ReadSolveInputs(a.pinhole, a.foreground, a.background, a.trimap, a.encoding());
   CheckRadii(a.rf, a.rb, in.pinhole);
+  ThrowIfInterrupted();
 
   SolveOptions options;
   options.num_threads = a.threads;
@@ -67,6 +69,7 @@ int RunSolve(const SolveArgs& a) {
       ThreeSensorInput(in.pinhole.pixels.data(), in.foreground.pixels.data(), in.background.pixels.data(),
                        in.trimap.data(), in.pinhole.height, in.pinhole.width, 3, a.rf, a.rb, options);
   const MattingResult result = SolveMatte(input, options);  // checks the trimap's unknown pixels
+  ThrowIfInterrupted();
 
   StagedOutputFolder folder(a.out, out);  // removed again unless committed
   WriteMatteFolder(folder.path(), result, in, a.rf, a.rb, CommandReport(a));
