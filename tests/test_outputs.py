@@ -429,3 +429,51 @@ def test_video_workers_die_with_their_parent(scene, tmp_path):
     process.wait()
     gone, alive = psutil.wait_procs(children, timeout=10)
     assert not alive, [" ".join(p.cmdline()) for p in alive]
+
+
+def _sigint_default():
+    import signal
+    signal.signal(signal.SIGINT, signal.SIG_DFL)  # a background shell may start us with SIGINT ignored
+
+
+def test_ctrl_c_stops_a_pull_and_writes_nothing(tmp_path):
+    import signal
+    s = synth.noise_scene(240, 320, seed=8)
+    images = simulate_sensors(s.alpha, s.foreground, s.background, 6.7, 6.7)
+    for name, image in zip(("pinhole", "foreground", "background"), images):
+        io.write_image(tmp_path / f"{name}.png", image)
+    args = [str(a) for a in pull_args(tmp_path, tmp_path / "out")]
+    args[args.index("--rf") + 1] = args[args.index("--rb") + 1] = "6.7"
+    process = subprocess.Popen([sys.executable, "-m", "defocusmatte.cli", *args], stderr=subprocess.PIPE,
+                               preexec_fn=_sigint_default)
+    time.sleep(4.0)  # inside the solve: the whole pull takes well over 10 s here
+    assert process.poll() is None, "the pull ended before the signal"
+    sent = time.perf_counter()
+    process.send_signal(signal.SIGINT)
+    err = process.communicate(timeout=60)[1]
+    waited = time.perf_counter() - sent
+    assert process.returncode == 130, err
+    assert err.decode().strip() == "defocusmatte: interrupted"
+    assert not (tmp_path / "out").exists()
+    no_staging_left(tmp_path)
+    assert waited < 20, waited  # the bar is 3 s (benchmarks/adhoc/fail_fast.py); a finished solve takes longer
+
+
+def test_a_frame_too_large_for_memory_is_refused_before_the_work(scene, tmp_path, capsys, monkeypatch):
+    from defocusmatte import trimap
+
+    def fail(*args, **kwargs):
+        raise AssertionError("the trimap ran although the frame does not fit")
+    monkeypatch.setattr(trimap, "trimap_from_defocus", fail)
+    err = run_refused(pull_args(scene, tmp_path / "out", "--max-memory", "0.0001"), capsys)
+    assert "GB" in err and "--max-memory" in err
+    assert not (tmp_path / "out").exists()
+
+
+def test_demo_of_an_absurd_size_is_refused_at_once(tmp_path):
+    started = time.perf_counter()
+    result = cli("demo", "--width", "100000", "--height", "100000", "--out", tmp_path / "d")
+    assert result.returncode == 2 and b"GB" in result.stderr, result.stderr
+    assert len(result.stderr.strip().splitlines()) == 1
+    assert time.perf_counter() - started < 60  # the scene alone would need 10^10 pixels
+    assert not (tmp_path / "d").exists()

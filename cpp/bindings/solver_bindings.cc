@@ -280,6 +280,9 @@ void RegisterSolver(py::module_& m) {
   m.def("estimate_solve_bytes", &EstimateSolveBytes, py::arg("height"), py::arg("width"), py::arg("channels"),
         py::arg("unknown_pixels"), py::arg("options"), py::arg("max_radius") = 0.0);
   m.def("available_memory_bytes", &AvailableMemoryBytes);
+  m.def("check_solve_memory", &CheckSolveMemory, py::arg("height"), py::arg("width"), py::arg("channels"),
+        py::arg("unknown_pixels"), py::arg("options"), py::arg("max_radius") = 0.0,
+        "ValueError (one line, both figures in GB) when the solve's estimate exceeds the limit.");
   m.def("ceres_check", &CeresCheck, py::arg("pinhole"), py::arg("foreground"), py::arg("background"),
         py::arg("trimap"), py::arg("rf"), py::arg("rb"), py::arg("options"), py::arg("alpha"),
         py::arg("fg"), py::arg("bg"), py::arg("max_blocks") = 50);

@@ -91,8 +91,8 @@ int main(int argc, char** argv) {
     prefix += " " + command->get_name();
     try {
       return run();
-    } catch (const dm::cli::Interrupted& e) {
-      PrintError(prefix, e.what());
+    } catch (const dm::Interrupted&) {
+      PrintError(prefix, "interrupted");
       return 130;
     } catch (const std::invalid_argument& e) {
       PrintError(prefix, e.what());

@@ -22,6 +22,7 @@ struct SolveArgs {
   double rf = 0, rb = 0;
   int threads = 0;
   int max_iterations = SolveOptions().max_iterations;
+  double max_memory_gb = 0;  // 0: the memory available to the process
   bool linear = false, srgb = false, overwrite = false, quiet = false;
 
   Encoding encoding() const { return linear ? Encoding::kLinear : srgb ? Encoding::kSrgb : Encoding::kAuto; }
@@ -65,6 +66,7 @@ int RunSolve(const SolveArgs& a) {
   SolveOptions options;
   options.num_threads = a.threads;
   options.max_iterations = a.max_iterations;
+  options.memory_limit_bytes = a.max_memory_gb * 1e9;
   const MattingInput input =
       ThreeSensorInput(in.pinhole.pixels.data(), in.foreground.pixels.data(), in.background.pixels.data(),
                        in.trimap.data(), in.pinhole.height, in.pinhole.width, 3, a.rf, a.rb, options);
@@ -104,6 +106,9 @@ Runner AddSolveCommand(CLI::App* command) {
       ->check(IntAtLeast(0))->capture_default_str();
   command->add_option("--max-iterations", a->max_iterations, "outer Levenberg-Marquardt iterations per level")
       ->check(IntAtLeast(1))->capture_default_str();
+  command->add_option("--max-memory", a->max_memory_gb,
+                      "refuse a solve estimated to need more than this many GB (default: what is available)")
+      ->check(PositiveFinite())->type_name("GB");
   command->add_flag("--quiet", a->quiet, "print nothing on success");
   return [a] { return RunSolve(*a); };
 }

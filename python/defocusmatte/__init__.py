@@ -19,7 +19,11 @@ import os
 if "OMP_WAIT_POLICY" not in os.environ and "GOMP_SPINCOUNT" not in os.environ:
     os.environ["GOMP_SPINCOUNT"] = "50000"
 
-__version__ = "0.1.0"
+try:  # one version number: pyproject.toml's, as installed
+    from importlib.metadata import PackageNotFoundError, version as _installed_version
+    __version__ = _installed_version("defocusmatte")
+except PackageNotFoundError:  # run from a source tree that was never installed
+    __version__ = "0+unknown"
 
 _LAZY = {
     "simulate_sensors": "defocusmatte.model",

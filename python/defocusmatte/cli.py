@@ -125,6 +125,11 @@ def _read_trimap(path):
     return as_trimap(np.rint(values * 255.0).astype(np.int64))  # 0 / 255 known, else unknown
 
 
+def _memory_option(args):
+    """The solver options --max-memory sets (None: the defaults)."""
+    return None if args.max_memory is None else {"memory_limit_bytes": args.max_memory * 1e9}
+
+
 def _pull_inputs(args):
     """The files `pull` reads (checked to exist), in report order."""
     names = [("pinhole", "pinhole image"), ("foreground", "foreground image"),
@@ -148,7 +153,7 @@ def run_pull(args):
                          f"{images[0].shape[1]}x{images[0].shape[0]}")
     progress = _Progress(["trimap", "solve", "post-process", "write"], args.quiet)
     options = pipeline.PullOptions(post_process=not args.no_post, progress=progress,
-                                   second_pass=args.second_pass)
+                                   second_pass=args.second_pass, solve=_memory_option(args))
     try:
         result = pipeline.pull(*images, rf=args.rf, rb=args.rb, camera=camera, trimap=trimap,
                                options=options)
@@ -293,6 +298,10 @@ def run_demo(args):
     demo_files = ("inputs/*", "matte/*")
     outputs.check_output_folder(out, kind="demo", owned=demo_files, overwrite=args.overwrite)  # before the work
     pipeline.check_radii(args.radius, args.radius, (args.height, args.width))
+    from . import solver
+    solve = _memory_option(args)
+    solver.check_memory(args.height, args.width, 1.0, pipeline.real_camera_solve_options(solve),
+                        radius=args.radius)  # before the scene is made
     scene = synth.hair_scene(args.height, args.width, seed=args.seed)
     camera = synth.camera_for_radius(args.radius)
     if not args.quiet:
@@ -302,7 +311,7 @@ def run_demo(args):
     progress = _Progress(["trimap", "solve", "post-process", "write"], args.quiet)
     try:
         result = pipeline.pull(*sensors, camera=camera.to_dict(),
-                               options=pipeline.PullOptions(progress=progress))
+                               options=pipeline.PullOptions(progress=progress, solve=solve))
     finally:
         progress.close()
     sad = metrics.sad(result.alpha, scene.alpha)
@@ -332,7 +341,8 @@ def run_video(args):
     temporal = video.TemporalOptions(background_frames=args.temporal_background or 0,
                                      propagate_trimap=args.propagate_trimap,
                                      start_from_previous=args.start_from_previous)
-    options = video.VideoOptions(pull=pipeline.PullOptions(post_process=not args.no_post), temporal=temporal,
+    options = video.VideoOptions(pull=pipeline.PullOptions(post_process=not args.no_post,
+                                                           solve=_memory_option(args)), temporal=temporal,
                                  format=args.format, preview=args.preview, encoding=_encoding(args),
                                  jobs=args.jobs or 1, threads=args.threads, scheduler=args.scheduler,
                                  resume=args.resume, overwrite=args.overwrite, quiet=args.quiet)
@@ -386,6 +396,12 @@ def _add_out(parser, help_text):
     parser.add_argument("--quiet", action="store_true", help="no progress display or summary line")
 
 
+def _add_memory(parser):
+    parser.add_argument("--max-memory", type=_number(0, above=True), metavar="GB",
+                        help="refuse a frame whose solve is estimated to need more (default: the memory "
+                             "available)")
+
+
 def _add_encoding(parser, linear_help, srgb_help):
     group = parser.add_mutually_exclusive_group()
     group.add_argument("--linear", action="store_true", help=linear_help)
@@ -427,6 +443,7 @@ def _parser():
                   "(default: 8-bit files sRGB, 16-bit and float linear)")
     q.add_argument("--no-post", action="store_true", help="write the raw solve (no post-processing)")
     q.add_argument("--second-pass", action="store_true", help="refine the trimap from a first solve")
+    _add_memory(q)
     _add_out(q, "output folder: alpha.png, foreground.png, background.png, trimap.png, rgba.png, "
                 "preview.png, report.json")
     q.set_defaults(run=run_pull)
@@ -475,6 +492,7 @@ def _parser():
     d.add_argument("--height", type=_number(8, integer=True), default=240, help="frame height, px")
     d.add_argument("--radius", type=_RADIUS, default=6.7, help="blur radius of both planes, px")
     d.add_argument("--seed", type=_number(0, integer=True), default=0, help="random seed")
+    _add_memory(d)
     d.add_argument("--out", default="demo_out", metavar="DIR",
                    help="output folder: inputs/ (sensor images, camera.json, truth) and matte/")
     d.add_argument("--overwrite", action="store_true", help="replace a previous demo output at --out")
@@ -505,6 +523,7 @@ def _parser():
                    help="start each solve from the previous frame's matte (sequential)")
     _add_encoding(v, "input files hold linear values", "input files are sRGB-encoded")
     v.add_argument("--no-post", action="store_true", help="write the raw solves")
+    _add_memory(v)
     _add_out(v, "output folder (sequences, preview.mp4, report.json)")
     v.set_defaults(run=run_video)
 

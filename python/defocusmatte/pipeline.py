@@ -220,6 +220,9 @@ def pull(pinhole, foreground, background, *, rf=None, rb=None, camera=None, trim
 
     solve_options = real_camera_solve_options(opts.solve, camera)
     trimap_options = trimap_options_for(opts.trimap, solve_options)
+    # before any stage: the automatic trimap may leave any share unknown
+    share = 1.0 if trimap is None else float(np.mean(trimap_module.read_trimap(trimap) == trimap_module.UNKNOWN))
+    solver.check_memory(*images[0].shape[:2], share, solve_options, radius=max(rf, rb))
     t0 = time.perf_counter()
     notify("trimap")
     if trimap is not None:

@@ -108,6 +108,16 @@ def estimate_memory(height, width, unknown_share=1.0, options=None, *, channels=
                                       float(radius))
 
 
+def check_memory(height, width, unknown_share=1.0, options=None, *, channels=3, radius=0.0):
+    """ValueError, naming the estimate and the limit, when a solve of this size
+    would need more than ``memory_limit_bytes`` (0: available_memory()); the
+    check `solve` makes, for front ends to make before their other stages."""
+    if not 0.0 <= float(unknown_share) <= 1.0:
+        raise ValueError(f"unknown_share must lie in [0, 1], got {unknown_share}")
+    unknown = int(round(float(unknown_share) * int(height) * int(width)))
+    _core.check_solve_memory(int(height), int(width), int(channels), unknown, make_options(options), float(radius))
+
+
 def available_memory():
     """Bytes this process may still allocate: MemAvailable, or less where
     its cgroup (v2) memory limit is lower; 0 where neither can be read."""
