@@ -227,12 +227,21 @@ def _pair(text):
     return dx, dy
 
 
-def _filter(text):
-    from . import layers
-    try:
-        return layers.parse_filter(text)
-    except ValueError as e:
-        raise argparse.ArgumentTypeError(str(e)) from None
+def _argument_type(parse):
+    """An argparse type from a parser that raises ValueError (lazily imported: "module.function")."""
+    module, name = parse.rsplit(".", 1)
+
+    def convert(text):
+        import importlib
+        try:
+            return getattr(importlib.import_module(f"defocusmatte.{module}"), name)(text)
+        except ValueError as e:
+            raise argparse.ArgumentTypeError(str(e)) from None
+    return convert
+
+
+_filter = _argument_type("layers.parse_filter")
+_radius_or_keyframes = _argument_type("layers.parse_keyframes")
 
 
 def run_refocus(args):
@@ -281,14 +290,6 @@ def _refocus_video(args, matte):
     if not args.quiet:
         print(f"refocus: {len(numbers)} frames written to {args.out}")
     return 0
-
-
-def _radius_or_keyframes(text):
-    from . import layers
-    try:
-        return layers.parse_keyframes(text)
-    except ValueError as e:
-        raise argparse.ArgumentTypeError(str(e)) from None
 
 
 def run_demo(args):
