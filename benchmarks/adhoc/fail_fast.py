@@ -48,7 +48,9 @@ def write_scene(folder, height, width, radius):
 def main():
     root = Path(tempfile.mkdtemp(prefix="fail_fast-"))
     tool = [sys.executable, "-m", "defocusmatte.cli"]
-    cli = shutil.which("defocusmatte-cli") or str(Path(sys.executable).parent / "defocusmatte-cli")
+    candidates = [Path(sys.executable).parent / "defocusmatte-cli", Path(__file__).resolve().parents[2] / "build" /
+                  "dev" / "defocusmatte-cli"]  # installed, or an editable install's build tree
+    cli = next((str(c) for c in candidates if c.is_file()), shutil.which("defocusmatte-cli"))
     try:
         small = root / "small"
         small.mkdir()
