@@ -3,6 +3,7 @@ import json
 import subprocess
 import sys
 
+import cv2
 import numpy as np
 import pytest
 
@@ -35,9 +36,15 @@ def test_pull_end_to_end_with_automatic_trimap(scene_dir, tmp_path):
     assert main(args_for(scene_dir, out)) == 0
     names = {p.name for p in out.iterdir()}
     assert names == {"alpha.png", "foreground.png", "background.png", "trimap.png", "rgba.png",
-                     "preview.png", "report.json", ".defocusmatte-output"}
+                     "preview.png", "alpha_sigma.png", "report.json", ".defocusmatte-output"}
     alpha = io.read_grey(out / "alpha.png")
     gt = synth.read_scene(scene_dir).scene.alpha
+    # alpha_sigma.png: 16-bit grey, 0 in the known regions, some doubt in the unknown one
+    raw_sigma = cv2.imread(str(out / "alpha_sigma.png"), cv2.IMREAD_UNCHANGED)
+    assert raw_sigma.dtype == np.uint16 and raw_sigma.ndim == 2 and raw_sigma.shape == gt.shape
+    sigma_trimap = cv2.imread(str(out / "trimap.png"), cv2.IMREAD_UNCHANGED)
+    assert np.all(raw_sigma[(sigma_trimap == 0) | (sigma_trimap == 255)] == 0)
+    assert raw_sigma[sigma_trimap == 128].max() > 0 and raw_sigma.max() <= 65535 // 2 + 1
     report = json.loads((out / "report.json").read_text())
     assert report["trimap"]["source"] == "defocus" and report["iterations"] > 0
     assert set(report["seconds"]) >= {"trimap", "solve", "post", "total"}

@@ -63,8 +63,12 @@ def test_cli_solve_matches_python(inputs, tmp_path):
     run = subprocess.run([cli, *cli_args(d, out)], capture_output=True, text=True)
     assert run.returncode == 0, run.stderr
     assert {p.name for p in out.iterdir()} == {"alpha.png", "foreground.png", "background.png", "trimap.png",
-                                               "rgba.png", "preview.png", "report.json", ".defocusmatte-output"}
+                                               "rgba.png", "preview.png", "alpha_sigma.png", "report.json",
+                                               ".defocusmatte-output"}
     ours = solver.solve(*images, trimap, 2.0, 2.0)
+    sigma = io.read_grey(out / "alpha_sigma.png", encoding="linear")
+    np.testing.assert_allclose(sigma, ours.alpha_sigma, atol=2e-3)  # 16-bit, linear, 65535 = 1.0
+    assert np.all(sigma[trimap != 128] == 0) and sigma[trimap == 128].max() > 0
     alpha = io.read_grey(out / "alpha.png")
     np.testing.assert_allclose(alpha, ours.alpha, atol=2e-3)  # 16-bit quantisation, thread order
     report = json.loads((out / "report.json").read_text())

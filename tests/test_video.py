@@ -200,7 +200,11 @@ def test_run_writes_every_frame_report_and_preview(baseline, clip):
         assert video.frame_done(out, n)
         paths = video.frame_paths(out, n)
         assert io.read_image(paths["rgba"]).shape == (HEIGHT, WIDTH, 4)
-        assert set(np.unique(cv2.imread(str(paths["trimap"]), cv2.IMREAD_UNCHANGED))) <= {0, 128, 255}
+        trimap = cv2.imread(str(paths["trimap"]), cv2.IMREAD_UNCHANGED)
+        assert set(np.unique(trimap)) <= {0, 128, 255}
+        sigma = cv2.imread(str(paths["alpha_sigma"]), cv2.IMREAD_UNCHANGED)
+        assert sigma.dtype == np.uint16 and sigma.shape == (HEIGHT, WIDTH)
+        assert np.all(sigma[trimap != 128] == 0)
     assert not (out / video.STAGING).exists()
     report = json.loads((out / "report.json").read_text())
     assert report["status"] == "complete" and report["frames"]["computed"] == N_FRAMES
@@ -284,7 +288,8 @@ def test_ctrl_c_stops_between_frames(sequences, tmp_path, radii):
 
 def test_a_failed_write_leaves_no_partial_frame(tmp_path, monkeypatch):
     arrays = {"alpha": np.zeros((8, 8), np.float32), "foreground": np.zeros((8, 8, 3), np.float32),
-              "background": np.zeros((8, 8, 3), np.float32), "trimap": np.zeros((8, 8), np.uint8)}
+              "background": np.zeros((8, 8, 3), np.float32), "trimap": np.zeros((8, 8), np.uint8),
+              "alpha_sigma": np.zeros((8, 8), np.float32)}
     calls = []
     real = os.replace
 

@@ -8,6 +8,7 @@
 
 #include "bindings/arrays.h"
 #include "solver/ceres_path.h"
+#include "solver/confidence.h"
 #include "solver/levenberg_marquardt.h"
 #include "solver/memory.h"
 #include "solver/initial.h"
@@ -92,6 +93,8 @@ py::dict Solve(const py::handle& pinhole, const py::handle& foreground, const py
   std::copy(result.alpha.begin(), result.alpha.end(), alpha.mutable_data());
   std::copy(result.fg.begin(), result.fg.end(), fg.mutable_data());
   std::copy(result.bg.begin(), result.bg.end(), bg.mutable_data());
+  FloatArray sigma = NewArray({H, W});
+  std::copy(result.alpha_sigma.begin(), result.alpha_sigma.end(), sigma.mutable_data());
   const SolveSummary& s = result.summary;
   py::dict summary;
   summary["iterations"] = s.iterations;
@@ -106,6 +109,8 @@ py::dict Solve(const py::handle& pinhole, const py::handle& foreground, const py
   out["alpha"] = alpha;
   out["foreground"] = fg;
   out["background"] = bg;
+  out["alpha_sigma"] = sigma;
+  out["noise_variance"] = result.noise_variance;
   out["summary"] = summary;
   return out;
 }
@@ -209,6 +214,23 @@ py::tuple MatrixFreeCheck(const py::handle& pinhole, const py::handle& foregroun
   return py::make_tuple(probe.cost, SplitPlanes(probe.gradient, H, W, C), SplitPlanes(probe.normal_times, H, W, C));
 }
 
+// The per-pixel sigma of alpha at a given point: (sigma H x W, sigma_n^2).
+py::tuple AlphaSigmaCheck(const py::handle& pinhole, const py::handle& foreground, const py::handle& background,
+                          const py::handle& trimap, double rf, double rb, const SolveOptions& options,
+                          const py::handle& alpha, const py::handle& fg, const py::handle& bg, double ridge,
+                          double cap) {
+  CheckProblem problem = MakeCheckProblem(pinhole, foreground, background, trimap, rf, rb, options,
+                                          alpha, fg, bg);
+  AlphaSigma sigma;
+  {
+    py::gil_scoped_release release;
+    sigma = ComputeAlphaSigma(problem.input, options, problem.u, ridge, cap);
+  }
+  FloatArray out = NewArray({problem.H, problem.W});
+  std::copy(sigma.sigma.begin(), sigma.sigma.end(), out.mutable_data());
+  return py::make_tuple(out, sigma.noise_variance);
+}
+
 }  // namespace
 
 void RegisterSolver(py::module_& m) {
@@ -289,6 +311,10 @@ void RegisterSolver(py::module_& m) {
   m.def("matrix_free_check", &MatrixFreeCheck, py::arg("pinhole"), py::arg("foreground"),
         py::arg("background"), py::arg("trimap"), py::arg("rf"), py::arg("rb"), py::arg("options"),
         py::arg("alpha"), py::arg("fg"), py::arg("bg"), py::arg("direction"));
+  m.def("alpha_sigma_check", &AlphaSigmaCheck, py::arg("pinhole"), py::arg("foreground"),
+        py::arg("background"), py::arg("trimap"), py::arg("rf"), py::arg("rb"), py::arg("options"),
+        py::arg("alpha"), py::arg("fg"), py::arg("bg"), py::arg("ridge") = kAlphaSigmaRidge,
+        py::arg("cap") = kAlphaSigmaCap);
   m.def("solve", &Solve, py::arg("pinhole"), py::arg("foreground"), py::arg("background"),
         py::arg("trimap"), py::arg("rf"), py::arg("rb"), py::arg("options"),
         py::arg("initial") = py::none());

@@ -1,5 +1,6 @@
 #include "cli/matte_folder.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -62,7 +63,7 @@ Image Preview(const MattingResult& r, const Image& pinhole, const std::vector<ui
 
 const std::vector<std::string>& MatteFiles() {
   static const std::vector<std::string> files = {"alpha.png", "foreground.png", "background.png", "trimap.png",
-                                                 "rgba.png",  "preview.png",    "report.json"};
+                                                 "rgba.png",  "preview.png",    "alpha_sigma.png", "report.json"};
   return files;
 }
 
@@ -116,10 +117,17 @@ void WriteMatteFolder(const std::string& dir_name, const MattingResult& r, const
   ThrowIfInterrupted();
   WriteImage((dir / "preview.png").string(), Preview(r, in.pinhole, in.trimap), 8);
   ThrowIfInterrupted();
+  // 16-bit grey, linear, 65535 = 1.0; 0 in the known regions (NOTES §4)
+  WriteImage((dir / "alpha_sigma.png").string(), Image{H, W, 1, r.alpha_sigma}, 16, Encoding::kLinear);
+  ThrowIfInterrupted();
 
   const SolveSummary& s = r.summary;
   size_t unknown = 0;
-  for (uint8_t t : in.trimap) unknown += t == kTrimapUnknown;
+  double sigma_sum = 0.0;
+  for (size_t i = 0; i < n; ++i) {
+    unknown += in.trimap[i] == kTrimapUnknown;
+    if (in.trimap[i] == kTrimapUnknown && i < r.alpha_sigma.size()) sigma_sum += r.alpha_sigma[i];
+  }
   ReportFields fields = extra;
   fields.insert(fields.end(), {
       {"rf_px", JsonNumber(rf)},
@@ -133,6 +141,8 @@ void WriteMatteFolder(const std::string& dir_name, const MattingResult& r, const
       {"seconds", Json(s.seconds)},
       {"initial_costs", Json(s.initial_costs)},
       {"final_costs", Json(s.final_costs)},
+      {"alpha_sigma", "{\"noise_sigma\": " + JsonNumber(std::sqrt(std::max(r.noise_variance, 0.0))) +
+                          ", \"mean_unknown\": " + JsonNumber(unknown ? sigma_sum / unknown : 0.0) + "}"},
   });
   std::ofstream report(dir / "report.json");
   report << "{";

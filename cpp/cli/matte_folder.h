@@ -1,6 +1,7 @@
 // What `defocusmatte-cli solve` reads and the matte folder it writes
 // (NOTES §4: alpha.png 16-bit grey, foreground.png / background.png 16-bit
-// straight colour, trimap.png 0/128/255, rgba.png, preview.png, report.json).
+// straight colour, trimap.png 0/128/255, rgba.png, preview.png, alpha_sigma.png 16-bit grey
+// linear (the standard deviation of alpha, 0 where known), report.json).
 #pragma once
 
 #include <cstdint>

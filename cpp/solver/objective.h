@@ -26,6 +26,22 @@ inline bool CanMove(uint8_t free, float value, float g, float margin = 0.0f) {
   return free && !((value <= margin && g > 0) || (value >= 1.0f - margin && g < 0));
 }
 
+// The kernel k^2 / |k|^2 (same support and row structure as k): filtering
+// with it gives sum_x k^2[x - i] f(x) / |k|^2.
+inline DiskKernel SquaredKernel(const DiskKernel& k) {
+  DiskKernel out = k;
+  const std::vector<float> dense = k.Dense();
+  double kk = 0.0;
+  for (float w : dense) kk += double(w) * w;
+  if (kk <= 0) return out;
+  for (DiskKernel::Row& row : out.rows) {
+    const double full = double(row.w_inner) + row.w_outer, edge = row.w_outer;  // |dx| <= a, |dx| = a + 1
+    row.w_outer = static_cast<float>(edge * edge / kk);
+    row.w_inner = static_cast<float>((full * full - edge * edge) / kk);
+  }
+  return out;
+}
+
 // sum_k a_k b_k in double.
 inline double Dot(const std::vector<float>& a, const std::vector<float>& b, int threads) {
   double sum = 0.0;
@@ -122,9 +138,19 @@ class LevelObjective {
     return sum;
   }
 
+  // The weighted data residuals of each sensor (H x W x C) at the point of
+  // the last Evaluate.
+  const std::vector<std::vector<float>>& data_residuals() const { return residuals_; }
+
   // Block-diagonal of J^T J per pixel, (1 + 2C)^2 entries each, approximating
-  // sum_x h^2[x - i] f(x) by |h|^2 (f (x) h)(i).
-  void BlockDiagonal(const std::vector<float>& values, std::vector<float>* blocks) {
+  // sum_x h^2[x - i] f(x) by |h|^2 (f (x) h)(i).  `regularization` false:
+  // the data rows alone (no regularisation or Laplacian diagonal).
+  // `exact_kernels`: filter with h^2 / |h|^2 (and g^2 / |g|^2) instead, which
+  // makes each sensor's block exact away from the border when one of its
+  // kernels is an impulse (every sensor of the three-sensor rig); the
+  // preconditioner keeps the cheaper approximation.
+  void BlockDiagonal(const std::vector<float>& values, std::vector<float>* blocks, bool regularization = true,
+                     bool exact_kernels = false) {
     const int C = layout_.channels, K = layout_.block_size();
     const size_t n = layout_.pixels();
     blocks->assign(n * K * K, 0.0f);
@@ -135,6 +161,8 @@ class LevelObjective {
       const double w2 = in_.rig.sensors[s].weight * in_.rig.sensors[s].weight;
       const DiskKernel& h = model_.ForegroundKernel(s);
       const DiskKernel& g = model_.BackgroundKernel(s);
+      const DiskKernel h_filter = exact_kernels ? SquaredKernel(h) : h;
+      const DiskKernel g_filter = exact_kernels ? SquaredKernel(g) : g;
       const std::vector<float> hd = h.Dense(), gd = g.Dense();
       const double hh = std::inner_product(hd.begin(), hd.end(), hd.begin(), 0.0);
       const double gg = std::inner_product(gd.begin(), gd.end(), gd.begin(), 0.0);
@@ -158,9 +186,9 @@ class LevelObjective {
         const float open = 1.0f - P[i * (C + 1) + C];
         open2[i] = open * open;
       }
-      DiskFilter(ConstImageView(packed.data(), in_.height, in_.width, C + 1), h,
+      DiskFilter(ConstImageView(packed.data(), in_.height, in_.width, C + 1), h_filter,
                  ImageView{filtered.data(), in_.height, in_.width, C + 1}, threads_);
-      DiskFilter(ConstImageView(open2.data(), in_.height, in_.width, 1), g,
+      DiskFilter(ConstImageView(open2.data(), in_.height, in_.width, 1), g_filter,
                  ImageView{open2_filtered.data(), in_.height, in_.width, 1}, threads_);
       const long long nn = static_cast<long long>(n);
       for (long long i = 0; i < nn; ++i) {
@@ -182,8 +210,10 @@ class LevelObjective {
     }
     // symmetrise (upper triangle was filled) and add the regularisation diagonal
     std::vector<float> reg_diag(layout_.size(), 0.0f);
-    reg_.AddDiagonal(values, &reg_diag);
-    if (laplacian_weight() > 0) laplacian_.AddDiagonal(laplacian_weight(), reg_diag.data());
+    if (regularization) {
+      reg_.AddDiagonal(values, &reg_diag);
+      if (laplacian_weight() > 0) laplacian_.AddDiagonal(laplacian_weight(), reg_diag.data());
+    }
     for (size_t i = 0; i < n; ++i) {
       float* blk = blocks->data() + i * K * K;
       for (int r = 0; r < K; ++r)

@@ -50,6 +50,10 @@ struct MattingResult {
   std::vector<float> alpha;  // H x W
   std::vector<float> fg;     // H x W x C, straight (not premultiplied) colour
   std::vector<float> bg;     // H x W x C
+  // H x W: the standard deviation of alpha from the data's local Gauss-Newton
+  // information at the solution (solver/confidence.h); 0 in known pixels.
+  std::vector<float> alpha_sigma;
+  double noise_variance = 0.0;  // the sigma_n^2 that alpha_sigma used
   SolveSummary summary;
 };
 

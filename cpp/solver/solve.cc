@@ -6,6 +6,7 @@
 
 #include "core/check.h"
 #include "solver/ceres_path.h"
+#include "solver/confidence.h"
 #include "solver/initial.h"
 #include "solver/interrupt.h"
 #include "solver/levenberg_marquardt.h"
@@ -274,6 +275,12 @@ MattingResult SolveMatte(const MattingInput& input, const SolveOptions& options)
   result.alpha.assign(solution.alpha(), solution.alpha() + n);
   result.fg.assign(solution.fg(), solution.fg() + n * C);
   result.bg.assign(solution.bg(), solution.bg() + n * C);
+  ThrowIfInterrupted();
+  const auto t_sigma = Clock::now();
+  AlphaSigma sigma = ComputeAlphaSigma(input, options, solution);
+  result.alpha_sigma = std::move(sigma.sigma);
+  result.noise_variance = sigma.noise_variance;
+  summary.seconds["alpha_sigma"] = Seconds(t_sigma);
   summary.seconds["total"] = Seconds(start);
   return result;
 }

@@ -2,7 +2,8 @@
 
 alpha.png (16-bit grey), foreground.png and background.png (16-bit, straight,
 linear), trimap.png (8-bit 0/128/255), rgba.png (16-bit), preview.png (8-bit
-sRGB montage), report.json.  Everything is written into a staging folder
+sRGB montage), alpha_sigma.png (16-bit grey, linear: the standard deviation
+of alpha, 65535 = 1.0, 0 in the known regions), report.json.  Everything is written into a staging folder
 next to the destination and moved into place whole, so a failure leaves nothing
 half-written, and nothing the tool did not write is ever removed
 (cpp/io/output_folder.h has the rules).
@@ -63,7 +64,7 @@ def preview_montage(pinhole, trimap, alpha, foreground):
 
 
 MATTE_FILES = ("alpha.png", "foreground.png", "background.png", "trimap.png", "rgba.png", "preview.png",
-               "report.json")
+               "alpha_sigma.png", "report.json")
 
 
 def _fs(path):
@@ -128,6 +129,9 @@ def write_matte_folder(dest, result, pinhole, *, extra_report=None, inputs=(), o
         io.write_image(tmp / "foreground.png", result.foreground, bits=16)
         io.write_image(tmp / "background.png", result.background, bits=16)
         io.write_trimap(tmp / "trimap.png", result.trimap)
+        # 16-bit grey, linear, 65535 = 1.0; 0 in the known regions (NOTES §4)
+        io.write_image(tmp / "alpha_sigma.png", np.asarray(result.alpha_sigma, np.float32), bits=16,
+                       encoding="linear")
         rgba = np.concatenate([result.foreground, result.alpha[..., None]], axis=2)
         io.write_image(tmp / "rgba.png", rgba, bits=16)
         io.write_image(tmp / "preview.png",

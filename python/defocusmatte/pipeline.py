@@ -108,6 +108,15 @@ class PullOptions:
     progress: object = None         # callable(stage_name) called as each stage starts
 
 
+def _sigma_report(sigma, trimap, noise_variance):
+    """report.json's summary of alpha_sigma: the noise level it used and its mean over the unknown region."""
+    if sigma is None:
+        return None
+    unknown = (trimap != 0) & (trimap != 255)
+    return {"noise_sigma": float(np.sqrt(max(noise_variance, 0.0))),
+            "mean_unknown": float(np.mean(sigma[unknown])) if unknown.any() else 0.0}
+
+
 @dataclass
 class PullResult:
     """The matte and how it was made.  alpha (H, W) and straight colours
@@ -124,6 +133,7 @@ class PullResult:
     seconds: dict
     solve: solver.SolveResult
     trimap_source: str
+    alpha_sigma: np.ndarray = None  # (H, W) standard deviation of alpha (solver.SolveResult.alpha_sigma)
 
     def report(self):
         """A JSON-friendly report: radii, size, seconds per stage, the solve."""
@@ -133,7 +143,8 @@ class PullResult:
                 "trimap": {"source": self.trimap_source, "unknown_share": unknown},
                 "seconds": self.seconds, "iterations": self.solve.iterations,
                 "cg_iterations": self.solve.cg_iterations, "termination": self.solve.termination,
-                "initial_costs": self.solve.initial_costs, "final_costs": self.solve.final_costs}
+                "initial_costs": self.solve.initial_costs, "final_costs": self.solve.final_costs,
+                "alpha_sigma": _sigma_report(self.alpha_sigma, self.trimap, self.solve.noise_variance)}
 
 
 def trimap_options_for(trimap_options, solve_options):
@@ -267,4 +278,4 @@ def pull(pinhole, foreground, background, *, rf=None, rb=None, camera=None, trim
     seconds["total"] = sum(seconds.values())
     return PullResult(alpha=np.asarray(alpha, np.float32), foreground=result.foreground,
                       background=result.background, trimap=tri, raw_alpha=result.alpha, rf=rf,
-                      rb=rb, seconds=seconds, solve=result, trimap_source=source)
+                      rb=rb, seconds=seconds, solve=result, trimap_source=source, alpha_sigma=result.alpha_sigma)

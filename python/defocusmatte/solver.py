@@ -42,6 +42,10 @@ class SolveResult:
     seconds: dict
     cost_history: list = field(default_factory=list)
     level_paths: list = field(default_factory=list)  # minimiser per level, finest first
+    # (H, W) standard deviation of alpha from the data's local Gauss-Newton
+    # information at the solution (cpp/solver/confidence.h); 0 in known pixels
+    alpha_sigma: np.ndarray = None
+    noise_variance: float = 0.0  # sigma_n^2 of the weighted data residuals that alpha_sigma used
 
     def report(self):
         """A JSON-friendly summary (no arrays)."""
@@ -171,4 +175,5 @@ def solve(pinhole, foreground, background, trimap, rf, rb, options=None, *, init
                        iterations=s["iterations"], cg_iterations=s["cg_iterations"],
                        termination=s["termination"], initial_costs=dict(s["initial_costs"]),
                        final_costs=dict(s["final_costs"]), seconds=dict(s["seconds"]),
-                       cost_history=list(s["cost_history"]), level_paths=list(s["level_paths"]))
+                       cost_history=list(s["cost_history"]), level_paths=list(s["level_paths"]),
+                       alpha_sigma=out["alpha_sigma"], noise_variance=float(out["noise_variance"]))

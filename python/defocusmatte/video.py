@@ -9,6 +9,7 @@ sequences, one folder per kind::
     OUT/background/background_0000.png 16-bit linear RGB
     OUT/rgba/rgba_0000.png             16-bit linear RGBA (straight)
     OUT/trimap/trimap_0000.png         8-bit 0 / 128 / 255
+    OUT/alpha_sigma/alpha_sigma_0000.png 16-bit grey: the standard deviation of alpha (65535 = 1), 0 where known
     OUT/frames/frame_0000.json         the frame's report (written last: the frame is done)
     OUT/preview.mp4                    matte beside the pinhole, or a composite
     OUT/report.json                    the run: frames, timings, iterations, options
@@ -125,7 +126,7 @@ FORMATS = ("png", "exr")
 PREVIEWS = ("side", "composite", "none")
 PROPAGATE_MERGES = ("both", "paper")
 ENCODINGS = ("auto", "srgb", "linear")
-OUTPUT_KINDS = ("alpha", "foreground", "background", "rgba", "trimap")
+OUTPUT_KINDS = ("alpha", "foreground", "background", "rgba", "trimap", "alpha_sigma")
 STAGING = ".staging"
 # What a video run may leave in its folder (the manifest of outputs.open_folder_in_place).
 VIDEO_FILES = tuple(f"{kind}/*" for kind in (*OUTPUT_KINDS, "frames")) + (
@@ -817,7 +818,8 @@ def _pull_given(images, rf, rb, tri, source, opts, solve_options, start, fill, c
     seconds["total"] = sum(seconds.values())
     return pipeline.PullResult(alpha=np.asarray(alpha, np.float32), foreground=result.foreground,
                                background=result.background, trimap=tri, raw_alpha=result.alpha, rf=rf,
-                               rb=rb, seconds=seconds, solve=result, trimap_source=source)
+                               rb=rb, seconds=seconds, solve=result, trimap_source=source,
+                               alpha_sigma=result.alpha_sigma)
 
 
 def pull_frame(pinhole, foreground, background, *, rf, rb, camera=None, options=None, temporal=None,
@@ -905,6 +907,7 @@ def frame_paths(out, number, fmt="png"):
     paths = {kind: out / kind / f"{kind}_{number:04d}.{ext}" for kind in ("alpha", "foreground", "background",
                                                                          "rgba")}
     paths["trimap"] = out / "trimap" / f"trimap_{number:04d}.png"
+    paths["alpha_sigma"] = out / "alpha_sigma" / f"alpha_sigma_{number:04d}.png"
     paths["report"] = out / "frames" / f"frame_{number:04d}.json"
     return paths
 
@@ -934,6 +937,8 @@ def _write_frame(out, number, fmt, arrays, report):
         io.write_image(staged["rgba"], np.concatenate([arrays["foreground"], alpha[..., None]], axis=2),
                        bits=bits)
         io.write_trimap(staged["trimap"], arrays["trimap"])
+        io.write_image(staged["alpha_sigma"], np.asarray(arrays["alpha_sigma"], np.float32), bits=16,
+                       encoding="linear")
         staged["report"].write_text(json.dumps(report, indent=2, default=_json_default) + "\n")
         for kind in (*OUTPUT_KINDS, "report"):
             os.replace(staged[kind], final[kind])
@@ -1072,7 +1077,7 @@ def run_frame_task(task):
               "wall_seconds": time.perf_counter() - started}
     report["trimap"]["source"] = frame.info["trimap_source"]
     arrays = {"alpha": result.alpha, "raw_alpha": result.raw_alpha, "foreground": result.foreground,
-              "background": result.background, "trimap": result.trimap}
+              "background": result.background, "trimap": result.trimap, "alpha_sigma": result.alpha_sigma}
     written = False
     if task.out is not None:
         _write_frame(task.out, task.number, task.format, arrays, report)
