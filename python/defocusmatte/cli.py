@@ -397,6 +397,13 @@ def _add_out(parser, help_text):
     parser.add_argument("--quiet", action="store_true", help="no progress display or summary line")
 
 
+def _add_picture_options(parser):
+    """--overwrite, --linear / --srgb and --quiet of a command that writes one image for people."""
+    parser.add_argument("--overwrite", action="store_true", help="replace an existing file at --out")
+    _add_encoding(parser, "write linear 16-bit values", "write sRGB-encoded values (the default)")
+    parser.add_argument("--quiet", action="store_true", help="no summary line")
+
+
 def _add_memory(parser):
     parser.add_argument("--max-memory", type=_number(0, above=True), metavar="GB",
                         help="refuse a frame whose solve is estimated to need more (default: the memory "
@@ -460,9 +467,7 @@ def _parser():
                    help="filter the foreground layer: desaturate, blur:R, hue:DEG, gain:X (repeat for more)")
     c.add_argument("--bg-filter", type=_filter, action="append", default=[], metavar="F",
                    help="filter the background layer: desaturate, blur:R, hue:DEG, gain:X (repeat for more)")
-    c.add_argument("--overwrite", action="store_true", help="replace an existing file at --out")
-    _add_encoding(c, "write linear 16-bit values", "write sRGB-encoded values (the default)")
-    c.add_argument("--quiet", action="store_true", help="no summary line")
+    _add_picture_options(c)
     c.set_defaults(run=run_composite)
 
     r = sub.add_parser("refocus", help="re-render a pulled matte with new blurs (synthetic depth of field)",
@@ -481,9 +486,7 @@ def _parser():
     r.add_argument("--out", required=True, metavar="FILE",
                    help="image to write (.png 16-bit, .jpg 8-bit, .exr float); for a video folder, a folder "
                         "of refocus_NNNN.png")
-    r.add_argument("--overwrite", action="store_true", help="replace an existing file at --out")
-    _add_encoding(r, "write linear 16-bit values", "write sRGB-encoded values (the default)")
-    r.add_argument("--quiet", action="store_true", help="no summary line")
+    _add_picture_options(r)
     r.set_defaults(run=run_refocus)
 
     d = sub.add_parser("demo", help="render a built-in scene and pull its matte",
