@@ -232,12 +232,13 @@ def pull(pinhole, foreground, background, *, rf=None, rb=None, camera=None, trim
     solve_options = real_camera_solve_options(opts.solve, camera)
     trimap_options = trimap_options_for(opts.trimap, solve_options)
     # before any stage: the automatic trimap may leave any share unknown
-    share = 1.0 if trimap is None else float(np.mean(trimap_module.read_trimap(trimap) == trimap_module.UNKNOWN))
+    user_trimap = None if trimap is None else trimap_module.read_trimap(trimap)
+    share = 1.0 if user_trimap is None else float(np.mean(user_trimap == trimap_module.UNKNOWN))
     solver.check_memory(*images[0].shape[:2], share, solve_options, radius=max(rf, rb))
     t0 = time.perf_counter()
     notify("trimap")
     if trimap is not None:
-        tri = trimap_module.read_trimap(trimap)
+        tri = user_trimap
         source = "user"
     else:
         tri = trimap_module.trimap_from_defocus(*images, rf, rb, trimap_options)
