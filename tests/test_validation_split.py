@@ -2,28 +2,13 @@
 disjoint, complete; and benchmarks/bench_validation.py imports without ../shared."""
 from __future__ import annotations
 
-import importlib.util
 import subprocess
 import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
 
-BENCHMARKS_DIR = Path(__file__).resolve().parents[1] / "benchmarks"
-
-
-def _benchmark_module(name):
-    """Import benchmarks/<name>.py (the folder is scripts, not a package)."""
-    if name in sys.modules:
-        return sys.modules[name]
-    if str(BENCHMARKS_DIR) not in sys.path:
-        sys.path.insert(0, str(BENCHMARKS_DIR))
-    spec = importlib.util.spec_from_file_location(name, BENCHMARKS_DIR / f"{name}.py")
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[name] = module
-    spec.loader.exec_module(module)
-    return module
+from benchmark_modules import BENCHMARKS_DIR, benchmark_module as _benchmark_module
 
 
 split = _benchmark_module("validation_split")
