@@ -197,6 +197,33 @@ def test_robust_strands_over_smooth_background_are_not_foreground(r):
     assert np.count_nonzero(tri == FOREGROUND) > 0.5 * np.count_nonzero(alpha >= 0.95)
 
 
+@pytest.mark.parametrize("r", [3.0, 6.7])
+def test_segmentation_labels_the_smooth_background_the_cues_leave_undecided(r):
+    # Over a smooth ramp neither cue is present, so without the segmentation
+    # the whole background stays unknown (the solver cannot constrain it);
+    # the segmentation gives it its layer from the colours of the evidence.
+    alpha, images = smooth_background_scene(r)
+    far = ndimage.distance_transform_edt(alpha < 0.01) > 2 * r
+    cues_only = trimap_from_defocus(*images, r, r, TrimapOptions(segment=False))
+    segmented = trimap_from_defocus(*images, r, r)
+    assert np.mean(cues_only[far] == BACKGROUND) < 0.05
+    assert np.mean(segmented[far] == BACKGROUND) > 0.9
+    assert known_wrong(segmented, alpha) < 0.005
+    assert np.mean(segmented == UNKNOWN) < 0.5 * np.mean(cues_only == UNKNOWN)
+
+
+@pytest.mark.parametrize("scene", ["smooth", "noise", "strands"])
+def test_segmentation_never_overrules_the_cues_and_is_reproducible(scene):
+    # A definite label of the cues is kept or made unknown, never flipped.
+    alpha, images = {"smooth": lambda: smooth_background_scene(6.7), "noise": lambda: noise_scene(6.7, False),
+                     "strands": lambda: noise_scene(6.7, True)}[scene]()
+    cues_only = trimap_from_defocus(*images, 6.7, 6.7, TrimapOptions(segment=False))
+    segmented = trimap_from_defocus(*images, 6.7, 6.7)
+    assert not np.any((cues_only == FOREGROUND) & (segmented == BACKGROUND))
+    assert not np.any((cues_only == BACKGROUND) & (segmented == FOREGROUND))
+    assert np.array_equal(segmented, trimap_from_defocus(*images, 6.7, 6.7))
+
+
 def test_grow_reach_bounds_how_far_regions_grow_through_flat_pixels():
     # A textured left half and a flat right half of background: only growth
     # from the textured seeds can call the flat half background.
@@ -209,8 +236,9 @@ def test_grow_reach_bounds_how_far_regions_grow_through_flat_pixels():
     images = render(alpha, fg, bg, 6.7, rng, 0.005)
     far = np.zeros((SIZE, SIZE), bool)
     far[:, SIZE // 2 + 30:] = True  # 30 px and more into the flat half
-    free = trimap_from_defocus(*images, 6.7, 6.7, TrimapOptions(grow_reach=None))
-    reach = trimap_from_defocus(*images, 6.7, 6.7, TrimapOptions(grow_reach=10.0))
+    # (the segmentation, which labels the flat half by its colour, is off: this is growth alone)
+    free = trimap_from_defocus(*images, 6.7, 6.7, TrimapOptions(grow_reach=None, segment=False))
+    reach = trimap_from_defocus(*images, 6.7, 6.7, TrimapOptions(grow_reach=10.0, segment=False))
     assert np.count_nonzero(free[far] == BACKGROUND) > 0.9 * far.sum()
     assert not np.any(reach[far] == BACKGROUND)
     assert known_wrong(reach, alpha) < 0.02
@@ -284,9 +312,12 @@ def test_grow_bg_ratio_keeps_background_growth_out_of_a_dark_faintly_textured_bo
     flat_bg = np.zeros((SIZE, SIZE), bool)  # true background as dark and flat as the body
     flat_bg[:, 56:64] = True
     flat_bg[116:, :64] = True
-    # (the cross cue, which also sees that texture, is off: this is the ratio test alone)
-    plain = trimap_from_defocus(*images, 6.7, 6.7, TrimapOptions(grow_bg_ratio=0.0, bg_colour_snr=0.0, cross_snr=0.0))
-    gated = trimap_from_defocus(*images, 6.7, 6.7, TrimapOptions(bg_colour_snr=0.0, cross_snr=0.0))
+    # (the cross cue, which also sees that texture, is off, and so is the
+    # segmentation, which cannot tell a body from a background of its colour:
+    # this is the ratio test alone)
+    plain = trimap_from_defocus(*images, 6.7, 6.7, TrimapOptions(grow_bg_ratio=0.0, bg_colour_snr=0.0, cross_snr=0.0,
+                                                                 segment=False))
+    gated = trimap_from_defocus(*images, 6.7, 6.7, TrimapOptions(bg_colour_snr=0.0, cross_snr=0.0, segment=False))
     assert np.count_nonzero(plain[body] == BACKGROUND) > 0.15 * body.sum()
     assert np.count_nonzero(gated[body] == BACKGROUND) < 0.5 * np.count_nonzero(plain[body] == BACKGROUND)
     assert known_wrong(gated, alpha) < 0.6 * known_wrong(plain, alpha)

@@ -161,6 +161,10 @@ class TrimapOptions:
     strand_band: float | None = None  # ... and this from stray fg structure; None: max(rf, rb) + 3
     strand_snr: float = 3.5  # stray: fg-ish components off the fg seeds that reach this
     min_region: int = 64  # known components smaller than this (pixels) become unknown
+    segment: bool = True  # label the pixels the cues leave undecided by a colour segmentation of I_P (GrabCut)
+    segment_band: float = 6.0  # ... except within this distance (px) of the segmentation's boundary
+    segment_iterations: int = 5  # GrabCut iterations
+    segment_starts: int = 3  # GrabCut runs from different random starts; a pixel they disagree on stays unknown
     # --- refine_trimap ---
     refine_low: float = 0.02  # alpha below this is background-ish
     refine_high: float = 0.98  # alpha above this is foreground-ish
@@ -178,6 +182,10 @@ class TrimapOptions:
             raise ValueError("noise_sigma must be non-negative")
         if self.noise_bins < 1:
             raise ValueError("noise_bins must be >= 1")
+        for name in ("segment_iterations", "segment_starts"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+                raise ValueError(f"{name} must be an integer >= 1")
         for name in ("cross_snr", "cross_window", "cross_margin"):
             value = getattr(self, name)
             if not isinstance(value, (int, float)) or not math.isfinite(value):
@@ -193,7 +201,7 @@ class TrimapOptions:
                      "translucency_excess", "cross_snr", "cross_margin", "fill_radius",
                      "grow_fg", "grow_bg", "grow_reach", "grow_bg_ratio", "bg_colour_snr", "bg_colour_reach",
                      "bg_colour_hf", "bg_colour_window", "fg_erosion", "smooth_erosion", "bg_margin",
-                     "strand_band", "refine_margin"):
+                     "strand_band", "refine_margin", "segment_band"):
             value = getattr(self, name)
             if value is not None and not value >= 0:
                 raise ValueError(f"{name} must be non-negative")
@@ -677,7 +685,75 @@ def _robust_trimap(pinhole, foreground_focused, background_focused, rf, rb, opts
         bg &= _distance_to(stray) > strand_band
     fg = _drop_small(fg, opts.min_region)
     bg = _drop_small(bg, opts.min_region)
-    return _compose(fg, bg), r
+    tri = _compose(fg, bg)
+    if opts.segment:
+        # neither cue present: the data cannot tell the two layers apart here
+        silent = (b < opts.absent_snr) & (hf < opts.absent_snr)
+        tri = _segment_undecided(P, tri, silent, r, opts)
+    return tri, r
+
+
+def _srgb8(image):
+    """H x W x 3 uint8 sRGB of a linear H x W x C image (C = 1 is repeated)."""
+    from .io import linear_to_srgb
+
+    if image.shape[2] == 1:
+        image = np.repeat(image, 3, axis=2)
+    return np.ascontiguousarray(np.round(linear_to_srgb(image) * 255.0).astype(np.uint8))
+
+
+def _segment_undecided(P, tri, silent, r, opts):
+    """Label the undecided pixels of `tri` by a two-layer colour segmentation of the pinhole image.
+
+    Where neither cue is present (`silent`: a texture-less background, a
+    smooth patch of the foreground) defocus cannot say which layer a pixel
+    belongs to (paper Section 8.3), and leaving all of it unknown hands the
+    solver regions it cannot constrain.  OpenCV's GrabCut (colour mixtures
+    per layer and a contrast-sensitive smoothness term, solved by graph cut)
+    is seeded with the evidence: definite background, definite foreground
+    (its core, farther than r from anything else, fixed; the rest probable)
+    and the unknown pixels as probable background.  Its labels are taken only
+    on silent unknown pixels farther than `segment_band` from its boundary;
+    pixels the cues found mixed stay unknown, a segmentation contradicting a
+    definite label leaves that pixel unknown, and a known region must hold
+    evidence of its own layer (a background region also counts if it reaches
+    the frame border), so enclosed islands stay unknown.
+    """
+    fg = tri == FOREGROUND
+    bg = tri == BACKGROUND
+    undecided = tri == UNKNOWN
+    if not fg.any() or not (bg | undecided).any() or not (silent & undecided).any():
+        return tri
+    mask = np.full(tri.shape, cv2.GC_PR_BGD, np.uint8)
+    mask[fg] = cv2.GC_PR_FGD
+    mask[fg & (_distance_to(~fg) > r)] = cv2.GC_FGD
+    mask[bg] = cv2.GC_BGD
+    image = _srgb8(P)
+    votes = np.zeros(tri.shape, np.int32)
+    for seed in range(opts.segment_starts):
+        # GrabCut's colour mixtures start from a random k-means: seeded, so
+        # the trimap is reproducible; starts that disagree leave the pixel unknown
+        cv2.setRNGSeed(seed)
+        labels = mask.copy()
+        cv2.grabCut(image, labels, None, np.zeros((1, 65)), np.zeros((1, 65)), opts.segment_iterations,
+                    cv2.GC_INIT_WITH_MASK)
+        votes += (labels == cv2.GC_FGD) | (labels == cv2.GC_PR_FGD)
+    seg = votes == opts.segment_starts
+    split = (votes > 0) & ~seg
+    from_boundary = np.where(seg, _distance_to(~seg), _distance_to(seg))
+    out = np.where(seg, FOREGROUND, BACKGROUND).astype(np.uint8)
+    keep_unknown = ((from_boundary <= opts.segment_band) | split | (undecided & ~silent) | (fg & ~seg)
+                    | (bg & seg))
+    out[keep_unknown] = UNKNOWN
+    border = np.zeros(tri.shape, bool)
+    border[0, :] = border[-1, :] = border[:, 0] = border[:, -1] = True
+    for value, anchor in ((BACKGROUND, bg | border), (FOREGROUND, fg)):
+        layer = out == value
+        count, labels = cv2.connectedComponents(layer.astype(np.uint8), connectivity=8)
+        anchored = np.zeros(count, bool)
+        anchored[np.unique(labels[anchor & layer])] = True
+        out[layer & ~anchored[labels]] = UNKNOWN
+    return out
 
 
 # ----------------------------------------------------------------------------
