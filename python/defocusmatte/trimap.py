@@ -74,6 +74,17 @@ Two automatic methods (`trimap_from_defocus`):
     (worst 0.88 % -> 0.85 %, the hair scene's 0.71 % -> 0.01 %), unknown
     share 35.9 % -> 36.4 %.
 
+Last (``segment``), the pixels the cues leave undecided because neither is
+present - a texture-less background, a smooth patch of the foreground,
+where defocus cannot tell the layers apart (paper Section 8.3) - take the
+layer of a colour segmentation of ``I_P`` (OpenCV's GrabCut, seeded by the
+definite labels), except within ``segment_band`` of its boundary, where
+seeded starts disagree, where the cues saw mixed evidence, and in regions
+that hold no evidence of their own layer.  Without it a smooth background
+stays unknown as a whole and the solver has nothing to hold its alpha
+(BENCHMARKS.md, validation split; chosen on the tuning split by
+``benchmarks/adhoc/trimap_segment.py``).
+
 `refine_trimap` derives a second, tighter trimap from the alpha of a first
 solve (the second pass of an iterative trimap, paper Section 8.3).
 """
@@ -689,7 +700,14 @@ def _robust_trimap(pinhole, foreground_focused, background_focused, rf, rb, opts
     if opts.segment:
         # neither cue present: the data cannot tell the two layers apart here
         silent = (b < opts.absent_snr) & (hf < opts.absent_snr)
-        tri = _segment_undecided(P, tri, silent, r, opts)
+        # and no background label where, over a wide window, I_P - I_B holds
+        # more energy than I_P - I_F (the ratio test of region growing: the
+        # faint structure of a dark body the colours cannot tell from the background)
+        may_be_bg = np.ones(tri.shape, bool)
+        if opts.grow_bg_ratio > 0:
+            rs = opts.grow_ratio_sigma
+            may_be_bg = _blur(raw_fg, rs) / np.maximum(_blur(raw_bg, rs), 1e-30) < opts.grow_bg_ratio
+        tri = _segment_undecided(P, tri, silent, r, opts, may_be_bg)
     return tri, r
 
 
@@ -702,7 +720,7 @@ def _srgb8(image):
     return np.ascontiguousarray(np.round(linear_to_srgb(image) * 255.0).astype(np.uint8))
 
 
-def _segment_undecided(P, tri, silent, r, opts):
+def _segment_undecided(P, tri, silent, r, opts, may_be_bg):
     """Label the undecided pixels of `tri` by a two-layer colour segmentation of the pinhole image.
 
     Where neither cue is present (`silent`: a texture-less background, a
@@ -714,7 +732,8 @@ def _segment_undecided(P, tri, silent, r, opts):
     (its core, farther than r from anything else, fixed; the rest probable)
     and the unknown pixels as probable background.  Its labels are taken only
     on silent unknown pixels farther than `segment_band` from its boundary;
-    pixels the cues found mixed stay unknown, a segmentation contradicting a
+    pixels the cues found mixed stay unknown, and so do those it calls
+    background where `may_be_bg` is false; a segmentation contradicting a
     definite label leaves that pixel unknown, and a known region must hold
     evidence of its own layer (a background region also counts if it reaches
     the frame border), so enclosed islands stay unknown.
@@ -743,7 +762,7 @@ def _segment_undecided(P, tri, silent, r, opts):
     from_boundary = np.where(seg, _distance_to(~seg), _distance_to(seg))
     out = np.where(seg, FOREGROUND, BACKGROUND).astype(np.uint8)
     keep_unknown = ((from_boundary <= opts.segment_band) | split | (undecided & ~silent) | (fg & ~seg)
-                    | (bg & seg))
+                    | (bg & seg) | (undecided & ~seg & ~may_be_bg))
     out[keep_unknown] = UNKNOWN
     border = np.zeros(tri.shape, bool)
     border[0, :] = border[-1, :] = border[:, 0] = border[:, -1] = True
