@@ -700,14 +700,7 @@ def _robust_trimap(pinhole, foreground_focused, background_focused, rf, rb, opts
     if opts.segment:
         # neither cue present: the data cannot tell the two layers apart here
         silent = (b < opts.absent_snr) & (hf < opts.absent_snr)
-        # and no background label where, over a wide window, I_P - I_B holds
-        # more energy than I_P - I_F (the ratio test of region growing: the
-        # faint structure of a dark body the colours cannot tell from the background)
-        may_be_bg = np.ones(tri.shape, bool)
-        if opts.grow_bg_ratio > 0:
-            rs = opts.grow_ratio_sigma
-            may_be_bg = _blur(raw_fg, rs) / np.maximum(_blur(raw_bg, rs), 1e-30) < opts.grow_bg_ratio
-        tri = _segment_undecided(P, tri, silent, r, opts, may_be_bg)
+        tri = _segment_undecided(P, tri, silent, r, opts)
     return tri, r
 
 
@@ -720,7 +713,7 @@ def _srgb8(image):
     return np.ascontiguousarray(np.round(linear_to_srgb(image) * 255.0).astype(np.uint8))
 
 
-def _segment_undecided(P, tri, silent, r, opts, may_be_bg):
+def _segment_undecided(P, tri, silent, r, opts):
     """Label the undecided pixels of `tri` by a two-layer colour segmentation of the pinhole image.
 
     Where neither cue is present (`silent`: a texture-less background, a
@@ -732,8 +725,7 @@ def _segment_undecided(P, tri, silent, r, opts, may_be_bg):
     (its core, farther than r from anything else, fixed; the rest probable)
     and the unknown pixels as probable background.  Its labels are taken only
     on silent unknown pixels farther than `segment_band` from its boundary;
-    pixels the cues found mixed stay unknown, and so do those it calls
-    background where `may_be_bg` is false; a segmentation contradicting a
+    pixels the cues found mixed stay unknown, a segmentation contradicting a
     definite label leaves that pixel unknown, and a known region must hold
     evidence of its own layer (a background region also counts if it reaches
     the frame border), so enclosed islands stay unknown.
@@ -762,7 +754,7 @@ def _segment_undecided(P, tri, silent, r, opts, may_be_bg):
     from_boundary = np.where(seg, _distance_to(~seg), _distance_to(seg))
     out = np.where(seg, FOREGROUND, BACKGROUND).astype(np.uint8)
     keep_unknown = ((from_boundary <= opts.segment_band) | split | (undecided & ~silent) | (fg & ~seg)
-                    | (bg & seg) | (undecided & ~seg & ~may_be_bg))
+                    | (bg & seg))
     out[keep_unknown] = UNKNOWN
     border = np.zeros(tri.shape, bool)
     border[0, :] = border[-1, :] = border[:, 0] = border[:, -1] = True
