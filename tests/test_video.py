@@ -429,7 +429,10 @@ def test_propagated_trimap_keeps_pixels_well_inside(radii):
 def test_solve_from_seeds_every_level_of_the_core_pyramid(camera, radii):
     frame = next(iter(synth.render_clip(1, 96, 128, camera, seed=5, renderer="filter")))
     rf, rb = radii
-    tri = video.trimap_module.trimap_from_defocus(*frame.sensors, rf, rb)
+    # (a trimap from the cues alone: on this small clip the segmentation stage
+    # calls a quarter of its known pixels wrongly, and this test is of the pyramid)
+    tri = video.trimap_module.trimap_from_defocus(*frame.sensors, rf, rb,
+                                                  video.trimap_module.TrimapOptions(segment=False))
     # no start and no fill: the core's own solve
     core = video.solver.solve(*frame.sensors, tri, rf, rb, {"max_iterations": 2})
     same = video.solve_from(frame.sensors, tri, rf, rb, {"max_iterations": 2})
