@@ -99,6 +99,20 @@ def smooth_background_scene(r, seed=0):
     return alpha, render(alpha, fg, bg, r, rng, 0.005)
 
 
+@functools.lru_cache(maxsize=None)
+def dark_body_scene():
+    """A dark lower body with texture below every cue's own threshold over an
+    equally dark, flat background, beside textured background."""
+    rng = np.random.default_rng(5)
+    alpha = np.zeros((SIZE, SIZE))
+    alpha[24:112, 8:52] = 1.0
+    fg = 0.04 + rng.uniform(-0.006, 0.006, (SIZE, SIZE, 3))
+    fg[:56] = rng.uniform(0.2, 0.9, (56, SIZE, 3))
+    bg = np.full((SIZE, SIZE, 3), 0.03)
+    bg[:, 64:] = rng.uniform(0.05, 0.6, (SIZE, SIZE - 64, 3))
+    return alpha, render(alpha, fg, bg, 6.7, rng, 0.005)
+
+
 def known_wrong(tri, alpha):
     """Share of known pixels the ground truth contradicts (fg: alpha < 0.95; bg: alpha > 0.05)."""
     fg = tri == FOREGROUND
@@ -207,9 +221,9 @@ def test_segmentation_labels_the_smooth_background_the_cues_leave_undecided(r):
     cues_only = trimap_from_defocus(*images, r, r, TrimapOptions(segment=False))
     segmented = trimap_from_defocus(*images, r, r)
     assert np.mean(cues_only[far] == BACKGROUND) < 0.05
-    assert np.mean(segmented[far] == BACKGROUND) > 0.9
+    assert np.mean(segmented[far] == BACKGROUND) > 0.7
     assert known_wrong(segmented, alpha) < 0.005
-    assert np.mean(segmented == UNKNOWN) < 0.5 * np.mean(cues_only == UNKNOWN)
+    assert np.mean(segmented == UNKNOWN) < 0.6 * np.mean(cues_only == UNKNOWN)
 
 
 @pytest.mark.parametrize("scene", ["smooth", "noise", "strands"])
@@ -222,6 +236,30 @@ def test_segmentation_never_overrules_the_cues_and_is_reproducible(scene):
     assert not np.any((cues_only == FOREGROUND) & (segmented == BACKGROUND))
     assert not np.any((cues_only == BACKGROUND) & (segmented == FOREGROUND))
     assert np.array_equal(segmented, trimap_from_defocus(*images, 6.7, 6.7))
+
+
+def test_segmentation_gives_no_background_label_where_faint_structure_forbids_it_far_from_the_foreground():
+    # Where the wide-window ratio test forbids background (here: everywhere),
+    # the segmentation's background label survives only within reach of its
+    # foreground (the spill of the foreground and the test's window), on the
+    # pixels the cues left undecided; elsewhere nothing changes.
+    from defocusmatte.trimap import _channels, _segment_undecided
+
+    alpha, images = smooth_background_scene(6.7)
+    opts = TrimapOptions()
+    cues_only = trimap_from_defocus(*images, 6.7, 6.7, TrimapOptions(segment=False))
+    silent = np.ones(alpha.shape, bool)
+    plain = _segment_undecided(_channels(images[0]), cues_only, silent, 6.7, opts)
+    vetoed = _segment_undecided(_channels(images[0]), cues_only, silent, 6.7, opts, np.zeros(alpha.shape, bool))
+    reach = 6.7 + opts.segment_band + 2.0 * opts.grow_ratio_sigma
+    # the segmented foreground lies inside plain's foreground and unknown pixels
+    near = ndimage.distance_transform_edt(plain == BACKGROUND) <= reach + 1.0
+    kept = (vetoed == BACKGROUND) & (cues_only == UNKNOWN)
+    assert np.count_nonzero(plain == BACKGROUND) > 2 * np.count_nonzero(vetoed == BACKGROUND)
+    assert np.all(near[kept])
+    assert np.all((vetoed == plain) | (vetoed == UNKNOWN))
+    np.testing.assert_array_equal(plain, _segment_undecided(_channels(images[0]), cues_only, silent, 6.7, opts,
+                                                            np.ones(alpha.shape, bool)))
 
 
 def test_grow_reach_bounds_how_far_regions_grow_through_flat_pixels():
@@ -299,14 +337,7 @@ def test_grow_bg_ratio_keeps_background_growth_out_of_a_dark_faintly_textured_bo
     # an equally dark, flat background, beside textured background: growth
     # from the textured seeds runs into the body unless the wide-window
     # comparison of |I_P - I_B|^2 with |I_P - I_F|^2 stops it.
-    rng = np.random.default_rng(5)
-    alpha = np.zeros((SIZE, SIZE))
-    alpha[24:112, 8:52] = 1.0
-    fg = 0.04 + rng.uniform(-0.006, 0.006, (SIZE, SIZE, 3))
-    fg[:56] = rng.uniform(0.2, 0.9, (56, SIZE, 3))
-    bg = np.full((SIZE, SIZE, 3), 0.03)
-    bg[:, 64:] = rng.uniform(0.05, 0.6, (SIZE, SIZE - 64, 3))
-    images = render(alpha, fg, bg, 6.7, rng, 0.005)
+    alpha, images = dark_body_scene()
     body = np.zeros((SIZE, SIZE), bool)
     body[60:112, 8:52] = True
     flat_bg = np.zeros((SIZE, SIZE), bool)  # true background as dark and flat as the body

@@ -4,10 +4,17 @@ For every tuning scene (``validation_split.scene_specs("tuning")``, rendered
 as ``bench_validation`` renders them): the automatic trimap with the
 segmentation off, and on with each band width and number of starts given,
 then `pull` on that trimap (camera.json given, product defaults otherwise).
+The variants: the stage off, on without its ratio test, and on (with the
+ratio test) for each band width and number of starts given.
 Prints wrong known pixels (%), the unknown share and pull's post-processed
 frame SAD (/1000) against pymatting closed form with the user trimap.
 
     .venv/bin/python benchmarks/adhoc/trimap_segment.py --bands 3,6,10 --starts 1,3
+    .venv/bin/python benchmarks/adhoc/trimap_segment.py --extended --no-pull
+
+``--extended`` takes, instead of the ten tuning scenes, every tuning matte
+over every tuning background (60 scenes) under conditions drawn from seed
+777 in the split's ranges: still only tuning material, more of it.
 
 Never run this on the validation split: that split only judges.
 """
@@ -28,8 +35,22 @@ import validation_split  # noqa: E402
 from defocusmatte import metrics, pipeline, trimap  # noqa: E402
 
 
+def extended_specs():
+    """Every tuning matte over every tuning background, capture drawn from seed 777."""
+    rng = np.random.default_rng(777)
+    specs = []
+    for matte in validation_split.TUNING_MATTES:
+        for background in validation_split.backgrounds("tuning"):
+            specs.append(validation_split.SceneSpec(
+                "tuning", len(specs), matte, background, float(rng.uniform(*validation_split.RB_RANGE)),
+                float(rng.uniform(*validation_split.NOISE_RANGE)),
+                float(rng.uniform(*validation_split.PINHOLE_FNUMBER_RANGE)), 5_000_000 + len(specs)))
+    return specs
+
+
 def variants(bands, starts):
     yield "off", {"segment": False}
+    yield "no ratio test", {"segment_ratio_test": False}
     for band in bands:
         for start in starts:
             yield f"band {band:g}, starts {start}", {"segment_band": band, "segment_starts": start}
@@ -40,11 +61,12 @@ def main(argv=None):
     parser.add_argument("--bands", default="6", help="comma-separated segment_band values (px)")
     parser.add_argument("--starts", default="3", help="comma-separated segment_starts values")
     parser.add_argument("--no-pull", action="store_true", help="trimap figures only")
+    parser.add_argument("--extended", action="store_true", help="the 60 extended tuning scenes")
     args = parser.parse_args(argv)
     bands = [float(v) for v in args.bands.split(",")]
     starts = [int(v) for v in args.starts.split(",")]
     table = {}
-    for spec in validation_split.scene_specs("tuning"):
+    for spec in extended_specs() if args.extended else validation_split.scene_specs("tuning"):
         scene, user = validation_split.build_scene(spec)
         sensors, camera = bench_validation._render(scene, spec)
         camera = camera.to_dict()

@@ -175,6 +175,7 @@ class TrimapOptions:
     segment: bool = True  # label the pixels the cues leave undecided by a colour segmentation of I_P (GrabCut)
     segment_band: float = 6.0  # ... except within this distance (px) of the segmentation's boundary
     segment_iterations: int = 5  # GrabCut iterations
+    segment_ratio_test: bool = True  # no segmented background far from its foreground where grow_bg_ratio's test fails
     segment_starts: int = 3  # GrabCut runs from different random starts; a pixel they disagree on stays unknown
     # --- refine_trimap ---
     refine_low: float = 0.02  # alpha below this is background-ish
@@ -700,7 +701,15 @@ def _robust_trimap(pinhole, foreground_focused, background_focused, rf, rb, opts
     if opts.segment:
         # neither cue present: the data cannot tell the two layers apart here
         silent = (b < opts.absent_snr) & (hf < opts.absent_snr)
-        tri = _segment_undecided(P, tri, silent, r, opts)
+        # and where, over a wide window, I_P - I_B holds more energy than
+        # I_P - I_F (the ratio test of region growing), faint foreground
+        # structure forbids the background label away from the segmented
+        # foreground (a dark body the colours cannot tell from the background)
+        may_be_bg = None
+        if opts.segment_ratio_test and opts.grow_bg_ratio > 0:
+            rs = opts.grow_ratio_sigma
+            may_be_bg = _blur(raw_fg, rs) / np.maximum(_blur(raw_bg, rs), 1e-30) < opts.grow_bg_ratio
+        tri = _segment_undecided(P, tri, silent, r, opts, may_be_bg)
     return tri, r
 
 
@@ -713,7 +722,7 @@ def _srgb8(image):
     return np.ascontiguousarray(np.round(linear_to_srgb(image) * 255.0).astype(np.uint8))
 
 
-def _segment_undecided(P, tri, silent, r, opts):
+def _segment_undecided(P, tri, silent, r, opts, may_be_bg=None):
     """Label the undecided pixels of `tri` by a two-layer colour segmentation of the pinhole image.
 
     Where neither cue is present (`silent`: a texture-less background, a
@@ -725,7 +734,9 @@ def _segment_undecided(P, tri, silent, r, opts):
     (its core, farther than r from anything else, fixed; the rest probable)
     and the unknown pixels as probable background.  Its labels are taken only
     on silent unknown pixels farther than `segment_band` from its boundary;
-    pixels the cues found mixed stay unknown, a segmentation contradicting a
+    pixels the cues found mixed stay unknown, and so do those it calls
+    background where `may_be_bg` (None: everywhere) is false farther from its
+    foreground than the spill reaches; a segmentation contradicting a
     definite label leaves that pixel unknown, and a known region must hold
     evidence of its own layer (a background region also counts if it reaches
     the frame border), so enclosed islands stay unknown.
@@ -755,6 +766,10 @@ def _segment_undecided(P, tri, silent, r, opts):
     out = np.where(seg, FOREGROUND, BACKGROUND).astype(np.uint8)
     keep_unknown = ((from_boundary <= opts.segment_band) | split | (undecided & ~silent) | (fg & ~seg)
                     | (bg & seg))
+    if may_be_bg is not None:
+        # (not within reach of the foreground's spill and the test's window: there I_P - I_B is spill)
+        far = _distance_to(seg) > r + opts.segment_band + 2.0 * opts.grow_ratio_sigma
+        keep_unknown |= undecided & ~seg & ~may_be_bg & far
     out[keep_unknown] = UNKNOWN
     border = np.zeros(tri.shape, bool)
     border[0, :] = border[-1, :] = border[:, 0] = border[:, -1] = True
