@@ -56,3 +56,13 @@ def test_errors_are_value_errors(tmp_path):
         io.write_image(tmp_path / "no_such_dir" / "x.png", np.zeros((2, 2), np.float32))
     with pytest.raises(ValueError, match="encoding"):
         io.read_image(tmp_path / "x.png", encoding="gamma")
+
+
+def test_linear_to_srgb8_rounds_the_srgb_encoding_and_clips():
+    from defocusmatte.io import linear_to_srgb, linear_to_srgb8
+
+    v = np.array([-0.5, 0.0, 0.001, 0.0031308, 0.18, 0.5, 1.0, 2.0], np.float32)
+    out = linear_to_srgb8(v)
+    assert out.dtype == np.uint8
+    np.testing.assert_array_equal(out, np.rint(linear_to_srgb(v).astype(np.float64) * 255.0).astype(np.uint8))
+    assert out[0] == 0 and out[-1] == 255 and out[4] == 118  # 18 % grey is sRGB 118

@@ -65,6 +65,11 @@ def linear_to_srgb(v):
     return np.where(v <= 0.0031308, v * 12.92, 1.055 * v ** (1 / 2.4) - 0.055).astype(np.float32)
 
 
+def linear_to_srgb8(v):
+    """`linear_to_srgb` as 8-bit values (rounded), e.g. for previews and OpenCV's 8-bit algorithms."""
+    return np.clip(np.rint(linear_to_srgb(v) * 255.0), 0, 255).astype(np.uint8)
+
+
 def _srgb_to_linear(v):
     """sRGB decoding on [0, 1] (for display values such as trimaps in previews)."""
     v = np.clip(np.asarray(v, np.float32), 0.0, 1.0)

@@ -715,11 +715,11 @@ def _robust_trimap(pinhole, foreground_focused, background_focused, rf, rb, opts
 
 def _srgb8(image):
     """H x W x 3 uint8 sRGB of a linear H x W x C image (C = 1 is repeated)."""
-    from .io import linear_to_srgb
+    from .io import linear_to_srgb8
 
     if image.shape[2] == 1:
         image = np.repeat(image, 3, axis=2)
-    return np.ascontiguousarray(np.round(linear_to_srgb(image) * 255.0).astype(np.uint8))
+    return np.ascontiguousarray(linear_to_srgb8(image))
 
 
 def _segment_undecided(P, tri, silent, r, opts, may_be_bg=None):

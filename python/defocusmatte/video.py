@@ -292,9 +292,9 @@ def _decode_8bit(bgr, encoding):
 
 def _encode_srgb8(linear):
     """8-bit sRGB from linear values (for preview videos)."""
-    v = np.clip(np.asarray(linear, np.float32), 0.0, 1.0)
-    s = np.where(v <= 0.0031308, v * 12.92, 1.055 * np.power(v, 1.0 / 2.4) - 0.055)
-    return np.clip(np.rint(s * 255.0), 0, 255).astype(np.uint8)
+    from .io import linear_to_srgb8
+
+    return linear_to_srgb8(linear)
 
 
 class ImageSequence:
