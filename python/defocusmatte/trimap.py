@@ -616,9 +616,18 @@ def _robust_trimap(pinhole, foreground_focused, background_focused, rf, rb, opts
         typical = max(float(np.median(b[fg_seed])), 0.5)
         fg_seed &= wide < (1.0 + opts.translucency_excess) * typical
 
+    # Over a wide window, how much more energy I_P - I_B holds than I_P - I_F:
+    # faint foreground structure tips it before either cue clears its own
+    # threshold (used by region growing and by the segmentation).
+    wide_ratio = None
+    growing = opts.grow_fg > 0 or opts.grow_bg > 0
+    if opts.grow_bg_ratio > 0 and (growing or (opts.segment and opts.segment_ratio_test)):
+        rs = opts.grow_ratio_sigma
+        wide_ratio = _blur(raw_fg, rs) / np.maximum(_blur(raw_bg, rs), 1e-30)
+
     # --- regions ---
     # Texture-less pixels join the seeds they connect to through flat I_P.
-    if opts.grow_fg > 0 or opts.grow_bg > 0:
+    if growing:
         sigma_n = np.sqrt(noise / (2.0 * nch))
         grad2 = np.zeros(lum.shape)
         for c in range(nch):
@@ -640,9 +649,7 @@ def _robust_trimap(pinhole, foreground_focused, background_focused, rf, rb, opts
             # than I_P - I_F.  Over flat background both are noise alone; a
             # dark body's faint structure, below either cue's own threshold,
             # still tips the comparison of the two window means.
-            rs = opts.grow_ratio_sigma
-            ratio = _blur(raw_fg, rs) / np.maximum(_blur(raw_bg, rs), 1e-30)
-            grown_b = _grow(bg_seed, allowed_b & (bg_seed | (ratio < opts.grow_bg_ratio)), flat_b)
+            grown_b = _grow(bg_seed, allowed_b & (bg_seed | (wide_ratio < opts.grow_bg_ratio)), flat_b)
         if opts.grow_reach is not None:
             grown_f &= _distance_to(fg_seed) <= opts.grow_reach
             within = _distance_to(bg_seed) <= opts.grow_reach
@@ -706,9 +713,8 @@ def _robust_trimap(pinhole, foreground_focused, background_focused, rf, rb, opts
         # structure forbids the background label away from the segmented
         # foreground (a dark body the colours cannot tell from the background)
         may_be_bg = None
-        if opts.segment_ratio_test and opts.grow_bg_ratio > 0:
-            rs = opts.grow_ratio_sigma
-            may_be_bg = _blur(raw_fg, rs) / np.maximum(_blur(raw_bg, rs), 1e-30) < opts.grow_bg_ratio
+        if opts.segment_ratio_test and wide_ratio is not None:
+            may_be_bg = wide_ratio < opts.grow_bg_ratio
         tri = _segment_undecided(P, tri, silent, r, opts, may_be_bg)
     return tri, r
 
@@ -762,13 +768,14 @@ def _segment_undecided(P, tri, silent, r, opts, may_be_bg=None):
         votes += (labels == cv2.GC_FGD) | (labels == cv2.GC_PR_FGD)
     seg = votes == opts.segment_starts
     split = (votes > 0) & ~seg
-    from_boundary = np.where(seg, _distance_to(~seg), _distance_to(seg))
+    from_seg = _distance_to(seg)
+    from_boundary = np.where(seg, _distance_to(~seg), from_seg)
     out = np.where(seg, FOREGROUND, BACKGROUND).astype(np.uint8)
     keep_unknown = ((from_boundary <= opts.segment_band) | split | (undecided & ~silent) | (fg & ~seg)
                     | (bg & seg))
     if may_be_bg is not None:
         # (not within reach of the foreground's spill and the test's window: there I_P - I_B is spill)
-        far = _distance_to(seg) > r + opts.segment_band + 2.0 * opts.grow_ratio_sigma
+        far = from_seg > r + opts.segment_band + 2.0 * opts.grow_ratio_sigma
         keep_unknown |= undecided & ~seg & ~may_be_bg & far
     out[keep_unknown] = UNKNOWN
     border = np.zeros(tri.shape, bool)
