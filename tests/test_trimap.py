@@ -262,6 +262,60 @@ def test_segmentation_gives_no_background_label_where_faint_structure_forbids_it
                                                             np.ones(alpha.shape, bool)))
 
 
+def coat_scene(tex=0.1, seed=3):
+    """Pinhole image and cue trimap of a brown body (definite foreground, with
+    a little red in it), a dark red coat beside it that the cues left
+    undecided, and a dark green background: definite at the right edge,
+    undecided next to the body."""
+    rng = np.random.default_rng(seed)
+    green, brown, red = (0.02, 0.05, 0.03), (0.3, 0.15, 0.05), (0.06, 0.012, 0.01)
+    P = np.empty((SIZE, SIZE, 3))
+    P[:] = green
+    P[:, 40:100] = brown
+    P[:, :40] = red
+    P[60:66, 40:64] = red
+    P = np.clip(P * (1 + rng.uniform(-tex, tex, P.shape)), 0, 1).astype(np.float32)
+    tri = np.full((SIZE, SIZE), UNKNOWN, np.uint8)
+    tri[:, 46:96] = FOREGROUND
+    tri[:, 112:] = BACKGROUND
+    coat = np.zeros((SIZE, SIZE), bool)
+    coat[:, :40] = True
+    return P, tri, coat
+
+
+def test_segmentation_starts_undecided_pixels_on_the_side_their_colour_favours():
+    # GrabCut fits each layer's colours to the pixels it labels: an undecided
+    # coat started as probable background teaches the background mixture its
+    # colour and is then called background.  Started on the side the definite
+    # pixels' colours favour, it is foreground, and the undecided background
+    # next to it stays background.
+    from defocusmatte.trimap import _segment_undecided
+
+    P, tri, coat = coat_scene()
+    silent = np.ones(tri.shape, bool)
+    undecided_bg = ~coat & (tri == UNKNOWN) & (np.arange(SIZE) >= 100)[None, :]
+    plain = _segment_undecided(P, tri, silent, 6.0, TrimapOptions(segment_colour_start=False))
+    started = _segment_undecided(P, tri, silent, 6.0, TrimapOptions())
+    assert np.mean(plain[coat] == BACKGROUND) > 0.5
+    assert np.mean(started[coat] == FOREGROUND) > 0.9
+    assert not np.any(started[coat] == BACKGROUND)
+    assert np.mean(started[undecided_bg] == BACKGROUND) >= np.mean(plain[undecided_bg] == BACKGROUND)
+
+
+def test_colour_log_likelihood_ratio_favours_each_layer_s_own_colours():
+    from defocusmatte.io import linear_to_srgb8
+    from defocusmatte.trimap import _colour_log_likelihood_ratio
+
+    P, tri, coat = coat_scene()
+    image = linear_to_srgb8(P)
+    llr = _colour_log_likelihood_ratio(image, tri == FOREGROUND, tri == BACKGROUND)
+    assert np.all(llr[tri == FOREGROUND] > 0) and np.all(llr[tri == BACKGROUND] < 0)
+    assert np.mean(llr[coat] > 0) > 0.99  # the red the body holds a little of
+    np.testing.assert_array_equal(llr, _colour_log_likelihood_ratio(image, tri == FOREGROUND, tri == BACKGROUND))
+    none = np.zeros(tri.shape, bool)
+    np.testing.assert_array_equal(_colour_log_likelihood_ratio(image, tri == FOREGROUND, none), 0.0)
+
+
 def test_grow_reach_bounds_how_far_regions_grow_through_flat_pixels():
     # A textured left half and a flat right half of background: only growth
     # from the textured seeds can call the flat half background.

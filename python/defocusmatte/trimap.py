@@ -78,7 +78,8 @@ Last (``segment``), the pixels the cues leave undecided because neither is
 present - a texture-less background, a smooth patch of the foreground,
 where defocus cannot tell the layers apart (paper Section 8.3) - take the
 layer of a colour segmentation of ``I_P`` (OpenCV's GrabCut, seeded by the
-definite labels), except within ``segment_band`` of its boundary, where
+definite labels; an undecided pixel starts on the side whose definite
+colours explain it better, ``segment_colour_start``), except within ``segment_band`` of its boundary, where
 seeded starts disagree, where the cues saw mixed evidence, and in regions
 that hold no evidence of their own layer.  Without it a smooth background
 stays unknown as a whole and the solver has nothing to hold its alpha
@@ -177,6 +178,8 @@ class TrimapOptions:
     segment_iterations: int = 5  # GrabCut iterations
     segment_ratio_test: bool = True  # no segmented background far from its foreground where grow_bg_ratio's test fails
     segment_starts: int = 3  # GrabCut runs from different random starts; a pixel they disagree on stays unknown
+    segment_colour_start: bool = True  # GrabCut starts an undecided pixel as probable foreground where the
+                                       # definite foreground's colours explain it better than the background's
     # --- refine_trimap ---
     refine_low: float = 0.02  # alpha below this is background-ish
     refine_high: float = 0.98  # alpha above this is foreground-ish
@@ -728,6 +731,46 @@ def _srgb8(image):
     return np.ascontiguousarray(linear_to_srgb8(image))
 
 
+COLOUR_COMPONENTS = 5  # Gaussians per layer's colour mixture (GrabCut's own number)
+COLOUR_SAMPLES = 20000  # at most this many known pixels fit each mixture
+
+
+def _colour_log_likelihood_ratio(image, fg, bg):
+    """log p(colour | foreground) - log p(colour | background) per pixel of
+    the 8-bit `image`, each layer a Gaussian mixture (diagonal covariances,
+    OpenCV's EM) fitted to its definite pixels only; 0 everywhere when either
+    layer has too few pixels to fit.
+
+    GrabCut fits its mixtures to every pixel it currently labels, so a large
+    undecided region started as probable background teaches the background
+    mixture the foreground's colours (a dark coat left undecided becomes
+    background); starting each undecided pixel on the side its colour favours
+    keeps both mixtures honest."""
+    colours = image.reshape(-1, image.shape[-1]).astype(np.float64)
+    scores = []
+    for layer in (fg.ravel(), bg.ravel()):
+        known = np.flatnonzero(layer)
+        if known.size < 10 * COLOUR_COMPONENTS:
+            return np.zeros(fg.shape)
+        samples = colours[known[:: max(1, known.size // COLOUR_SAMPLES)]]
+        cv2.setRNGSeed(0)  # EM starts from k-means: seeded, so the trimap is reproducible
+        em = cv2.ml.EM_create()
+        em.setClustersNumber(COLOUR_COMPONENTS)
+        em.setCovarianceMatrixType(cv2.ml.EM_COV_MAT_DIAGONAL)
+        em.setTermCriteria((cv2.TERM_CRITERIA_COUNT + cv2.TERM_CRITERIA_EPS, 30, 1e-3))
+        em.trainEM(samples.astype(np.float32))
+        weights = em.getWeights().ravel()
+        per_component = []
+        for mean, cov, weight in zip(em.getMeans(), em.getCovs(), weights):
+            var = np.diag(cov) + 1.0  # at least one 8-bit level of spread
+            per_component.append(np.log(max(weight, 1e-12)) - 0.5 * np.sum(np.log(2 * np.pi * var))
+                                 - 0.5 * np.sum((colours - mean) ** 2 / var, axis=1))
+        per_component = np.array(per_component)
+        top = per_component.max(axis=0)
+        scores.append(top + np.log(np.exp(per_component - top).sum(axis=0)))
+    return (scores[0] - scores[1]).reshape(fg.shape)
+
+
 def _segment_undecided(P, tri, silent, r, opts, may_be_bg=None):
     """Label the undecided pixels of `tri` by a two-layer colour segmentation of the pinhole image.
 
@@ -738,7 +781,9 @@ def _segment_undecided(P, tri, silent, r, opts, may_be_bg=None):
     per layer and a contrast-sensitive smoothness term, solved by graph cut)
     is seeded with the evidence: definite background, definite foreground
     (its core, farther than r from anything else, fixed; the rest probable)
-    and the unknown pixels as probable background.  Its labels are taken only
+    and the unknown pixels as probable foreground where the definite
+    foreground's colours explain them better than the definite background's
+    (`segment_colour_start`), else as probable background.  Its labels are taken only
     on silent unknown pixels farther than `segment_band` from its boundary;
     pixels the cues found mixed stay unknown, and so do those it calls
     background where `may_be_bg` (None: everywhere) is false farther from its
@@ -757,6 +802,8 @@ def _segment_undecided(P, tri, silent, r, opts, may_be_bg=None):
     mask[fg & (_distance_to(~fg) > r)] = cv2.GC_FGD
     mask[bg] = cv2.GC_BGD
     image = _srgb8(P)
+    if opts.segment_colour_start:
+        mask[undecided & (_colour_log_likelihood_ratio(image, fg, bg) > 0)] = cv2.GC_PR_FGD
     votes = np.zeros(tri.shape, np.int32)
     for seed in range(opts.segment_starts):
         # GrabCut's colour mixtures start from a random k-means: seeded, so
