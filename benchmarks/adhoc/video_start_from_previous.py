@@ -9,7 +9,9 @@ camera = synth.Camera(); radii = camera.radii()
 frames = bv._clip(4, camera)
 with tempfile.TemporaryDirectory() as tmp:
     tmp = Path(tmp); patterns = bv._write_sequences(tmp, frames)
-    for label, kw in (("default 1 proc", {"jobs": 1}), ("start_from_previous", {"jobs": 1, "temporal": video.TemporalOptions(start_from_previous=True)}),
+    for label, kw in (("default 1 proc", {"jobs": 1}),
+                      ("start_from_previous", {"jobs": 1,
+                                               "temporal": video.TemporalOptions(start_from_previous=True)})):
         try:
             res, wall = bv._run(patterns, tmp / label.replace(" ", "_"), radii, {}, **kw)
         except TypeError as e:
