@@ -227,3 +227,26 @@ def test_default_pipeline_cleans_a_noisy_matte():
     assert np.all(out[6:9, 6:9] == 0.0)
     assert np.all(out[35:45, 45:55] == 1.0)
     assert np.abs(out - alpha).sum() < np.abs(np.clip(noisy, 0, 1) - alpha).sum()
+
+
+def test_pull_ships_the_post_processed_matte_unless_told_not_to():
+    # pull's alpha is post_process of its raw solve with its options and the
+    # trimap it solved with; --no-post (post_process=False) ships the raw solve.
+    from defocusmatte import pipeline, simulate_sensors, synth
+
+    scene = synth.noise_scene(72, 96, seed=3)
+    images = simulate_sensors(scene.alpha, scene.foreground, scene.background, 3.0, 3.0)
+    low = ndimage.minimum_filter(scene.alpha, 9)
+    high = ndimage.maximum_filter(scene.alpha, 9)
+    tri = np.where(high <= 0, 0, np.where(low >= 1, 255, 128)).astype(np.uint8)
+    solve = dict(levels=1, max_iterations=3, num_threads=1)
+    post_options = PostOptions(clip_black=0.3)
+    shipped = pipeline.pull(*images, rf=3.0, rb=3.0, trimap=tri,
+                            options=pipeline.PullOptions(solve=solve, post=post_options))
+    expected = post_process(shipped.raw_alpha, tri, post_options, radius=3.0)
+    np.testing.assert_array_equal(shipped.alpha, expected)
+    assert np.abs(shipped.alpha - shipped.raw_alpha).max() > 0.05
+    raw = pipeline.pull(*images, rf=3.0, rb=3.0, trimap=tri,
+                        options=pipeline.PullOptions(solve=solve, post_process=False))
+    np.testing.assert_array_equal(raw.alpha, raw.raw_alpha)
+    np.testing.assert_array_equal(raw.raw_alpha, shipped.raw_alpha)
