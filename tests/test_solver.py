@@ -3,7 +3,7 @@ import cv2
 import numpy as np
 import pytest
 
-from defocusmatte import simulate_sensors, solver, synth
+from defocusmatte import _core, reference, simulate_sensors, solver, synth
 
 SIZE = (96, 128)
 
@@ -250,3 +250,23 @@ def test_backtracking_and_bound_margin_keep_the_solution(options):
     assert np.abs(result.alpha - scene.alpha)[band].mean() <= 0.02
     total = lambda costs: sum(costs.values())  # noqa: E731
     assert total(result.final_costs) < 1e-2 * total(result.initial_costs)
+
+
+
+@pytest.mark.parametrize("epsilon", [1e-7, 1e-3])
+def test_matting_laplacian_cost_matches_the_numpy_reference(rng, epsilon):
+    # The prior's cost at the start, 1/2 w^2 alpha^T L alpha, with L built
+    # window by window in NumPy over the windows holding an unknown pixel.
+    scene = synth.noise_scene(24, 32, seed=4)
+    images = simulate_sensors(scene.alpha, scene.foreground, scene.background, 2.0, 2.0)
+    trimap = np.full((24, 32), 128, np.uint8)
+    trimap[:, :5] = 0
+    trimap[:, -5:] = 255
+    weight = 0.3
+    result = solver.solve(*images, trimap, 2.0, 2.0, dict(levels=1, max_iterations=0, matting_laplacian=weight,
+                                                          laplacian_epsilon=epsilon))
+    L = reference.matting_laplacian(images[0], trimap == 128, epsilon)
+    alpha = result.alpha.astype(np.float64).ravel()
+    expected = 0.5 * weight ** 2 * alpha @ (L @ alpha)
+    assert expected > 0
+    np.testing.assert_allclose(result.initial_costs["matting_laplacian"], expected, rtol=2e-3)

@@ -736,3 +736,26 @@ def test_validate_trimap():
     # An automatic trimap of a real scene is valid.
     _, images = noise_scene(3.0, False)
     validate_trimap(trimap_from_defocus(*images, 3.0, 3.0), shape=images[0].shape)
+
+
+def test_segmentation_takes_its_background_label_where_only_the_background_cue_shows():
+    # Over a smooth background with faint texture of its own (a curved
+    # gradient), the background cue is present but below a seed's threshold:
+    # the pixels are not silent.  The segmentation's background label agrees
+    # with that cue and is taken where no foreground structure is seen; its
+    # foreground label still needs both cues silent.
+    from defocusmatte.trimap import _channels, _segment_undecided
+
+    alpha, images = smooth_background_scene(6.7)
+    cues_only = trimap_from_defocus(*images, 6.7, 6.7, TrimapOptions(segment=False))
+    P = _channels(images[0])
+    not_silent = np.zeros(alpha.shape, bool)
+    from_fg = ndimage.distance_transform_edt(alpha < 0.01)
+    only_bg_shows = from_fg > 3  # no foreground structure farther out
+    far = from_fg > 2 * 6.7
+    opts = TrimapOptions(segment_ratio_test=False)
+    taken = _segment_undecided(P, cues_only, not_silent, 6.7, opts, None, only_bg_shows)
+    np.testing.assert_array_equal(_segment_undecided(P, cues_only, not_silent, 6.7, opts), cues_only)
+    assert np.mean(taken[far & (cues_only == UNKNOWN)] == BACKGROUND) > 0.7
+    assert not np.any((taken == FOREGROUND) & (cues_only != FOREGROUND))
+    assert known_wrong(taken, alpha) < 0.005

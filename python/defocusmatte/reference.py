@@ -184,3 +184,31 @@ def jacobian_transpose_times(alpha, fg, bg, rig, ys):
 def gradient(alpha, fg, bg, images, rig):
     """The gradient of Q: J^T e (Eqs. 18-23)."""
     return jacobian_transpose_times(alpha, fg, bg, rig, residuals(alpha, fg, bg, images, rig))
+
+
+def matting_laplacian(image, free, epsilon):
+    """The closed-form matting Laplacian (Levin, Lischinski and Weiss 2008) of
+    an H x W x C `image` over the 3 x 3 windows that hold a `free` pixel, as
+    the solver builds it: a SciPy CSR matrix, (H W) x (H W), row-major pixels."""
+    from scipy import sparse
+
+    image = np.asarray(image, np.float64)
+    H, W, C = image.shape
+    flat = image.reshape(-1, C)
+    rows, cols, vals = [], [], []
+    for cy in range(1, H - 1):
+        for cx in range(1, W - 1):
+            if not free[cy - 1:cy + 2, cx - 1:cx + 2].any():
+                continue
+            idx = (np.arange(cy - 1, cy + 2)[:, None] * W + np.arange(cx - 1, cx + 2)[None, :]).ravel()
+            centred = flat[idx] - flat[idx].mean(axis=0)
+            cov = centred.T @ centred / 9 + np.eye(C) * epsilon / 9
+            affinity = centred @ np.linalg.solve(cov, centred.T) + 1.0
+            rows.append(np.repeat(idx, 9))
+            cols.append(np.tile(idx, 9))
+            vals.append((np.eye(9) - affinity / 9).ravel())
+    if not rows:
+        return sparse.csr_matrix((H * W, H * W))
+    return sparse.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
+                             shape=(H * W, H * W))
+

@@ -79,7 +79,9 @@ present - a texture-less background, a smooth patch of the foreground,
 where defocus cannot tell the layers apart (paper Section 8.3) - take the
 layer of a colour segmentation of ``I_P`` (OpenCV's GrabCut, seeded by the
 definite labels; an undecided pixel starts on the side whose definite
-colours explain it better, ``segment_colour_start``), except within ``segment_band`` of its boundary, where
+colours explain it better, ``segment_colour_start``; its background label
+is also taken where only the background cue shows, ``segment_visible_bg``),
+except within ``segment_band`` of its boundary, where
 seeded starts disagree, where the cues saw mixed evidence, and in regions
 that hold no evidence of their own layer.  Without it a smooth background
 stays unknown as a whole and the solver has nothing to hold its alpha
@@ -178,6 +180,8 @@ class TrimapOptions:
     segment_iterations: int = 5  # GrabCut iterations
     segment_ratio_test: bool = True  # no segmented background far from its foreground where grow_bg_ratio's test fails
     segment_starts: int = 3  # GrabCut runs from different random starts; a pixel they disagree on stays unknown
+    segment_visible_bg: bool = True  # take its background label also where the background cue is present
+                                     # (it agrees), not only where both cues are silent
     segment_colour_start: bool = True  # GrabCut starts an undecided pixel as probable foreground where the
                                        # definite foreground's colours explain it better than the background's
     # --- refine_trimap ---
@@ -691,9 +695,9 @@ def _robust_trimap(pinhole, foreground_focused, background_focused, rf, rb, opts
     # Definite background: away from any foreground structure, and farther
     # still from stray structure (strands that leave the main body: their
     # faint continuations are below the noise).
-    bg = bg_seed & (_distance_to(fg_ish) > opts.bg_margin)
+    clear = _distance_to(fg_ish) > opts.bg_margin  # no foreground structure near
     if faint_fg is not None and faint_fg.any():
-        bg &= _distance_to(faint_fg) > opts.cross_margin
+        clear &= _distance_to(faint_fg) > opts.cross_margin
     strand_band = r + 3.0 if opts.strand_band is None else opts.strand_band
     if strand_band > 0 and fg_ish.any():
         n, labels = cv2.connectedComponents(fg_ish.astype(np.uint8), connectivity=8)
@@ -704,7 +708,8 @@ def _robust_trimap(pinhole, foreground_focused, background_focused, rf, rb, opts
         strong[np.unique(labels[fg_seed])] = False
         strong[0] = False
         stray = strong[labels]
-        bg &= _distance_to(stray) > strand_band
+        clear &= _distance_to(stray) > strand_band
+    bg = bg_seed & clear
     fg = _drop_small(fg, opts.min_region)
     bg = _drop_small(bg, opts.min_region)
     tri = _compose(fg, bg)
@@ -718,7 +723,9 @@ def _robust_trimap(pinhole, foreground_focused, background_focused, rf, rb, opts
         may_be_bg = None
         if opts.segment_ratio_test and wide_ratio is not None:
             may_be_bg = wide_ratio < opts.grow_bg_ratio
-        tri = _segment_undecided(P, tri, silent, r, opts, may_be_bg)
+        # (the background label also where no cue sees foreground structure near: the rules of `bg` above)
+        no_fg_structure = clear if opts.segment_visible_bg else silent
+        tri = _segment_undecided(P, tri, silent, r, opts, may_be_bg, no_fg_structure)
     return tri, r
 
 
@@ -771,7 +778,7 @@ def _colour_log_likelihood_ratio(image, fg, bg):
     return (scores[0] - scores[1]).reshape(fg.shape)
 
 
-def _segment_undecided(P, tri, silent, r, opts, may_be_bg=None):
+def _segment_undecided(P, tri, silent, r, opts, may_be_bg=None, no_fg_structure=None):
     """Label the undecided pixels of `tri` by a two-layer colour segmentation of the pinhole image.
 
     Where neither cue is present (`silent`: a texture-less background, a
@@ -783,8 +790,11 @@ def _segment_undecided(P, tri, silent, r, opts, may_be_bg=None):
     (its core, farther than r from anything else, fixed; the rest probable)
     and the unknown pixels as probable foreground where the definite
     foreground's colours explain them better than the definite background's
-    (`segment_colour_start`), else as probable background.  Its labels are taken only
-    on silent unknown pixels farther than `segment_band` from its boundary;
+    (`segment_colour_start`), else as probable background.  Its labels are
+    taken on unknown pixels farther than `segment_band` from its boundary:
+    the foreground label where both cues are silent, the background label
+    also where only the background cue is present (`no_fg_structure`: the
+    cue agrees with it; `segment_visible_bg`);
     pixels the cues found mixed stay unknown, and so do those it calls
     background where `may_be_bg` (None: everywhere) is false farther from its
     foreground than the spill reaches; a segmentation contradicting a
@@ -795,7 +805,8 @@ def _segment_undecided(P, tri, silent, r, opts, may_be_bg=None):
     fg = tri == FOREGROUND
     bg = tri == BACKGROUND
     undecided = tri == UNKNOWN
-    if not fg.any() or not (bg | undecided).any() or not (silent & undecided).any():
+    quiet_bg = silent if no_fg_structure is None else (silent | no_fg_structure)
+    if not fg.any() or not (bg | undecided).any() or not (quiet_bg & undecided).any():
         return tri
     mask = np.full(tri.shape, cv2.GC_PR_BGD, np.uint8)
     mask[fg] = cv2.GC_PR_FGD
@@ -818,8 +829,10 @@ def _segment_undecided(P, tri, silent, r, opts, may_be_bg=None):
     from_seg = _distance_to(seg)
     from_boundary = np.where(seg, _distance_to(~seg), from_seg)
     out = np.where(seg, FOREGROUND, BACKGROUND).astype(np.uint8)
-    keep_unknown = ((from_boundary <= opts.segment_band) | split | (undecided & ~silent) | (fg & ~seg)
-                    | (bg & seg))
+    # undecided pixels take its foreground label where both cues are silent, its
+    # background label also where only background shows (no foreground structure)
+    keep_unknown = ((from_boundary <= opts.segment_band) | split | (undecided & seg & ~silent)
+                    | (undecided & ~seg & ~quiet_bg) | (fg & ~seg) | (bg & seg))
     if may_be_bg is not None:
         # (not within reach of the foreground's spill and the test's window: there I_P - I_B is spill)
         far = from_seg > r + opts.segment_band + 2.0 * opts.grow_ratio_sigma
