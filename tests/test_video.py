@@ -273,6 +273,7 @@ def test_ctrl_c_stops_between_frames(sequences, tmp_path, radii):
         if report["frame"] == 1:
             os.kill(os.getpid(), signal.SIGINT)
 
+    before = signal.getsignal(signal.SIGINT)  # (SIG_IGN where the test runner was started in the background)
     with pytest.raises(KeyboardInterrupt):
         video.pull_video(*sequences, out, rf=radii[0], rb=radii[1], options=options(), on_frame=interrupt)
     assert [n for n in range(N_FRAMES) if video.frame_done(out, n)] == [0, 1]
@@ -281,7 +282,7 @@ def test_ctrl_c_stops_between_frames(sequences, tmp_path, radii):
     report = json.loads((out / "report.json").read_text())
     assert report["status"] == "interrupted" and report["frames"]["done"] == 2
     assert not (out / "preview.mp4").exists()
-    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # handler restored
+    assert signal.getsignal(signal.SIGINT) is before  # handler restored
     rest = video.pull_video(*sequences, out, rf=radii[0], rb=radii[1], options=options(resume=True))
     assert rest.skipped == [0, 1] and rest.status == "complete"
 
