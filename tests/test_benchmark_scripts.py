@@ -21,7 +21,8 @@ def test_benchmark_script_compiles(path):
 
 def test_scripts_the_readmes_cite_exist():
     cited = set()
-    for readme in [BENCHMARKS_DIR / "adhoc" / "README.md", BENCHMARKS_DIR.parent / "BENCHMARKS.md"]:
+    for readme in [BENCHMARKS_DIR / "adhoc" / "README.md", BENCHMARKS_DIR.parent / "BENCHMARKS.md",
+                   BENCHMARKS_DIR.parent / "docs" / "tuning_history.md"]:
         cited |= set(re.findall(r"benchmarks/[\w/]+\.py", readme.read_text(encoding="utf-8")))
     assert cited
     missing = sorted(c for c in cited if not (BENCHMARKS_DIR.parent / c).is_file())

@@ -49,30 +49,8 @@ Two automatic methods (`trimap_from_defocus`):
     The seeds are then shrunk: definite foreground is eroded (more strongly
     against regions that show neither cue), so thin structures - strands,
     fur, twigs - stay unknown, and definite background keeps a margin from
-    any foreground structure and a wider band around stray strands.  The
-    defaults come from a random search (``benchmarks/adhoc/trimap_search.py``)
-    on thin-lens renders of the alphamatting mattes over other backgrounds
-    and noise seeds than the benchmark's, with the share of wrong known
-    pixels held under 2 % and the unknown share minimised; the two erosions
-    were then raised (5 -> 7 and 9 -> 11 px) by the frame SAD of `pull` on
-    the same tuning set (mean 2.45 -> 2.41 over the six mattes; 9 and 13
-    gave 2.36 but leave too little known on small frames).  The
-    background-colour test (``bg_colour_*``) was added last, on the same
-    set: mean frame SAD of `pull` 2.42 -> 1.42 (strands over a dusk sky
-    10.5 -> 4.6), wrong known pixels 1.61 % -> 0.64 % on average and
-    7.16 % -> 1.81 % at worst, unknown share 58.3 % -> 60.1 %.  Then the
-    ratio test (``grow_bg_ratio``), with ``grow_reach`` lifted (30 px ->
-    none), which the test makes safe: mean frame SAD 1.42 -> 1.36 (a dark
-    fur body over a star field 1.06 -> 0.57), wrong known pixels 0.64 % ->
-    0.52 % on average and 1.81 % -> 1.63 % at worst, unknown share unchanged.
-    Last, the foreground cue learnt the pinhole's own slight background blur
-    (``pinhole_bg_radius``, which `pull` takes from the solver's options):
-    mean frame SAD 1.36 -> 0.77, wrong known 0.52 % -> 0.32 % (worst 0.88 %),
-    unknown share 60 % -> 36 %.  Then the cross cue (``cross_snr`` 2.5, a
-    z-score, and ``cross_margin`` 2 px, chosen among 2.5 / 3 and 2 / 4 px by
-    the same SAD): mean frame SAD 0.77 -> 0.69, wrong known 0.32 % -> 0.29 %
-    (worst 0.88 % -> 0.85 %, the hair scene's 0.71 % -> 0.01 %), unknown
-    share 35.9 % -> 36.4 %.
+    any foreground structure and a wider band around stray strands.  How each
+    default was chosen, and what it measured: ``docs/tuning_history.md``.
 
 Last (``segment``), the pixels the cues leave undecided because neither is
 present - a texture-less background, a smooth patch of the foreground,
@@ -85,8 +63,7 @@ except within ``segment_band`` of its boundary, where
 seeded starts disagree, where the cues saw mixed evidence, and in regions
 that hold no evidence of their own layer.  Without it a smooth background
 stays unknown as a whole and the solver has nothing to hold its alpha
-(BENCHMARKS.md, validation split; chosen on the tuning split by
-``benchmarks/adhoc/trimap_segment.py``).
+(BENCHMARKS.md, validation split; ``docs/tuning_history.md``).
 
 `refine_trimap` derives a second, tighter trimap from the alpha of a first
 solve (the second pass of an iterative trimap, paper Section 8.3).
