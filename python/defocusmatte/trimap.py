@@ -58,7 +58,7 @@ where defocus cannot tell the layers apart (paper Section 8.3) - take the
 layer of a colour segmentation of ``I_P`` (OpenCV's GrabCut, seeded by the
 definite labels; an undecided pixel starts on the side whose definite
 colours explain it better, ``segment_colour_start``; its background label
-is also taken where only the background cue shows, ``segment_visible_bg``),
+is also taken where no cue sees foreground structure near, ``segment_visible_bg``),
 except within ``segment_band`` of its boundary, where
 seeded starts disagree, where the cues saw mixed evidence, and in regions
 that hold no evidence of their own layer.  Without it a smooth background
@@ -157,8 +157,9 @@ class TrimapOptions:
     segment_iterations: int = 5  # GrabCut iterations
     segment_ratio_test: bool = True  # no segmented background far from its foreground where grow_bg_ratio's test fails
     segment_starts: int = 3  # GrabCut runs from different random starts; a pixel they disagree on stays unknown
-    segment_visible_bg: bool = True  # take its background label also where the background cue is present
-                                     # (it agrees), not only where both cues are silent
+    segment_visible_bg: bool = True  # take its background label also where no cue sees foreground structure
+                                     # near (a definite background's rules, no seed needed), not only where
+                                     # both cues are silent
     segment_colour_start: bool = True  # GrabCut starts an undecided pixel as probable foreground where the
                                        # definite foreground's colours explain it better than the background's
     # --- refine_trimap ---
@@ -770,8 +771,8 @@ def _segment_undecided(P, tri, silent, r, opts, may_be_bg=None, no_fg_structure=
     (`segment_colour_start`), else as probable background.  Its labels are
     taken on unknown pixels farther than `segment_band` from its boundary:
     the foreground label where both cues are silent, the background label
-    also where only the background cue is present (`no_fg_structure`: the
-    cue agrees with it; `segment_visible_bg`);
+    also where `no_fg_structure` (no cue sees foreground structure near:
+    the background the cues show agrees with it; `segment_visible_bg`);
     pixels the cues found mixed stay unknown, and so do those it calls
     background where `may_be_bg` (None: everywhere) is false farther from its
     foreground than the spill reaches; a segmentation contradicting a
