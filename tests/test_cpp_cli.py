@@ -56,11 +56,11 @@ def cli_args(d, out, *extra):
             "--rb", "2", "--out", str(out), "--quiet", *extra]
 
 
-def test_cli_solve_matches_python(inputs, tmp_path):
+def test_cli_solve_with_the_model_preset_matches_the_solver_defaults(inputs, tmp_path):
     cli = find_cli()
     d, images, trimap = inputs
     out = tmp_path / "m"
-    run = subprocess.run([cli, *cli_args(d, out)], capture_output=True, text=True)
+    run = subprocess.run([cli, *cli_args(d, out, "--preset", "model")], capture_output=True, text=True)
     assert run.returncode == 0, run.stderr
     assert {p.name for p in out.iterdir()} == {"alpha.png", "foreground.png", "background.png", "trimap.png",
                                                "rgba.png", "preview.png", "alpha_sigma.png", "report.json",
@@ -73,7 +73,46 @@ def test_cli_solve_matches_python(inputs, tmp_path):
     np.testing.assert_allclose(alpha, ours.alpha, atol=2e-3)  # 16-bit quantisation, thread order
     report = json.loads((out / "report.json").read_text())
     assert report["iterations"] == ours.iterations and report["rf_px"] == 2.0
+    assert report["command"]["preset"] == "model"
     assert np.array_equal(np.rint(io.read_grey(out / "trimap.png") * 255).astype(np.uint8), trimap)
+
+
+def test_cli_solve_is_pull_given_the_same_trimap_without_post_processing(tmp_path):
+    # issue 17: both front ends select the core's camera preset, and the CLI takes the pinhole's
+    # background blur that pull derives from CAMERA.json (before: the CLI solved with the model
+    # defaults, alpha up to 0.95 away from pull's)
+    from defocusmatte import pipeline
+    from defocusmatte.cli import main
+    cli = find_cli()
+    scene = synth.hair_scene(72, 96, seed=5)
+    camera = synth.camera_for_radius(4.0, pinhole_fnumber=6.0)  # the pinhole blurs the background by ~1 px
+    sensors = synth.render_thin_lens(scene, camera, samples=48, seed=1)
+    sensors = synth.degrade(sensors, synth.DegradeOptions(read_noise=0.002), seed=2)
+    d = tmp_path / "s"
+    synth.write_scene(d, sensors, scene, camera)
+    mixed = (scene.alpha > 0.004) & (scene.alpha < 0.996)
+    band = cv2.dilate(mixed.astype(np.uint8), np.ones((7, 7), np.uint8)) > 0
+    trimap = np.where(band, 128, np.where(scene.alpha > 0.5, 255, 0)).astype(np.uint8)
+    cv2.imwrite(str(tmp_path / "trimap.png"), trimap)
+    images = ["--pinhole", str(d / "pinhole.png"), "--foreground", str(d / "foreground.png"),
+              "--background", str(d / "background.png"), "--trimap", str(tmp_path / "trimap.png")]
+    assert main(["pull", *images, "--camera", str(d / "camera.json"), "--no-post", "--out",
+                 str(tmp_path / "py"), "--quiet"]) == 0
+    cam = json.loads((d / "camera.json").read_text())
+    rf, rb = pipeline.radii_from_camera(cam)
+    blur = pipeline.pinhole_background_radius(cam)
+    assert blur > 0.5
+    run = subprocess.run([cli, "solve", *images, "--rf", repr(rf), "--rb", repr(rb), "--pinhole-bg-radius",
+                          repr(blur), "--out", str(tmp_path / "cpp"), "--quiet"], capture_output=True, text=True)
+    assert run.returncode == 0, run.stderr
+    py_alpha, cpp_alpha = (io.read_grey(tmp_path / name / "alpha.png") for name in ("py", "cpp"))
+    assert np.abs(py_alpha - 0.5)[trimap == 128].mean() > 0.1  # a matte, not the start
+    np.testing.assert_allclose(cpp_alpha, py_alpha, atol=1e-3)
+    for name in ("foreground.png", "background.png"):
+        np.testing.assert_allclose(io.read_image(tmp_path / "cpp" / name), io.read_image(tmp_path / "py" / name),
+                                   atol=2e-3)
+    report = json.loads((tmp_path / "cpp" / "report.json").read_text())
+    assert report["command"]["preset"] == "camera" and report["command"]["pinhole_bg_radius"] == blur
 
 
 @pytest.mark.parametrize("change, message", [
@@ -82,6 +121,8 @@ def test_cli_solve_matches_python(inputs, tmp_path):
     (lambda a: [("0" if x == "2" else x) for x in a], "positive"),
     (lambda a: [("30" if x == "2" else x) for x in a], "quarter"),
     (lambda a: a + ["--bogus"], "unknown option"),
+    (lambda a: a + ["--preset", "fast"], "--preset"),
+    (lambda a: a + ["--pinhole-bg-radius", "-1"], "--pinhole-bg-radius"),
 ])
 def test_cli_bad_input_exits_2(inputs, tmp_path, change, message):
     cli = find_cli()
@@ -108,7 +149,8 @@ def test_cli_rejects_a_trimap_without_unknown_pixels(inputs, tmp_path):
 # hand-written parser already got right.
 
 SOLVE_OPTIONS = ["--pinhole", "--foreground", "--background", "--trimap", "--rf", "--rb", "--out", "--overwrite",
-                 "--linear", "--srgb", "--threads", "--max-iterations", "--quiet", "--help"]
+                 "--linear", "--srgb", "--threads", "--max-iterations", "--quiet", "--help", "--preset",
+                 "--pinhole-bg-radius"]
 BENCH_OPTIONS = ["--width", "--height", "--radius", "--threads", "--repeats", "--help"]
 NOISE = ("Traceback", "terminate called", "what()", "Run with", "Abort")
 
@@ -154,7 +196,7 @@ def test_every_command_answers_help_with_its_options_and_defaults(command, optio
     assert set(options) <= set(found), set(options) - set(found)
     for name, line in found.items():  # help text after the option's name and type
         assert len(re.split(r"\s{2,}", line.strip())) >= 2, line
-    defaults = {"solve": ["--threads INT=0", "--max-iterations INT=60"],
+    defaults = {"solve": ["--threads INT=0", "--max-iterations INT=60", "--preset TEXT:{camera,model}=camera"],
                 "bench-model": ["--width INT=320", "--radius PX=6.7", "--repeats INT=21"]}[command]
     for default in defaults:
         assert default in run.stdout.decode()

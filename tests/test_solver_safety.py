@@ -212,3 +212,22 @@ def test_available_memory_reads_the_machine():
     with open("/proc/meminfo") as lines:
         total = next(int(line.split()[1]) * 1024 for line in lines if line.startswith("MemTotal:"))
     assert 0 < available <= total
+
+
+def test_options_dict_round_trips_through_make_options():
+    changed = solver.make_options({"matting_laplacian": 0.25, "initial": "estimate", "path": "ceres",
+                                   "levels": 2, "paint_untextured": True})
+    flat = solver.options_dict(changed)
+    assert flat["matting_laplacian"] == 0.25 and flat["initial"] == "estimate" and flat["path"] == "ceres"
+    assert solver.options_dict(solver.make_options(flat)) == flat
+    assert solver.options_dict(solver.make_options(flat)) != solver.options_dict(None)
+
+
+def test_presets_come_from_the_core_and_unknown_names_are_refused():
+    from defocusmatte import pipeline
+    assert solver.preset_overrides("model") == {}
+    camera = solver.preset_overrides("camera")
+    assert pipeline.REAL_CAMERA_SOLVE == camera and camera["matting_laplacian"] > 0 and camera["paint_untextured"]
+    assert solver.options_dict(solver.make_options(camera)) == solver.options_dict(solver.preset_options("camera"))
+    with pytest.raises(ValueError, match="preset 'fast'"):
+        solver.preset_options("fast")

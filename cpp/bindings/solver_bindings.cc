@@ -295,6 +295,12 @@ void RegisterSolver(py::module_& m) {
       .def_readwrite("num_threads", &SolveOptions::num_threads)
       .def_readwrite("memory_limit_bytes", &SolveOptions::memory_limit_bytes)
       .def("check", &SolveOptions::Check);
+  py::enum_<SolvePreset>(m, "SolvePreset")
+      .value("model", SolvePreset::kModel)
+      .value("camera", SolvePreset::kCamera);
+  m.def("preset_options", &PresetOptions, py::arg("preset"),
+        "The SolveOptions of a named preset (cpp/solver/options.h): 'model' is the defaults, 'camera' what "
+        "`pull`, `video` and `defocusmatte-cli solve` use.");
   m.def("check_blur_radius", &CheckBlurRadius, py::arg("name"), py::arg("radius"), py::arg("height"),
         py::arg("width"),
         "ValueError unless `radius` is finite, >= 0 and at most a quarter of the shorter side "

@@ -19,7 +19,9 @@ namespace {
 
 struct SolveArgs {
   std::string pinhole, foreground, background, trimap, out;
+  std::string preset = "camera";  // SolvePreset by name: "camera" (pull's) or "model"
   double rf = 0, rb = 0;
+  double pinhole_bg_radius = 0;  // the pinhole image's own background blur (px)
   int threads = 0;
   int max_iterations = SolveOptions().max_iterations;
   double max_memory_gb = 0;  // 0: the memory available to the process
@@ -38,7 +40,9 @@ ReportFields CommandReport(const SolveArgs& a) {
   const char* encoding = a.linear ? "linear" : a.srgb ? "srgb" : "auto";
   return {{"version", JsonString(DM_VERSION)},
           {"command", "{\"name\": \"solve\", \"encoding\": " + JsonString(encoding) + ", \"rf\": " +
-                          JsonNumber(a.rf) + ", \"rb\": " + JsonNumber(a.rb) + ", \"threads\": " +
+                          JsonNumber(a.rf) + ", \"rb\": " + JsonNumber(a.rb) + ", \"preset\": " +
+                          JsonString(a.preset) + ", \"pinhole_bg_radius\": " + JsonNumber(a.pinhole_bg_radius) +
+                          ", \"threads\": " +
                           std::to_string(a.threads) + ", \"max_iterations\": " +
                           std::to_string(a.max_iterations) + "}"},
           {"inputs", "{\"pinhole\": " + FileRecord(a.pinhole) + ", \"foreground\": " +
@@ -63,7 +67,8 @@ int RunSolve(const SolveArgs& a) {
   CheckRadii(a.rf, a.rb, in.pinhole);
   ThrowIfInterrupted();
 
-  SolveOptions options;
+  SolveOptions options = PresetOptions(a.preset == "model" ? SolvePreset::kModel : SolvePreset::kCamera);
+  options.pinhole_bg_radius = a.pinhole_bg_radius;
   options.num_threads = a.threads;
   options.max_iterations = a.max_iterations;
   options.memory_limit_bytes = a.max_memory_gb * 1e9;
@@ -95,6 +100,13 @@ Runner AddSolveCommand(CLI::App* command) {
       ->required()->check(PositiveFinite())->type_name("PX");
   command->add_option("--rb", a->rb, "blur (px, > 0) of the background plane in the foreground-focused image")
       ->required()->check(PositiveFinite())->type_name("PX");
+  command->add_option("--preset", a->preset, "solver options: camera (those of `defocusmatte pull`) or model "
+                                             "(the solver's defaults, for the filter model's exact data)")
+      ->check(CLI::IsMember({"camera", "model"}))->capture_default_str();
+  command->add_option("--pinhole-bg-radius", a->pinhole_bg_radius,
+                      "blur (px, >= 0) of the background in the pinhole image (what pull derives from "
+                      "CAMERA.json's pinhole_fnumber)")
+      ->check(CLI::Range(0.0, 1024.0))->capture_default_str()->type_name("PX");
   command->add_option("--out", a->out, "the matte folder to write (new, empty, or a previous matte with --overwrite)")
       ->required()->type_name("DIR");
   command->add_flag("--overwrite", a->overwrite, "replace a previous output of defocusmatte at --out");

@@ -41,4 +41,16 @@ void SolveOptions::Check() const {
   DM_CHECK(finite_nonneg(memory_limit_bytes), "memory_limit_bytes must be >= 0 (0: the available memory)");
 }
 
+SolveOptions PresetOptions(SolvePreset preset) {
+  SolveOptions options;
+  if (preset == SolvePreset::kCamera) {
+    options.regularization.matting_laplacian = 0.1;
+    options.regularization.discrimination = 0.03;
+    options.paint_untextured = true;
+    options.backtracking_steps = 3;
+    options.bound_margin = 0.01;
+  }
+  return options;
+}
+
 }  // namespace dm

@@ -77,6 +77,22 @@ struct SolveOptions {
   void Check() const;
 };
 
+// Named sets of defaults, so that every front end (`pull`, `video`,
+// `defocusmatte-cli solve`) selects the same options by name.
+enum class SolvePreset {
+  kModel,   // SolveOptions{}: tuned on the filter model's own exact data, where a prior only costs accuracy
+  kCamera,  // images from a real (or ray-traced) camera: see PresetOptions
+};
+
+// The options of `preset`.  kCamera changes from the defaults: the matting
+// Laplacian prior (0.1) and discrimination (0.03) absorb sensor noise and the
+// mismatch between a real lens and Eq. 5; alpha over texture-less background
+// starts painted in from its surroundings (paint_untextured) rather than at
+// 1/2; a failed step is halved up to 3 times before the damping grows, and a
+// variable within 0.01 of a bound, pushed towards it, is held for the step.
+// The pinhole's own background blur is the caller's (it depends on the lens).
+SolveOptions PresetOptions(SolvePreset preset);
+
 // Cost of every term (1/2 sum of squared rows) at one point.
 using TermCosts = std::map<std::string, double>;
 

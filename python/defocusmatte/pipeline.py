@@ -23,18 +23,9 @@ __all__ = ["PullOptions", "PullResult", "pull", "check_sensor_images", "radii_fr
 CAMERA_KEYS = ("focal_mm", "pixel_um", "fg_depth_m", "bg_depth_m", "lens_fnumber")
 
 # What `pull` changes from the solver's defaults for images from a real (or
-# ray-traced) camera, measured on thin-lens scenes with mild noise
-# (BENCHMARKS.md): the matting Laplacian prior absorbs noise and the small
-# mismatch between a real lens and Eq. 5; the solver's own defaults are tuned
-# for the filter model's exact data, where the prior only costs accuracy.
-# An automatic trimap leaves large texture-less regions unknown, where the
-# data cannot tell foreground from background: their alpha starts painted in
-# from the surroundings (paint_untextured) rather than at 1/2.  A failed
-# step is halved before the damping grows, and variables touching a bound
-# are held (backtracking_steps, bound_margin): the same mattes with fewer
-# rejected steps.
-REAL_CAMERA_SOLVE = {"matting_laplacian": 0.1, "discrimination": 0.03, "paint_untextured": True,
-                     "backtracking_steps": 3, "bound_margin": 0.01}
+# ray-traced) camera: the C++ core's "camera" preset (cpp/solver/options.h
+# says what and why), the one `defocusmatte-cli solve` selects by default.
+REAL_CAMERA_SOLVE = solver.preset_overrides("camera")
 
 
 OPTIONAL_CAMERA_KEYS = ("pinhole_fnumber",)

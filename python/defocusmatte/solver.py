@@ -12,13 +12,14 @@ import numpy as np
 
 from . import _core
 
-__all__ = ["solve", "SolveOptions", "SolveResult", "make_options", "as_trimap", "estimate_memory",
-           "available_memory"]
+__all__ = ["solve", "SolveOptions", "SolveResult", "make_options", "options_dict", "preset_options",
+           "preset_overrides", "as_trimap", "estimate_memory", "available_memory"]
 
 SolveOptions = _core.SolveOptions
 RegularizationWeights = _core.RegularizationWeights
 InitialEstimate = _core.InitialEstimate
 SolverPath = _core.SolverPath
+SolvePreset = _core.SolvePreset
 
 _REGULARIZATION_FIELDS = ("alpha_coherence", "foreground_coherence", "background_coherence",
                           "discrimination", "background_frequency", "matting_laplacian",
@@ -53,6 +54,41 @@ class SolveResult:
                 "termination": self.termination, "initial_costs": self.initial_costs,
                 "final_costs": self.final_costs, "seconds": self.seconds,
                 "level_paths": self.level_paths}
+
+
+def _fields(cls):
+    return [name for name, value in vars(cls).items() if isinstance(value, property)]
+
+
+def options_dict(options=None):
+    """Every field of `options` (anything `make_options` takes) as a flat
+    dict that `make_options` turns back into the same options: regularisation
+    weights at the top level, enums by name."""
+    options = make_options(options)
+    out = {}
+    for name in _fields(SolveOptions):
+        value = getattr(options, name)
+        if name == "regularization":
+            out.update({key: getattr(value, key) for key in _REGULARIZATION_FIELDS})
+        else:
+            out[name] = value.name if isinstance(value, (InitialEstimate, SolverPath)) else value
+    return out
+
+
+def preset_options(name):
+    """The SolveOptions of a named preset of the C++ core: "model" (the
+    defaults) or "camera" (what `pull`, `video` and `defocusmatte-cli solve`
+    use; cpp/solver/options.h says what it changes)."""
+    preset = SolvePreset.__members__.get(name) if isinstance(name, str) else name
+    if not isinstance(preset, SolvePreset):
+        raise ValueError(f"unknown solver preset {name!r}: use " + " or ".join(SolvePreset.__members__))
+    return _core.preset_options(preset)
+
+
+def preset_overrides(name):
+    """The fields in which preset `name` differs from the defaults, as a dict for `make_options`."""
+    defaults = options_dict()
+    return {key: value for key, value in options_dict(preset_options(name)).items() if defaults[key] != value}
 
 
 def make_options(options=None):
