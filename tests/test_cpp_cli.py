@@ -115,6 +115,34 @@ def test_cli_solve_is_pull_given_the_same_trimap_without_post_processing(tmp_pat
     assert report["command"]["preset"] == "camera" and report["command"]["pinhole_bg_radius"] == blur
 
 
+@pytest.mark.parametrize("name, values, codes", [
+    ("t8.png", np.array([0, 1, 128, 254, 255], np.uint8), [0, 128, 128, 128, 255]),
+    ("t16.png", np.array([0, 200, 32896, 65534, 65535], np.uint16), [0, 128, 128, 255, 255]),
+    ("tf.exr", np.array([0.0, 0.001, 0.5, 0.99, 1.0], np.float32), [0, 0, 128, 128, 255]),
+    ("t255.exr", np.array([0.0, 1.0, 128.0, 254.0, 255.0], np.float32), [0, 128, 128, 128, 255]),
+])
+def test_every_trimap_reader_applies_one_rule(inputs, tmp_path, name, values, codes):
+    # issue 17: a share of full scale rounded to 8 bits, 0 background, 255 foreground, else unknown,
+    # in the array reader of the Python API, pull's file reader and the C++ file reader alike
+    # (before: uint16 65535 was foreground in one and unknown in another)
+    from defocusmatte import trimap as trimap_module
+    from defocusmatte.cli import _read_trimap
+    d, _, band = inputs
+    raw = np.resize(values, band.shape)
+    expected = np.resize(np.array(codes, np.uint8), band.shape)
+    path = tmp_path / name
+    if name.endswith(".png"):
+        cv2.imwrite(str(path), raw)
+    else:
+        io.write_image(path, np.repeat(raw[..., None], 3, axis=2), bits=32)
+    np.testing.assert_array_equal(trimap_module.read_trimap(raw), expected)
+    np.testing.assert_array_equal(_read_trimap(path), expected)
+    args = with_option(cli_args(d, tmp_path / "m"), "--trimap", str(path))
+    run = subprocess.run([find_cli(), *args, "--max-iterations", "1"], capture_output=True, text=True)
+    assert run.returncode == 0, run.stderr
+    np.testing.assert_array_equal(cv2.imread(str(tmp_path / "m" / "trimap.png"), cv2.IMREAD_UNCHANGED), expected)
+
+
 @pytest.mark.parametrize("change, message", [
     (lambda a: a[:a.index("--trimap")] + a[a.index("--trimap") + 2:], "--trimap is required"),
     (lambda a: [x.replace("pinhole.exr", "missing.exr") for x in a], "not found"),

@@ -83,9 +83,18 @@ SolveInputs ReadSolveInputs(const std::string& pinhole, const std::string& foreg
            "trimap is " << t.width << "x" << t.height << " but the images are " << W << "x" << H);
   const size_t n = static_cast<size_t>(H) * W;
   in.trimap.resize(n);
+  // defocusmatte.trimap.read_trimap's rule: a share of full scale rounded to 8 bits, 0 background,
+  // 255 foreground, else unknown (a float file whose maximum exceeds 1 holds 0..255)
+  float top = 0;
+  for (size_t i = 0; i < n; ++i) {
+    const float v = t.pixels[i * t.channels];
+    DM_CHECK(std::isfinite(v), "trimap holds NaN or infinite values: " << trimap);
+    top = std::max(top, v);
+  }
+  const double scale = top > 1.0f ? 1.0 : 255.0;
   size_t known = 0;
   for (size_t i = 0; i < n; ++i) {
-    const long v = std::lround(t.pixels[i * t.channels] * 255.0f);
+    const long v = std::lround(t.pixels[i * t.channels] * scale);
     in.trimap[i] = v == 0 ? kTrimapBackground : v == 255 ? kTrimapForeground : kTrimapUnknown;
     known += in.trimap[i] != kTrimapUnknown;
   }

@@ -23,9 +23,11 @@ struct SolveInputs {
   std::vector<uint8_t> trimap;            // H*W of kTrimapBackground / kTrimapForeground / kTrimapUnknown
 };
 
-// Reads the three images (RGB or RGBA, one size) and the trimap (0 background,
-// 255 foreground, anything else unknown; the first channel; the images' size,
-// some known pixels).  Throws std::invalid_argument with a one-line reason.
+// Reads the three images (RGB or RGBA, one size) and the trimap (the first
+// channel as a share of full scale rounded to 8 bits: 0 background, 255
+// foreground, anything else unknown, as defocusmatte.trimap.read_trimap; a
+// float file whose maximum exceeds 1 holds 0..255; the images' size, some
+// known pixels).  Throws std::invalid_argument with a one-line reason.
 SolveInputs ReadSolveInputs(const std::string& pinhole, const std::string& foreground,
                             const std::string& background, const std::string& trimap, Encoding encoding);
 

@@ -120,9 +120,8 @@ def _read_camera(path):
 def _read_trimap(path):
     from . import io
     path = _input_file(path, "trimap")
-    from .solver import as_trimap
-    values = io.read_image(path, encoding="linear")[..., 0]
-    return as_trimap(np.rint(values * 255.0).astype(np.int64))  # 0 / 255 known, else unknown
+    from .trimap import read_trimap
+    return read_trimap(io.read_image(path, encoding="linear"))  # a share of full scale, as the C++ reads it
 
 
 def _memory_option(args):

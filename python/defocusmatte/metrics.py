@@ -137,7 +137,8 @@ def _as_trimap(trimap):
         raise TypeError(
             f"trimap must hold integer codes 0 / 255 / other, got dtype {array.dtype}"
         )
-    return array
+    from .trimap import read_trimap
+    return read_trimap(array)  # the one rule (uint16: 65535 is foreground)
 
 
 def _report(total, scaled):

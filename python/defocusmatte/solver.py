@@ -11,9 +11,10 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import _core
+from .trimap import read_trimap
 
 __all__ = ["solve", "SolveOptions", "SolveResult", "make_options", "options_dict", "preset_options",
-           "preset_overrides", "as_trimap", "estimate_memory", "available_memory"]
+           "preset_overrides", "estimate_memory", "available_memory"]
 
 SolveOptions = _core.SolveOptions
 RegularizationWeights = _core.RegularizationWeights
@@ -164,25 +165,6 @@ def available_memory():
     return _core.available_memory_bytes()
 
 
-def as_trimap(trimap):
-    """uint8 0/128/255 from a user trimap: 0 = background, 255 = foreground,
-    anything else unknown (floats in [0, 1] are read as value * 255)."""
-    t = np.asarray(trimap)
-    if t.ndim == 3:
-        t = t[..., 0]
-    if t.ndim != 2:
-        raise ValueError("trimap must be H x W")
-    if np.issubdtype(t.dtype, np.floating):
-        if not np.all(np.isfinite(t)):
-            raise ValueError("trimap holds non-finite values")
-        t = np.rint(t * 255.0 if t.max() <= 1.0 else t)
-    t = t.astype(np.int64)
-    out = np.full(t.shape, 128, np.uint8)
-    out[t == 0] = 0
-    out[t == 255] = 255
-    return out
-
-
 def solve(pinhole, foreground, background, trimap, rf, rb, options=None, *, initial=None):
     """Solve for alpha, F and B (paper §7) from the three sensor images.
 
@@ -191,7 +173,8 @@ def solve(pinhole, foreground, background, trimap, rf, rb, options=None, *, init
     pinhole, foreground, background : (H, W, C) float32, linear
         The pinhole, foreground-focused and background-focused images.
     trimap : (H, W)
-        0 = background, 255 = foreground, anything else unknown.
+        0 = background, full scale (255 for uint8) = foreground, anything else
+        unknown: `trimap.read_trimap`'s rule.
     rf, rb : float
         Blur (px) of the foreground plane in the background-focused image and
         of the background plane in the foreground-focused image.
@@ -204,7 +187,7 @@ def solve(pinhole, foreground, background, trimap, rf, rb, options=None, *, init
     -------
     SolveResult
     """
-    out = _core.solve(pinhole, foreground, background, as_trimap(trimap), float(rf), float(rb),
+    out = _core.solve(pinhole, foreground, background, read_trimap(trimap), float(rf), float(rb),
                       make_options(options), initial)
     s = out["summary"]
     return SolveResult(alpha=out["alpha"], foreground=out["foreground"], background=out["background"],

@@ -929,17 +929,22 @@ def refine_trimap(alpha, options=None, radius=None):
 
 
 def read_trimap(array):
-    """Normalise a user trimap to 0 / 128 / 255.
+    """Normalise a user trimap to 0 / 128 / 255: the one rule every reader uses.
+
+    Each value is taken as a share of its type's full scale and rounded to 8
+    bits: 0 is background, 255 (full scale) is foreground, anything else is
+    unknown.  Files are read this way too (`defocusmatte pull --trimap` and
+    `defocusmatte-cli solve`, whose reader in cpp/cli/matte_folder.cc rounds
+    the same way).
 
     Parameters
     ----------
     array : array_like
-        H x W, or H x W x C (the first channel is used), of any integer or
-        float type.  Integer arrays: exactly 0 is background, the type's
-        maximum (255 for ``uint8``, 65535 for ``uint16``) is foreground.
-        Float arrays: 0 is background, 1 is foreground (a float array whose
-        maximum exceeds 1 is read on the 0..255 scale).  Anything else is
-        unknown.
+        H x W, or H x W x C (the first channel is used).  Full scale: 255 for
+        ``uint8`` and for other integer types (Python's 0 / 128 / 255),
+        65535 for ``uint16`` (16-bit files), True for ``bool``, 1.0 for
+        floats (a float array whose maximum exceeds 1 is read on the 0..255
+        scale).
 
     Returns
     -------
@@ -949,7 +954,7 @@ def read_trimap(array):
     Raises
     ------
     ValueError
-        For arrays that are not 2-D or 3-D, or hold NaN.
+        For arrays that are not 2-D or 3-D, or hold NaN or infinities.
     """
     a = np.asarray(array)
     if a.ndim == 3:
@@ -957,18 +962,20 @@ def read_trimap(array):
     if a.ndim != 2:
         raise ValueError(f"a trimap must be H x W (or H x W x C), got shape {np.shape(array)}")
     if a.dtype == np.bool_:
-        top = True
+        levels = a.astype(np.float64) * 255.0
     elif np.issubdtype(a.dtype, np.integer):
-        top = np.iinfo(a.dtype).max
+        levels = a.astype(np.float64) * (255.0 / 65535.0 if a.dtype == np.uint16 else 1.0)
     elif np.issubdtype(a.dtype, np.floating):
-        if np.isnan(a).any():
-            raise ValueError("trimap holds NaN")
+        if not np.all(np.isfinite(a)):
+            raise ValueError("trimap holds NaN or infinite values")
         top = 255.0 if a.size and float(a.max()) > 1.0 else 1.0
+        levels = a.astype(np.float64) * (255.0 / top)
     else:
         raise ValueError(f"unsupported trimap dtype {a.dtype}")
+    levels = np.rint(levels)
     out = np.full(a.shape, UNKNOWN, np.uint8)
-    out[a == 0] = BACKGROUND
-    out[a == top] = FOREGROUND
+    out[levels == 0] = BACKGROUND
+    out[levels == 255] = FOREGROUND
     return out
 
 
