@@ -110,20 +110,9 @@ class Scene:
 # --------------------------------------------------------------------------
 
 def srgb_to_linear(encoded):
-    """Decode sRGB values in [0, 1] to linear light (IEC 61966-2-1).
-
-    Parameters
-    ----------
-    encoded : array_like
-        sRGB-encoded values in [0, 1].
-
-    Returns
-    -------
-    numpy.ndarray of float64
-        ``c / 12.92`` for ``c <= 0.04045``, else ``((c + 0.055) / 1.055)^2.4``.
-    """
-    values = np.asarray(encoded, dtype=np.float64)
-    return np.where(values <= 0.04045, values / 12.92, np.power((values + 0.055) / 1.055, 2.4))
+    """sRGB values in [0, 1] decoded to linear light in float64: `defocusmatte.io.srgb_to_linear`."""
+    from defocusmatte.io import srgb_to_linear as decode
+    return decode(np.asarray(encoded, dtype=np.float64))
 
 
 def _data_dir(data_dir):

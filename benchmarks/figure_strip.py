@@ -30,7 +30,7 @@ def main(argv=None):
     sensors = synth.render_thin_lens(scene, camera, samples=synth.samples_for_radius(6.7), seed=0)
     result = pipeline.pull(*sensors, camera=camera.to_dict())
     grey = lambda a: np.repeat(np.asarray(a, np.float32)[..., None], 3, axis=2)  # noqa: E731
-    shown = lambda a: io._srgb_to_linear(grey(np.clip(a, 0, 1)))  # display values, stored as drawn  # noqa: E731
+    shown = lambda a: io.srgb_to_linear(grey(np.clip(a, 0, 1)))  # display values, stored as drawn  # noqa: E731
     h, w = result.alpha.shape
     panels = [sensors[0], shown(result.trimap / 255.0), shown(result.alpha),
               shown(4.0 * getattr(result, "alpha_sigma", np.zeros_like(result.alpha))),

@@ -61,21 +61,10 @@ class InfoFlowUnavailable(RuntimeError):
 # --------------------------------------------------------------------------
 
 def linear_to_srgb(linear):
-    """Encode linear RGB with the standard sRGB transfer function (IEC 61966-2-1).
-
-    Parameters
-    ----------
-    linear : array_like
-        Linear values; clipped to [0, 1] first.
-
-    Returns
-    -------
-    numpy.ndarray of float64
-        ``12.92 c`` for ``c <= 0.0031308``, else ``1.055 c^(1/2.4) - 0.055``.
-    """
-    values = np.clip(np.asarray(linear, dtype=np.float64), 0.0, 1.0)
-    return np.where(values <= 0.0031308, 12.92 * values,
-                    1.055 * np.power(values, 1.0 / 2.4) - 0.055)
+    """Linear RGB encoded as sRGB in float64 (the peers' input): `defocusmatte.io.linear_to_srgb`,
+    values clipped to [0, 1]."""
+    from defocusmatte.io import linear_to_srgb as encode
+    return encode(np.asarray(linear, dtype=np.float64))
 
 
 def _check_inputs(image, trimap):

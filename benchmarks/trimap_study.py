@@ -35,17 +35,12 @@ import cv2
 import numpy as np
 
 from defocusmatte import reference
+from defocusmatte.io import srgb_to_linear
 from defocusmatte.trimap import BACKGROUND, FOREGROUND, UNKNOWN, TrimapOptions, trimap_from_defocus
 
 SCENES = [("GT01", "coffee"), ("GT03", "chelsea"), ("GT05", "coffee"),
           ("GT10", "chelsea"), ("GT14", "coffee"), ("GT16", "chelsea")]
 DEFAULT_DATA = pathlib.Path(__file__).resolve().parents[1].parent / "shared" / "data" / "alphamatting"
-
-
-def srgb_to_linear(x):
-    """Decode sRGB values in [0, 1] to linear radiance."""
-    x = np.asarray(x, np.float64)
-    return np.where(x <= 0.04045, x / 12.92, ((x + 0.055) / 1.055) ** 2.4)
 
 
 def make_scene(data, name, background, radius, noise, seed, long_side=320):

@@ -66,3 +66,16 @@ def test_linear_to_srgb8_rounds_the_srgb_encoding_and_clips():
     assert out.dtype == np.uint8
     np.testing.assert_array_equal(out, np.rint(linear_to_srgb(v).astype(np.float64) * 255.0).astype(np.uint8))
     assert out[0] == 0 and out[-1] == 255 and out[4] == 118  # 18 % grey is sRGB 118
+
+
+def test_srgb_transfer_functions_invert_each_other_and_keep_float64():
+    from defocusmatte.io import linear_to_srgb, srgb8_to_linear, srgb_to_linear
+    # the standard's own pair of break points, and mid-grey
+    np.testing.assert_allclose(linear_to_srgb(np.array([0.0, 0.0031308, 0.18, 1.0])),
+                               [0.0, 0.04045, 0.46135612, 1.0], atol=1e-6)
+    values = np.linspace(0.0, 1.0, 101)
+    assert linear_to_srgb(values).dtype == np.float64 and linear_to_srgb(values.astype(np.float32)).dtype == np.float32
+    np.testing.assert_allclose(srgb_to_linear(linear_to_srgb(values)), values, atol=1e-12)
+    np.testing.assert_allclose(linear_to_srgb(np.array([-0.5, 2.0])), [0.0, 1.0], atol=1e-12)  # clipped
+    codes = np.arange(256)
+    np.testing.assert_allclose(srgb8_to_linear(codes), srgb_to_linear(codes / 255.0), rtol=1e-6, atol=1e-9)

@@ -64,7 +64,7 @@ def sequences(tmp_path_factory, clip):
 
 
 def srgb8(linear):
-    return video._encode_srgb8(linear)
+    return io.linear_to_srgb8(linear)
 
 
 @pytest.fixture(scope="module")
@@ -117,7 +117,7 @@ def test_image_sequences_read_back(sequences, clip):
 
 
 def test_video_files_read_back_as_linear_rgb(videos, clip):
-    lut = video._srgb_lut()
+    lut = io.srgb8_to_linear(np.arange(256))
     c = video.open_streams(*videos)
     try:
         assert c.numbers == list(range(N_FRAMES)) and c.size == (WIDTH, HEIGHT)

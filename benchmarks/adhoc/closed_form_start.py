@@ -24,7 +24,7 @@ def closed_form_start(pinhole, trimap):
     t = np.where(trimap == 255, 1.0, np.where(trimap == 0, 0.0, 0.5))
     alpha = np.clip(pymatting.estimate_alpha_cf(image, t), 0, 1)
     fg, bg = pymatting.estimate_foreground_ml(image, alpha, return_background=True)
-    lin = lambda x: io._srgb_to_linear(np.clip(x, 0, 1))  # noqa: E731
+    lin = lambda x: io.srgb_to_linear(np.clip(x, 0, 1))  # noqa: E731
     return alpha.astype(np.float32), lin(fg), lin(bg)
 
 

@@ -11,8 +11,8 @@ import numpy as np
 
 from . import _core
 
-__all__ = ["read_image", "write_image", "read_rgb", "read_grey", "linear_to_srgb", "write_trimap",
-           "opencv_path"]
+__all__ = ["read_image", "write_image", "read_rgb", "read_grey", "linear_to_srgb", "linear_to_srgb8",
+           "srgb_to_linear", "srgb8_to_linear", "write_trimap", "opencv_path"]
 
 
 def read_image(path, *, encoding="auto"):
@@ -59,10 +59,17 @@ def read_grey(path, *, encoding="linear"):
     return np.ascontiguousarray(read_image(path, encoding=encoding)[..., 0])
 
 
+def _floats(v):
+    """`v` as float64 when it is float64 (or a Python list), else float32."""
+    a = np.asarray(v)
+    return a.astype(np.float64 if a.dtype == np.float64 or a.dtype == object else np.float32)
+
+
 def linear_to_srgb(v):
-    """sRGB encoding on [0, 1] (values outside are clipped), as the writer applies it."""
-    v = np.clip(np.asarray(v, np.float32), 0.0, 1.0)
-    return np.where(v <= 0.0031308, v * 12.92, 1.055 * v ** (1 / 2.4) - 0.055).astype(np.float32)
+    """sRGB encoding (IEC 61966-2-1) on [0, 1], values outside clipped, as the writer applies it.
+    The one Python copy of the transfer function (C++: cpp/io/image_io.h); float64 stays float64."""
+    v = np.clip(_floats(v), 0.0, 1.0)
+    return np.where(v <= 0.0031308, v * 12.92, 1.055 * v ** (1 / 2.4) - 0.055).astype(v.dtype)
 
 
 def linear_to_srgb8(v):
@@ -70,7 +77,20 @@ def linear_to_srgb8(v):
     return np.clip(np.rint(linear_to_srgb(v) * 255.0), 0, 255).astype(np.uint8)
 
 
-def _srgb_to_linear(v):
-    """sRGB decoding on [0, 1] (for display values such as trimaps in previews)."""
-    v = np.clip(np.asarray(v, np.float32), 0.0, 1.0)
-    return np.where(v <= 0.04045, v / 12.92, ((v + 0.055) / 1.055) ** 2.4).astype(np.float32)
+def srgb_to_linear(v):
+    """sRGB decoding (IEC 61966-2-1) on [0, 1], values outside clipped; float64 stays float64."""
+    v = np.clip(_floats(v), 0.0, 1.0)
+    return np.where(v <= 0.04045, v / 12.92, ((v + 0.055) / 1.055) ** 2.4).astype(v.dtype)
+
+
+_SRGB8_TABLE = None
+
+
+def srgb8_to_linear(u8):
+    """Linear float32 values of 8-bit sRGB codes, by table (`srgb_to_linear` of code / 255)."""
+    global _SRGB8_TABLE
+    if _SRGB8_TABLE is None:
+        _SRGB8_TABLE = srgb_to_linear(np.arange(256, dtype=np.float64) / 255.0).astype(np.float32)
+    return _SRGB8_TABLE[np.asarray(u8, np.uint8)]
+
+

@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from . import _core, io
-from .io import _srgb_to_linear
+from .io import srgb_to_linear
 
 __all__ = ["write_matte_folder", "read_matte_folder", "composite_over", "preview_montage",
            "checkerboard", "atomic_folder", "check_output_folder", "check_output_file",
@@ -51,7 +51,7 @@ def preview_montage(pinhole, trimap, alpha, foreground):
     h, w = alpha.shape
     grey = lambda x: np.repeat(np.asarray(x, np.float32)[..., None], 3, axis=2)  # noqa: E731
     # trimap and alpha are display values: store them linear so that they read as drawn
-    panels = [pinhole, _srgb_to_linear(grey(trimap / 255.0)), _srgb_to_linear(grey(alpha)),
+    panels = [pinhole, srgb_to_linear(grey(trimap / 255.0)), srgb_to_linear(grey(alpha)),
               composite_over(alpha, foreground, checkerboard(h, w)),
               composite_over(alpha, foreground, new_background(h, w))]
     gap = np.ones((h, 4, 3), np.float32)

@@ -271,30 +271,12 @@ class VideoResult:
 # ----------------------------------------------------------------------------
 # streams
 
-_SRGB_LUT = None
-
-
-def _srgb_lut():
-    global _SRGB_LUT
-    if _SRGB_LUT is None:
-        v = np.arange(256, dtype=np.float64) / 255.0
-        _SRGB_LUT = np.where(v <= 0.04045, v / 12.92, ((v + 0.055) / 1.055) ** 2.4).astype(np.float32)
-    return _SRGB_LUT
-
-
 def _decode_8bit(bgr, encoding):
     """Linear float32 RGB from an 8-bit BGR video frame."""
     rgb = np.ascontiguousarray(bgr[..., ::-1])
     if encoding == "linear":
         return (rgb.astype(np.float32) / 255.0)
-    return _srgb_lut()[rgb]
-
-
-def _encode_srgb8(linear):
-    """8-bit sRGB from linear values (for preview videos)."""
-    from .io import linear_to_srgb8
-
-    return linear_to_srgb8(linear)
+    return io.srgb8_to_linear(rgb)
 
 
 class ImageSequence:
@@ -1520,11 +1502,11 @@ def _write_preview(out, clip, fmt, opts):
                 clip.forget_before(position + 1)
                 matte = np.repeat(alpha[..., None], 3, axis=2)
                 # the matte is a display value: encode it as drawn (not as a linear radiance)
-                image = np.concatenate([_encode_srgb8(pinhole),
+                image = np.concatenate([io.linear_to_srgb8(pinhole),
                                         np.clip(np.rint(matte * 255.0), 0, 255).astype(np.uint8)], axis=1)
             else:
                 fg = io.read_rgb(paths["foreground"], encoding="linear")
-                image = _encode_srgb8(outputs_module.composite_over(alpha, fg, background))
+                image = io.linear_to_srgb8(outputs_module.composite_over(alpha, fg, background))
             writer.write(np.ascontiguousarray(image[..., ::-1]))
         writer.release()
         final = out / name
