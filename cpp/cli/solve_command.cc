@@ -50,12 +50,6 @@ ReportFields CommandReport(const SolveArgs& a) {
                          ", \"trimap\": " + FileRecord(a.trimap) + "}"}};
 }
 
-void CheckRadii(double rf, double rb, const Image& image) {
-  const double limit = std::min(image.height, image.width) / 4.0;
-  for (double r : {rf, rb})
-    DM_CHECK(r <= limit, "radius " << r << " px is larger than a quarter of the image (" << limit << " px)");
-}
-
 int RunSolve(const SolveArgs& a) {
   OutputFolderOptions out;
   out.kind = "matte";
@@ -64,7 +58,8 @@ int RunSolve(const SolveArgs& a) {
   out.overwrite = a.overwrite;
   CheckOutputFolder(a.out, out);  // before any work
   const SolveInputs in = ReadSolveInputs(a.pinhole, a.foreground, a.background, a.trimap, a.encoding());
-  CheckRadii(a.rf, a.rb, in.pinhole);
+  CheckBlurRadius("rf", a.rf, in.pinhole.height, in.pinhole.width);  // the solver's own rule, before any work
+  CheckBlurRadius("rb", a.rb, in.pinhole.height, in.pinhole.width);
   ThrowIfInterrupted();
 
   SolveOptions options = PresetOptions(a.preset == "model" ? SolvePreset::kModel : SolvePreset::kCamera);

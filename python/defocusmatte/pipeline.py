@@ -18,6 +18,7 @@ from .model import camera_radii
 
 __all__ = ["PullOptions", "PullResult", "pull", "check_sensor_images", "radii_from_camera",
            "pinhole_background_radius", "real_camera_solve_options", "trimap_options_for", "check_radii",
+           "resolve_radii",
            "CAMERA_KEYS", "camera_values"]
 
 CAMERA_KEYS = ("focal_mm", "pixel_um", "fg_depth_m", "bg_depth_m", "lens_fnumber")
@@ -173,6 +174,20 @@ def radii_from_camera(camera):
     return camera_radii(camera_values(camera))
 
 
+def resolve_radii(rf, rb, camera):
+    """(rf, rb, camera as a dict or None) from either the radii or a camera
+    (a CAMERA.json mapping or an object with ``to_dict``); ValueError when
+    both or neither are given."""
+    if camera is not None:
+        if rf is not None or rb is not None:
+            raise ValueError("give either rf/rb or camera, not both")
+        camera = dict(camera.to_dict() if hasattr(camera, "to_dict") else camera)
+        return (*radii_from_camera(camera), camera)
+    if rf is None or rb is None:
+        raise ValueError("the blur radii are needed: give rf and rb, or a camera")
+    return float(rf), float(rb), None
+
+
 def check_radii(rf, rb, shape):
     """ValueError unless both radii are positive (the trimap needs blur) and
     pass the solver's own check (at most a quarter of the image), so that
@@ -210,13 +225,7 @@ def pull(pinhole, foreground, background, *, rf=None, rb=None, camera=None, trim
     opts = options or PullOptions()
     notify = opts.progress or (lambda stage: None)
     images = check_sensor_images(pinhole, foreground, background)
-    if camera is not None:
-        if rf is not None or rb is not None:
-            raise ValueError("give either rf/rb or camera, not both")
-        rf, rb = radii_from_camera(camera)
-    elif rf is None or rb is None:
-        raise ValueError("the blur radii are needed: give rf and rb, or a camera")
-    rf, rb = float(rf), float(rb)
+    rf, rb, camera = resolve_radii(rf, rb, camera)
     check_radii(rf, rb, images[0].shape)
     seconds = {}
 

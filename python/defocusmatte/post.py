@@ -33,6 +33,8 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
+from .trimap import distance_to
+
 __all__ = ["PostOptions", "post_process", "crop_box"]
 
 
@@ -180,13 +182,6 @@ def post_process(alpha, trimap, options=None, radius=None):
     return a
 
 
-def _distance_to(mask):
-    """Euclidean distance to the nearest set pixel of ``mask`` (inf if none)."""
-    if not mask.any():
-        return np.full(mask.shape, np.inf, np.float32)
-    return cv2.distanceTransform((~mask).astype(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
-
-
 def _clip_levels(a, black, white):
     if black == 0.0 and white == 1.0:
         return a
@@ -196,7 +191,7 @@ def _clip_levels(a, black, white):
 def _bg_ramp(omega_b, width):
     if width <= 0:
         return (~omega_b).astype(np.float32)
-    x = np.clip(_distance_to(omega_b) / np.float32(width), 0.0, 1.0)
+    x = np.clip(distance_to(omega_b) / np.float32(width), 0.0, 1.0)
     return (x * x * (3.0 - 2.0 * x)).astype(np.float32)
 
 
@@ -224,7 +219,7 @@ def _remove_specks(a, omega_f, opts):
         return a
     if opts.speck_fringe > 0:
         kept_bright = bright & ~drop
-        drop = (_distance_to(drop) <= opts.speck_fringe) & ~kept_bright
+        drop = (distance_to(drop) <= opts.speck_fringe) & ~kept_bright
     out = a.copy()
     out[drop] = 0.0
     return out
@@ -234,7 +229,7 @@ def _fill_holes(a, level, depth):
     low = a < level
     if not low.any():
         return np.ones_like(a)
-    deep = _distance_to(low) > depth
+    deep = distance_to(low) > depth
     out = a.copy()
     out[deep] = 1.0
     return out

@@ -266,12 +266,11 @@ def _dilate(mask, footprint):
                       borderValue=0).astype(bool)
 
 
-def _distance_to(mask):
-    """Euclidean distance of every pixel to the nearest set pixel of ``mask`` (inf if none)."""
+def distance_to(mask):
+    """Euclidean distance (float32 px) of every pixel to the nearest set pixel of ``mask`` (inf if none)."""
     if not mask.any():
-        return np.full(mask.shape, np.inf)
-    dist = cv2.distanceTransform((~mask).astype(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
-    return dist.astype(np.float64)
+        return np.full(mask.shape, np.inf, np.float32)
+    return cv2.distanceTransform((~mask).astype(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
 
 
 def _compose(fg, bg):
@@ -636,8 +635,8 @@ def _robust_trimap(pinhole, foreground_focused, background_focused, rf, rb, opts
             # still tips the comparison of the two window means.
             grown_b = _grow(bg_seed, allowed_b & (bg_seed | (wide_ratio < opts.grow_bg_ratio)), flat_b)
         if opts.grow_reach is not None:
-            grown_f &= _distance_to(fg_seed) <= opts.grow_reach
-            within = _distance_to(bg_seed) <= opts.grow_reach
+            grown_f &= distance_to(fg_seed) <= opts.grow_reach
+            within = distance_to(bg_seed) <= opts.grow_reach
             grown_b &= within
             colour_b &= within
         conflict = grown_f & grown_b
@@ -665,17 +664,17 @@ def _robust_trimap(pinhole, foreground_focused, background_focused, rf, rb, opts
         bg_seed = _disk_close(bg_seed, opts.fill_radius) & ~fg_ish & ~fg_seed
 
     # Definite foreground: strongly eroded, so thin structures stay unknown.
-    fg = fg_seed & (_distance_to(~fg_seed) > opts.fg_erosion)
+    fg = fg_seed & (distance_to(~fg_seed) > opts.fg_erosion)
     if opts.smooth_erosion > opts.fg_erosion:
         # Against a smooth background nothing marks where the foreground
         # ends: the windowed cues run on a few pixels past the edge.
-        fg &= _distance_to(~fg_seed & ~bg_ish) > opts.smooth_erosion
+        fg &= distance_to(~fg_seed & ~bg_ish) > opts.smooth_erosion
     # Definite background: away from any foreground structure, and farther
     # still from stray structure (strands that leave the main body: their
     # faint continuations are below the noise).
-    clear = _distance_to(fg_ish) > opts.bg_margin  # no foreground structure near
+    clear = distance_to(fg_ish) > opts.bg_margin  # no foreground structure near
     if faint_fg is not None and faint_fg.any():
-        clear &= _distance_to(faint_fg) > opts.cross_margin
+        clear &= distance_to(faint_fg) > opts.cross_margin
     strand_band = r + 3.0 if opts.strand_band is None else opts.strand_band
     if strand_band > 0 and fg_ish.any():
         n, labels = cv2.connectedComponents(fg_ish.astype(np.uint8), connectivity=8)
@@ -686,7 +685,7 @@ def _robust_trimap(pinhole, foreground_focused, background_focused, rf, rb, opts
         strong[np.unique(labels[fg_seed])] = False
         strong[0] = False
         stray = strong[labels]
-        clear &= _distance_to(stray) > strand_band
+        clear &= distance_to(stray) > strand_band
     bg = bg_seed & clear
     fg = _drop_small(fg, opts.min_region)
     bg = _drop_small(bg, opts.min_region)
@@ -788,7 +787,7 @@ def _segment_undecided(P, tri, silent, r, opts, may_be_bg=None, no_fg_structure=
         return tri
     mask = np.full(tri.shape, cv2.GC_PR_BGD, np.uint8)
     mask[fg] = cv2.GC_PR_FGD
-    mask[fg & (_distance_to(~fg) > r)] = cv2.GC_FGD
+    mask[fg & (distance_to(~fg) > r)] = cv2.GC_FGD
     mask[bg] = cv2.GC_BGD
     image = _srgb8(P)
     if opts.segment_colour_start:
@@ -804,8 +803,8 @@ def _segment_undecided(P, tri, silent, r, opts, may_be_bg=None, no_fg_structure=
         votes += (labels == cv2.GC_FGD) | (labels == cv2.GC_PR_FGD)
     seg = votes == opts.segment_starts
     split = (votes > 0) & ~seg
-    from_seg = _distance_to(seg)
-    from_boundary = np.where(seg, _distance_to(~seg), from_seg)
+    from_seg = distance_to(seg)
+    from_boundary = np.where(seg, distance_to(~seg), from_seg)
     out = np.where(seg, FOREGROUND, BACKGROUND).astype(np.uint8)
     # undecided pixels take its foreground label where both cues are silent, its
     # background label also where only background shows (no foreground structure)
@@ -920,8 +919,8 @@ def refine_trimap(alpha, options=None, radius=None):
     high = alpha > opts.refine_high
     margin = opts.refine_margin
     # Distance to the nearest pixel that is not background-ish / foreground-ish.
-    bg = _distance_to(~low) > margin
-    fg = _distance_to(~high) > margin
+    bg = distance_to(~low) > margin
+    fg = distance_to(~high) > margin
     bg = _drop_small(bg, opts.min_region)
     fg = _drop_small(fg, opts.min_region)
     border = opts.border if opts.border is not None else (radius or 0.0)

@@ -1192,19 +1192,6 @@ class _Bar:
 # the run
 
 
-def _radii(rf, rb, camera):
-    """(rf, rb, camera dict or None)."""
-    if camera is not None:
-        if rf is not None or rb is not None:
-            raise ValueError("give either rf/rb or camera, not both")
-        if hasattr(camera, "to_dict"):
-            camera = camera.to_dict()
-        return (*pipeline.radii_from_camera(camera), dict(camera))
-    if rf is None or rb is None:
-        raise ValueError("the blur radii are needed: give rf and rb, or a camera")
-    return float(rf), float(rb), None
-
-
 def _options_report(opts, threads, executor):
     pull = dataclasses.asdict(dataclasses.replace(opts.pull, progress=None))
     pull.pop("progress", None)
@@ -1269,7 +1256,7 @@ def pull_video(pinhole, foreground, background, out, *, rf=None, rb=None, camera
     opts.check()
     # throughput: VIDEO_SOLVE beneath the user's own solver options
     opts.pull = dataclasses.replace(opts.pull, solve={**VIDEO_SOLVE, **(opts.pull.solve or {})})
-    rf, rb, camera = _radii(rf, rb, camera)
+    rf, rb, camera = pipeline.resolve_radii(rf, rb, camera)
     sources = (pinhole, foreground, background)
     inputs = [str(p) for p in sources if isinstance(p, (str, os.PathLike))]
     state = outputs_module.check_output_folder(out, kind="video", owned=VIDEO_FILES, inputs=inputs,
