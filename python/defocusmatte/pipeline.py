@@ -18,7 +18,7 @@ from .model import camera_radii
 
 __all__ = ["PullOptions", "PullResult", "pull", "check_sensor_images", "radii_from_camera",
            "pinhole_background_radius", "real_camera_solve_options", "trimap_options_for", "check_radii",
-           "resolve_radii",
+           "resolve_radii", "finish_pull",
            "CAMERA_KEYS", "camera_values"]
 
 CAMERA_KEYS = ("focal_mm", "pixel_um", "fg_depth_m", "bg_depth_m", "lens_fnumber")
@@ -251,14 +251,29 @@ def pull(pinhole, foreground, background, *, rf=None, rb=None, camera=None, trim
     trimap_module.validate_trimap(tri, images[0].shape[:2])
     seconds["trimap"] = time.perf_counter() - t0
 
+    return finish_pull(images, rf, rb, tri, source, opts, solve_options, seconds=seconds,
+                       trimap_options=trimap_options)
+
+
+def finish_pull(images, rf, rb, tri, source, opts, solve_options, *, solve=None, seconds=None,
+                trimap_options=None):
+    """The stages of `pull` after its trimap, for callers that made the
+    trimap themselves (`video`): the solve (``solve()``, by default
+    `solver.solve` on the images and `tri`), the second pass where
+    ``opts.second_pass`` asks for it and the trimap is not the user's
+    (`source` != "user"), post-processing; a PullResult whose seconds add
+    to `seconds` (the stages before).  `trimap_options` (default
+    ``opts.trimap``) refine the trimap in the second pass."""
+    notify = opts.progress or (lambda stage: None)
+    seconds = dict(seconds or {})
     t0 = time.perf_counter()
     notify("solve")
-    result = solver.solve(*images, tri, rf, rb, solve_options)
+    result = solve() if solve is not None else solver.solve(*images, tri, rf, rb, solve_options)
     seconds["solve"] = time.perf_counter() - t0
-    if opts.second_pass and trimap is None:
+    if opts.second_pass and source != "user":
         t0 = time.perf_counter()
         notify("second pass")
-        refined = trimap_module.refine_trimap(result.alpha, trimap_options, max(rf, rb))
+        refined = trimap_module.refine_trimap(result.alpha, trimap_options or opts.trimap, max(rf, rb))
         # the refinement may only shrink what was called known, never invent new known pixels
         refined = np.where((tri == 0) | (tri == 255), tri, refined).astype(np.uint8)
         try:
@@ -276,7 +291,7 @@ def pull(pinhole, foreground, background, *, rf=None, rb=None, camera=None, trim
         notify("post-process")
         alpha = post_module.post_process(result.alpha, tri, opts.post, radius=max(rf, rb))
     seconds["post"] = time.perf_counter() - t0
-    seconds["total"] = sum(seconds.values())
+    seconds["total"] = sum(v for k, v in seconds.items() if k != "total")
     return PullResult(alpha=np.asarray(alpha, np.float32), foreground=result.foreground,
                       background=result.background, trimap=tri, raw_alpha=result.alpha, rf=rf,
                       rb=rb, seconds=seconds, solve=result, trimap_source=source, alpha_sigma=result.alpha_sigma)

@@ -770,40 +770,6 @@ def solve_from(images, tri, rf, rb, solve_options=None, start=None, *, fill=None
     return solver.solve(*images, tri, rf, rb, options, initial=own)
 
 
-def _pull_given(images, rf, rb, tri, source, opts, solve_options, start, fill, coarse_to_fine):
-    """`pipeline.pull` with a given trimap, an optional start and background
-    fill (`solve_from`); the same stages and solver options."""
-    seconds = {"trimap": 0.0}
-    t0 = time.perf_counter()
-    if start is None and fill is None:
-        result = solver.solve(*images, tri, rf, rb, solve_options)
-    else:
-        result = solve_from(images, tri, rf, rb, solve_options, start, fill=fill, coarse_to_fine=coarse_to_fine)
-    seconds["solve"] = time.perf_counter() - t0
-    if opts.second_pass:
-        t0 = time.perf_counter()
-        refined = trimap_module.refine_trimap(result.alpha, opts.trimap, max(rf, rb))
-        refined = np.where((tri == 0) | (tri == 255), tri, refined).astype(np.uint8)
-        try:
-            trimap_module.validate_trimap(refined, images[0].shape[:2])
-            result = solver.solve(*images, refined, rf, rb, solve_options,
-                                  initial=(result.alpha, result.foreground, result.background))
-            tri = refined
-        except ValueError:
-            pass
-        seconds["second_pass"] = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    alpha = result.alpha
-    if opts.post_process:
-        alpha = post_module.post_process(result.alpha, tri, opts.post, radius=max(rf, rb))
-    seconds["post"] = time.perf_counter() - t0
-    seconds["total"] = sum(seconds.values())
-    return pipeline.PullResult(alpha=np.asarray(alpha, np.float32), foreground=result.foreground,
-                               background=result.background, trimap=tri, raw_alpha=result.alpha, rf=rf,
-                               rb=rb, seconds=seconds, solve=result, trimap_source=source,
-                               alpha_sigma=result.alpha_sigma)
-
-
 def pull_frame(pinhole, foreground, background, *, rf, rb, camera=None, options=None, temporal=None,
                neighbours=(), previous=None):
     """Pull one video frame's matte, with optional help from other frames.
@@ -870,9 +836,10 @@ def pull_frame(pinhole, foreground, background, *, rf, rb, camera=None, options=
         info["background_filled_share"] = float(fill[0][unknown].mean()) if unknown.any() else 0.0
         info["start"] = info["start"] + "+background from neighbours"
         extra["background_fill"] = time.perf_counter() - t0
-    result = _pull_given(images, rf, rb, tri, source, opts, solve_options, start, fill, temporal.coarse_to_fine)
-    result.seconds.update(extra)
-    result.seconds["total"] = sum(v for k, v in result.seconds.items() if k != "total")
+    result = pipeline.finish_pull(
+        images, rf, rb, tri, source, opts, solve_options, seconds=extra,
+        solve=lambda: solve_from(images, tri, rf, rb, solve_options, start, fill=fill,
+                                 coarse_to_fine=temporal.coarse_to_fine))
     info["trimap_source"] = source
     info["unknown_share"] = float(np.mean(tri == trimap_module.UNKNOWN))
     return FrameResult(result, info)
