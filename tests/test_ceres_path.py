@@ -27,7 +27,7 @@ def test_ceres_gradient_matches_reference(rng, r):
     fg = rng.random(SIZE + (3,)).astype(np.float32)
     bg = rng.random(SIZE + (3,)).astype(np.float32)
     options = solver.make_options(NO_REGULARISATION)
-    cost, ga, gf, gb, worst = _core.ceres_check(*images, trimap, r, r, options, alpha, fg, bg)
+    cost, ga, gf, gb, worst = _core._testing.ceres_check(*images, trimap, r, r, options, alpha, fg, bg)
     # the point's fixed entries come from the trimap: known alpha 0/1 etc.
     free = trimap == 128
     alpha_pt = np.where(trimap == 255, 1.0, np.where(trimap == 0, 0.0, alpha))
@@ -53,8 +53,8 @@ def test_gradient_checker_catches_regularisation_rows_too(rng):
     a = rng.random(SIZE).astype(np.float32)
     f = rng.random(SIZE + (3,)).astype(np.float32)
     b = rng.random(SIZE + (3,)).astype(np.float32)
-    with_rows = _core.ceres_check(*images, trimap, 1.0, 1.0, options, a, f, b)
-    without = _core.ceres_check(*images, trimap, 1.0, 1.0, solver.make_options(NO_REGULARISATION), a, f, b)
+    with_rows = _core._testing.ceres_check(*images, trimap, 1.0, 1.0, options, a, f, b)
+    without = _core._testing.ceres_check(*images, trimap, 1.0, 1.0, solver.make_options(NO_REGULARISATION), a, f, b)
     assert with_rows[0] > without[0]  # the rows add cost
     assert with_rows[4] < 1e-6
 

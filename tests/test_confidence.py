@@ -90,7 +90,7 @@ def test_sigma_matches_at_any_point_and_uses_no_regularisation(rng):
     point = tuple(np.where(unknown if a.ndim == 2 else unknown[..., None], rng.random(a.shape), a)
                   .astype(np.float32) for a in (start.alpha, start.foreground, start.background))
     options = solver.make_options(dict(alpha_coherence=3.0, discrimination=1.0, matting_laplacian=1.0))
-    sigma, noise_variance = _core.alpha_sigma_check(*images, trimap, rf, rb, options, *point)
+    sigma, noise_variance = _core._testing.alpha_sigma_check(*images, trimap, rf, rb, options, *point)
     rig = reference.three_sensor_rig(rf, rb, options.pinhole_weight)
     pixels = [(10, 12), (14, 20), (18, 25), (9, 9)]
     want, want_noise = oracle_sigma(point, images, trimap, rig, pixels)

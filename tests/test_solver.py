@@ -136,8 +136,8 @@ def test_matrix_free_gradient_matches_the_ceres_problem(rng):
     point = (rng.random(trimap.shape).astype(np.float32), rng.random(images[0].shape).astype(np.float32),
              rng.random(images[0].shape).astype(np.float32))
     options = solver.make_options(dict(ROWS, discrimination=0.05))
-    cost, gradient, _ = _core.matrix_free_check(*images, trimap, 2.5, 2.5, options, *point, direction=point)
-    ceres_cost, *ceres_gradient, _ = _core.ceres_check(*images, trimap, 2.5, 2.5, options, *point)
+    cost, gradient, _ = _core._testing.matrix_free_check(*images, trimap, 2.5, 2.5, options, *point, direction=point)
+    ceres_cost, *ceres_gradient, _ = _core._testing.ceres_check(*images, trimap, 2.5, 2.5, options, *point)
     # Ceres leaves out the data rows that touch no free entry (constants), so its cost is lower
     assert ceres_cost <= cost
     for ours, theirs in zip(gradient, ceres_gradient):
@@ -158,12 +158,12 @@ def test_normal_times_is_the_gauss_newton_product(rng, laplacian):
     options = solver.make_options(dict(ROWS, foreground_coherence=0.0, matting_laplacian=laplacian))
     truth = (scene.alpha, scene.foreground, scene.background)
     direction = tuple(rng.standard_normal(a.shape).astype(np.float32) for a in truth)
-    _, _, normal_times = _core.matrix_free_check(*images, trimap, 2.5, 2.5, options, *truth, direction=direction)
+    _, _, normal_times = _core._testing.matrix_free_check(*images, trimap, 2.5, 2.5, options, *truth, direction=direction)
     eps = 1e-2
 
     def gradient_at(sign):
         moved = tuple((a + sign * eps * d).astype(np.float32) for a, d in zip(truth, direction))
-        return _core.matrix_free_check(*images, trimap, 2.5, 2.5, options, *moved, direction=direction)[1]
+        return _core._testing.matrix_free_check(*images, trimap, 2.5, 2.5, options, *moved, direction=direction)[1]
 
     plus, minus = gradient_at(+1), gradient_at(-1)
     for ours, p, m in zip(normal_times, plus, minus):

@@ -311,13 +311,14 @@ void RegisterSolver(py::module_& m) {
   m.def("check_solve_memory", &CheckSolveMemory, py::arg("height"), py::arg("width"), py::arg("channels"),
         py::arg("unknown_pixels"), py::arg("options"), py::arg("max_radius") = 0.0,
         "ValueError (one line, both figures in GB) when the solve's estimate exceeds the limit.");
-  m.def("ceres_check", &CeresCheck, py::arg("pinhole"), py::arg("foreground"), py::arg("background"),
+  // the solver's internals, for comparison with defocusmatte.reference
+  testing.def("ceres_check", &CeresCheck, py::arg("pinhole"), py::arg("foreground"), py::arg("background"),
         py::arg("trimap"), py::arg("rf"), py::arg("rb"), py::arg("options"), py::arg("alpha"),
         py::arg("fg"), py::arg("bg"), py::arg("max_blocks") = 50);
-  m.def("matrix_free_check", &MatrixFreeCheck, py::arg("pinhole"), py::arg("foreground"),
+  testing.def("matrix_free_check", &MatrixFreeCheck, py::arg("pinhole"), py::arg("foreground"),
         py::arg("background"), py::arg("trimap"), py::arg("rf"), py::arg("rb"), py::arg("options"),
         py::arg("alpha"), py::arg("fg"), py::arg("bg"), py::arg("direction"));
-  m.def("alpha_sigma_check", &AlphaSigmaCheck, py::arg("pinhole"), py::arg("foreground"),
+  testing.def("alpha_sigma_check", &AlphaSigmaCheck, py::arg("pinhole"), py::arg("foreground"),
         py::arg("background"), py::arg("trimap"), py::arg("rf"), py::arg("rb"), py::arg("options"),
         py::arg("alpha"), py::arg("fg"), py::arg("bg"), py::arg("ridge") = kAlphaSigmaRidge,
         py::arg("cap") = kAlphaSigmaCap);
