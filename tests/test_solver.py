@@ -136,7 +136,7 @@ def test_matrix_free_gradient_matches_the_ceres_problem(rng):
     point = (rng.random(trimap.shape).astype(np.float32), rng.random(images[0].shape).astype(np.float32),
              rng.random(images[0].shape).astype(np.float32))
     options = solver.make_options(dict(ROWS, discrimination=0.05))
-    cost, gradient, _ = _core._testing.matrix_free_check(*images, trimap, 2.5, 2.5, options, *point, direction=point)
+    cost, gradient, *_ = _core._testing.matrix_free_check(*images, trimap, 2.5, 2.5, options, *point, direction=point)
     ceres_cost, *ceres_gradient, _ = _core._testing.ceres_check(*images, trimap, 2.5, 2.5, options, *point)
     # Ceres leaves out the data rows that touch no free entry (constants), so its cost is lower
     assert ceres_cost <= cost
@@ -158,7 +158,7 @@ def test_normal_times_is_the_gauss_newton_product(rng, laplacian):
     options = solver.make_options(dict(ROWS, foreground_coherence=0.0, matting_laplacian=laplacian))
     truth = (scene.alpha, scene.foreground, scene.background)
     direction = tuple(rng.standard_normal(a.shape).astype(np.float32) for a in truth)
-    _, _, normal_times = _core._testing.matrix_free_check(*images, trimap, 2.5, 2.5, options, *truth, direction=direction)
+    _, _, normal_times, _ = _core._testing.matrix_free_check(*images, trimap, 2.5, 2.5, options, *truth, direction=direction)
     eps = 1e-2
 
     def gradient_at(sign):
@@ -270,3 +270,91 @@ def test_matting_laplacian_cost_matches_the_numpy_reference(rng, epsilon):
     expected = 0.5 * weight ** 2 * alpha @ (L @ alpha)
     assert expected > 0
     np.testing.assert_allclose(result.initial_costs["matting_laplacian"], expected, rtol=2e-3)
+
+
+REGULARIZATION_TERMS = {
+    "alpha_coherence": dict(alpha_coherence=0.3),
+    "alpha_coherence_sharp_edges": dict(alpha_coherence=0.3, edge_scale=0.01),
+    "foreground_coherence": dict(foreground_coherence=0.3, alpha_edge=0.3),
+    "background_coherence": dict(background_coherence=0.3),
+    "background_frequency": dict(background_frequency=0.3),
+    "discrimination": dict(discrimination=0.3),
+    "matting_laplacian": dict(matting_laplacian=0.3),
+}
+TERMS_OFF = dict(alpha_coherence=0.0, foreground_coherence=0.0, background_coherence=0.0, discrimination=0.0,
+                 background_frequency=0.0, matting_laplacian=0.0)
+
+
+@pytest.mark.parametrize("term", sorted(REGULARIZATION_TERMS))
+def test_each_regularisation_row_matches_the_numpy_reference(rng, term):
+    # issue 17: the gradient of each term (C++ with the term on, less C++ with every term off: the
+    # data term cancels) against reference.regularization / reference.matting_laplacian, at a random
+    # point, over the free pixels whose rows touch only free entries (a row into a known pixel reads
+    # the solver's own start there, not this point)
+    from defocusmatte import _core
+
+    H, W = 24, 32
+    scene = synth.noise_scene(H, W, seed=4)
+    images = simulate_sensors(scene.alpha, scene.foreground, scene.background, 2.0, 2.0)
+    trimap = np.full((H, W), 128, np.uint8)
+    trimap[:, :3] = 0
+    trimap[:, -3:] = 255
+    point = (rng.random((H, W)).astype(np.float32), rng.random((H, W, 3)).astype(np.float32),
+             rng.random((H, W, 3)).astype(np.float32))
+    weights = REGULARIZATION_TERMS[term]
+    on = solver.make_options(dict(TERMS_OFF, levels=1, **weights))
+    off = solver.make_options(dict(TERMS_OFF, levels=1))
+    grad_on = _core._testing.matrix_free_check(*images, trimap, 2.0, 2.0, on, *point, direction=point)[1]
+    grad_off = _core._testing.matrix_free_check(*images, trimap, 2.0, 2.0, off, *point, direction=point)[1]
+    ours = [a - b for a, b in zip(grad_on, grad_off)]
+    if term == "matting_laplacian":
+        free = trimap == 128
+        alpha = np.where(free, point[0], trimap / 255.0).astype(np.float64)
+        L = reference.matting_laplacian(images[0], free, on.regularization.laplacian_epsilon)
+        expected = [0.3 ** 2 * (L @ alpha.ravel()).reshape(H, W), np.zeros((H, W, 3)), np.zeros((H, W, 3))]
+    else:
+        _, expected = reference.regularization(*point, images, 2.0, weights)
+    inner = np.zeros((H, W), bool)
+    inner[1:-1, 4:-4] = True  # free, and so are its four neighbours
+    if term == "matting_laplacian":
+        inner = trimap == 128
+    for plane, (a, b) in enumerate(zip(ours, expected)):
+        region = inner if a.ndim == 2 else np.repeat(inner[..., None], 3, axis=2)
+        scale = max(np.abs(b[region]).max(), 1e-12)
+        np.testing.assert_allclose(a[region], b[region], rtol=1e-3, atol=1e-4 * scale, err_msg=f"plane {plane}")
+    # the term reaches the plane it acts on
+    acts_on = {"foreground_coherence": 1, "background_coherence": 2, "background_frequency": 2}.get(term, 0)
+    assert np.abs(expected[acts_on][inner if acts_on == 0 else np.repeat(inner[..., None], 3, axis=2)]).max() > 0
+
+
+@pytest.mark.parametrize("term", sorted(REGULARIZATION_TERMS))
+def test_the_preconditioner_diagonal_holds_each_regularisation_row(rng, term):
+    # The regularisation's share of the block preconditioner's diagonal against J^T J e_k from
+    # normal_times (itself checked against finite differences): with d the indicator of pixels 3
+    # apart, no row couples two of them, so (J^T J d)_k is the diagonal entry at each.
+    from defocusmatte import _core
+
+    H, W = 24, 32
+    scene = synth.noise_scene(H, W, seed=5)
+    images = simulate_sensors(scene.alpha, scene.foreground, scene.background, 2.0, 2.0)
+    trimap = np.full((H, W), 128, np.uint8)
+    trimap[:, :3] = 0
+    trimap[:, -3:] = 255
+    point = (rng.random((H, W)).astype(np.float32), rng.random((H, W, 3)).astype(np.float32),
+             rng.random((H, W, 3)).astype(np.float32))
+    lattice = np.zeros((H, W), bool)
+    lattice[1::3, 1::3] = True
+    d = (lattice.astype(np.float32), np.repeat(lattice[..., None], 3, axis=2).astype(np.float32),
+         np.repeat(lattice[..., None], 3, axis=2).astype(np.float32))
+    on = solver.make_options(dict(TERMS_OFF, levels=1, **REGULARIZATION_TERMS[term]))
+    off = solver.make_options(dict(TERMS_OFF, levels=1))
+    _, _, jtj_on, diagonal = _core._testing.matrix_free_check(*images, trimap, 2.0, 2.0, on, *point, direction=d)
+    _, _, jtj_off, no_diagonal = _core._testing.matrix_free_check(*images, trimap, 2.0, 2.0, off, *point,
+                                                                   direction=d)
+    assert all(np.abs(z).max() < 1e-6 for z in no_diagonal)
+    checked = 0
+    for plane, (a, b, c) in enumerate(zip(diagonal, jtj_on, jtj_off)):
+        at = (lattice if a.ndim == 2 else np.repeat(lattice[..., None], 3, axis=2)) & (b - c != 0)
+        checked += int(at.sum())
+        np.testing.assert_allclose(a[at], (b - c)[at], rtol=2e-3, atol=1e-6, err_msg=f"plane {plane}")
+    assert checked > 20

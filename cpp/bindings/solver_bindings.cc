@@ -190,7 +190,8 @@ py::tuple CeresCheck(const py::handle& pinhole, const py::handle& foreground, co
 }
 
 // The matrix-free objective at a given point: (cost, (g_alpha, g_fg, g_bg),
-// (J^T J d)_alpha, _fg, _bg) for a direction d = (d_alpha, d_fg, d_bg).
+// (J^T J d)_alpha, _fg, _bg) for a direction d = (d_alpha, d_fg, d_bg), and
+// the regularisation's share of the preconditioner's diagonal per entry).
 py::tuple MatrixFreeCheck(const py::handle& pinhole, const py::handle& foreground, const py::handle& background,
                           const py::handle& trimap, double rf, double rb, const SolveOptions& options,
                           const py::handle& alpha, const py::handle& fg, const py::handle& bg,
@@ -211,7 +212,8 @@ py::tuple MatrixFreeCheck(const py::handle& pinhole, const py::handle& foregroun
     py::gil_scoped_release release;
     probe = ProbeObjective(problem.input, options, problem.u, d);
   }
-  return py::make_tuple(probe.cost, SplitPlanes(probe.gradient, H, W, C), SplitPlanes(probe.normal_times, H, W, C));
+  return py::make_tuple(probe.cost, SplitPlanes(probe.gradient, H, W, C), SplitPlanes(probe.normal_times, H, W, C),
+                        SplitPlanes(probe.regularization_diagonal, H, W, C));
 }
 
 // The per-pixel sigma of alpha at a given point: (sigma H x W, sigma_n^2).

@@ -156,6 +156,16 @@ ObjectiveProbe ProbeObjective(const MattingInput& input, const SolveOptions& opt
   objective.NormalTimes(u.values, d, &probe.normal_times);
   for (size_t k = 0; k < d.size(); ++k)
     if (!u.free[k]) probe.gradient[k] = probe.normal_times[k] = 0.0f;
+  std::vector<float> with, without;
+  objective.BlockDiagonal(u.values, &with, true);
+  objective.BlockDiagonal(u.values, &without, false);
+  const int K = u.layout.block_size();
+  probe.regularization_diagonal.assign(u.layout.size(), 0.0f);
+  for (size_t i = 0; i < u.layout.pixels(); ++i)
+    for (int k = 0; k < K; ++k) {
+      const size_t entry = i * K * K + k * K + k, var = u.layout.block_var(i, k);
+      if (u.free[var]) probe.regularization_diagonal[var] = with[entry] - without[entry];
+    }
   return probe;
 }
 

@@ -24,6 +24,7 @@ void MinimizeLevel(const MattingInput& input, const SolveOptions& options, int l
 struct ObjectiveProbe {
   double cost = 0.0;
   std::vector<float> gradient, normal_times;
+  std::vector<float> regularization_diagonal;  // what the preconditioner adds to each entry's diagonal
 };
 ObjectiveProbe ProbeObjective(const MattingInput& input, const SolveOptions& options, const Unknowns& u,
                               const std::vector<float>& direction);

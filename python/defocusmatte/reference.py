@@ -34,6 +34,8 @@ __all__ = [
     "jacobian_times",
     "jacobian_transpose_times",
     "psf_radius",
+    "matting_laplacian",
+    "regularization",
 ]
 
 
@@ -211,4 +213,67 @@ def matting_laplacian(image, free, epsilon):
         return sparse.csr_matrix((H * W, H * W))
     return sparse.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
                              shape=(H * W, H * W))
+
+
+def _pair_rows(plane, weights, targets, axis):
+    """Rows w (u[j] - u[i] - t) between each entry and its next neighbour
+    along `axis` (1: right, 0: down); returns (rows, gradient of 1/2 |rows|^2)."""
+    n = plane.shape[axis]
+    first = np.take(plane, np.arange(n - 1), axis=axis)
+    second = np.take(plane, np.arange(1, n), axis=axis)
+    rows = weights * (second - first - targets)
+    grad = np.zeros_like(plane)
+    index = [slice(None)] * plane.ndim
+    index[axis] = slice(1, None)
+    grad[tuple(index)] += weights * rows
+    index[axis] = slice(None, -1)
+    grad[tuple(index)] -= weights * rows
+    return rows, grad
+
+
+def regularization(alpha, fg, bg, images, rf, weights):
+    """The regularisation rows of the solver (cpp/solver/regularization.h) at
+    (alpha, fg, bg) with every entry free: per term the cost 1/2 |rows|^2 and
+    the gradient (g_alpha, g_fg, g_bg) of the sum of the terms.
+
+    `weights` maps the RegularizationWeights fields (alpha_coherence,
+    foreground_coherence, background_coherence, discrimination,
+    background_frequency, edge_scale, alpha_edge; missing terms are off) and
+    `images` is (pinhole, foreground-focused, background-focused).  Rows join
+    each pixel to its right and lower neighbour:
+    alpha coherence w_a / (1 + (|d I_P|_max / edge_scale)^2) d alpha;
+    F coherence w_F d F, x10 where |d alpha| > alpha_edge;
+    B coherence w_B d B; background frequency w (d B - d G) with
+    G = I_B - I_F (x) disk(r_F); discrimination w (alpha - alpha^2) per pixel.
+    """
+    alpha = np.asarray(alpha, np.float64)
+    fg, bg = np.asarray(fg, np.float64), np.asarray(bg, np.float64)
+    pinhole = np.asarray(images[0], np.float64)
+    w = lambda key: float(weights.get(key, 0.0))  # noqa: E731
+    costs = {}
+    g_alpha, g_fg, g_bg = np.zeros_like(alpha), np.zeros_like(fg), np.zeros_like(bg)
+    target = None
+    if w("background_frequency") > 0:
+        target = np.asarray(images[2], np.float64) - convolve(images[1], rf)
+    for axis in (1, 0):
+        n = alpha.shape[axis]
+        step = lambda a: np.take(a, np.arange(1, n), axis=axis) - np.take(a, np.arange(n - 1), axis=axis)  # noqa: E731
+        edge = np.abs(step(pinhole)).max(axis=2)
+        relax = 1.0 / (1.0 + (edge / weights.get("edge_scale", 0.05)) ** 2)
+        terms = [("alpha_coherence", alpha, w("alpha_coherence") * relax, 0.0, g_alpha)]
+        jump = np.abs(step(alpha)) > weights.get("alpha_edge", 0.1)
+        terms.append(("foreground_coherence", fg, w("foreground_coherence") * np.where(jump, 10.0, 1.0)[..., None],
+                      0.0, g_fg))
+        terms.append(("background_coherence", bg, w("background_coherence"), 0.0, g_bg))
+        if target is not None:
+            terms.append(("background_frequency", bg, w("background_frequency"), step(target), g_bg))
+        for name, plane, weight, tgt, grad in terms:
+            rows, g = _pair_rows(plane, np.broadcast_to(weight, step(plane).shape), tgt, axis)
+            costs[name] = costs.get(name, 0.0) + 0.5 * float(np.sum(rows ** 2))
+            grad += g
+    d = w("discrimination")
+    rows = d * (alpha - alpha ** 2)
+    costs["discrimination"] = 0.5 * float(np.sum(rows ** 2))
+    g_alpha += d * (1 - 2 * alpha) * rows
+    return costs, (g_alpha, g_fg, g_bg)
 
