@@ -74,6 +74,13 @@ def test_cli_solve_with_the_model_preset_matches_the_solver_defaults(inputs, tmp
     report = json.loads((out / "report.json").read_text())
     assert report["iterations"] == ours.iterations and report["rf_px"] == 2.0
     assert report["command"]["preset"] == "model"
+    assert "step" not in run.stderr
+    # --verbose: the solver's log lines, through the tool's own prefix
+    loud = subprocess.run([cli, *cli_args(d, tmp_path / "v", "--preset", "model", "--verbose")], capture_output=True,
+                          text=True)
+    steps = [line for line in loud.stderr.splitlines() if " step " in line]
+    assert loud.returncode == 0 and len(steps) >= report["iterations"] > 0
+    assert all(line.startswith("defocusmatte-cli solve: [") for line in steps)
     assert np.array_equal(np.rint(io.read_grey(out / "trimap.png") * 255).astype(np.uint8), trimap)
 
 
@@ -177,7 +184,7 @@ def test_cli_rejects_a_trimap_without_unknown_pixels(inputs, tmp_path):
 # hand-written parser already got right.
 
 SOLVE_OPTIONS = ["--pinhole", "--foreground", "--background", "--trimap", "--rf", "--rb", "--out", "--overwrite",
-                 "--linear", "--srgb", "--threads", "--max-iterations", "--quiet", "--help", "--preset",
+                 "--linear", "--srgb", "--threads", "--max-iterations", "--quiet", "--verbose", "--help", "--preset",
                  "--pinhole-bg-radius"]
 BENCH_OPTIONS = ["--width", "--height", "--radius", "--threads", "--repeats", "--help"]
 NOISE = ("Traceback", "terminate called", "what()", "Run with", "Abort")

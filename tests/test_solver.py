@@ -182,6 +182,13 @@ def test_log_iterations_writes_one_line_per_step(capfd):
     assert first_cost == pytest.approx(sum(result.initial_costs.values()), rel=1e-4)
     quiet = solver.solve(*images, trimap, 2.5, 2.5, dict(max_iterations=1, levels=1))
     assert "step" not in capfd.readouterr().err and quiet.iterations == 1
+    # or to a callable of the caller's (issue 17: Python and the CLI route the solver's log)
+    routed = []
+    again = solver.solve(*images, trimap, 2.5, 2.5, dict(log_iterations=True, max_iterations=3, levels=1,
+                                                        alpha_tolerance=0.0, log=routed.append))
+    assert "step" not in capfd.readouterr().err
+    assert [line.split("  ")[0] for line in routed] == [line.split("  ")[0] for line in lines]
+    assert again.iterations == 3 and all(line.startswith("[32x24] step") for line in routed)
 
 
 def test_projected_gradient_path_descends():

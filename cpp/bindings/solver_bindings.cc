@@ -1,4 +1,5 @@
 // Bindings of cpp/solver: options, the solve and its summary.
+#include <pybind11/functional.h>
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
@@ -280,6 +281,8 @@ void RegisterSolver(py::module_& m) {
       .def_readwrite("cg_tolerance", &SolveOptions::cg_tolerance)
       .def_readwrite("adaptive_cg", &SolveOptions::adaptive_cg)
       .def_readwrite("log_iterations", &SolveOptions::log_iterations)
+      .def_readwrite("log", &SolveOptions::log, "callable(line) for the log_iterations lines (None: stderr); "
+                                                "called with the GIL held")
       .def_readwrite("block_preconditioner", &SolveOptions::block_preconditioner)
       .def_readwrite("alpha_step_weight", &SolveOptions::alpha_step_weight)
       .def_readwrite("start_at_every_level", &SolveOptions::start_at_every_level)

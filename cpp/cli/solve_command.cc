@@ -25,7 +25,7 @@ struct SolveArgs {
   int threads = 0;
   int max_iterations = SolveOptions().max_iterations;
   double max_memory_gb = 0;  // 0: the memory available to the process
-  bool linear = false, srgb = false, overwrite = false, quiet = false;
+  bool linear = false, srgb = false, overwrite = false, quiet = false, verbose = false;
 
   Encoding encoding() const { return linear ? Encoding::kLinear : srgb ? Encoding::kSrgb : Encoding::kAuto; }
 };
@@ -67,6 +67,8 @@ int RunSolve(const SolveArgs& a) {
   options.num_threads = a.threads;
   options.max_iterations = a.max_iterations;
   options.memory_limit_bytes = a.max_memory_gb * 1e9;
+  options.log_iterations = a.verbose;
+  options.log = [](const std::string& line) { std::fprintf(stderr, "defocusmatte-cli solve: %s\n", line.c_str()); };
   const MattingInput input =
       ThreeSensorInput(in.pinhole.pixels.data(), in.foreground.pixels.data(), in.background.pixels.data(),
                        in.trimap.data(), in.pinhole.height, in.pinhole.width, 3, a.rf, a.rb, options);
@@ -117,6 +119,7 @@ Runner AddSolveCommand(CLI::App* command) {
                       "refuse a solve estimated to need more than this many GB (default: what is available)")
       ->check(PositiveFinite())->type_name("GB");
   command->add_flag("--quiet", a->quiet, "print nothing on success");
+  command->add_flag("--verbose", a->verbose, "one line per solver step on stderr");
   return [a] { return RunSolve(*a); };
 }
 

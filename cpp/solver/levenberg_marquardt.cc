@@ -304,9 +304,9 @@ void MinimizeLevel(const MattingInput& input, const SolveOptions& options, int l
     if (options.log_iterations) {
       double alpha_step = 0.0;
       for (size_t i = 0; i < L.pixels(); ++i) alpha_step = std::max(alpha_step, double(std::abs(x[i])));
-      std::fprintf(stderr,
+      LogLine(options,
                    "[%dx%d] step %d  %.2f s  cost %.5e -> %.5e (predicted decrease %.3e)  mu %.2e  cg %d  "
-                   "mean / max |d alpha| %.5f / %.4f  max |d u| %.4f\n",
+                   "mean / max |d alpha| %.5f / %.4f  max |d u| %.4f",
                    L.width, L.height, iteration, std::chrono::duration<double>(Clock::now() - level_start).count(),
                    cost, trial_cost, predicted, mu, summary->cg_iterations, alpha_change,
                    alpha_step, largest_change);

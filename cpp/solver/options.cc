@@ -1,6 +1,8 @@
 #include "solver/options.h"
 
 #include <cmath>
+#include <cstdarg>
+#include <cstdio>
 
 #include "core/check.h"
 
@@ -39,6 +41,18 @@ void SolveOptions::Check() const {
   DM_CHECK(levels >= 1 && levels <= 8, "levels must be in [1, 8]");
   DM_CHECK(min_level_size >= 8, "min_level_size must be >= 8");
   DM_CHECK(finite_nonneg(memory_limit_bytes), "memory_limit_bytes must be >= 0 (0: the available memory)");
+}
+
+void LogLine(const SolveOptions& options, const char* format, ...) {
+  char line[1024];
+  va_list args;
+  va_start(args, format);
+  std::vsnprintf(line, sizeof line, format, args);
+  va_end(args);
+  if (options.log)
+    options.log(line);
+  else
+    std::fprintf(stderr, "%s\n", line);
 }
 
 SolveOptions PresetOptions(SolvePreset preset) {

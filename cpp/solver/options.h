@@ -1,6 +1,7 @@
 // Options and results of the matting solver.
 #pragma once
 
+#include <functional>
 #include <map>
 #include <string>
 #include <vector>
@@ -57,7 +58,8 @@ struct SolveOptions {
   double cg_tolerance = 1e-3;          // relative residual at which CG stops
   bool block_preconditioner = true;    // CG preconditioner: each pixel's (1 + 2C) block; false: scalar Jacobi
   bool adaptive_cg = false;            // loosen it while far from the minimum (inexact Newton)
-  bool log_iterations = false;         // one line per LM step on stderr (cost, damping, CG, step)
+  bool log_iterations = false;         // one line per LM step (cost, damping, CG, step), to `log`
+  std::function<void(const std::string&)> log;  // receives each log line (no newline); empty: stderr
   double function_tolerance = 1e-3;    // stop when 3 accepted steps in a row lower the cost by less (0.1%)
   double step_tolerance = 1e-6;        // stop when the largest change of a variable is below
   double alpha_tolerance = 3e-4;       // stop when a step moves alpha by less on average over the free pixels
@@ -76,6 +78,10 @@ struct SolveOptions {
   // Throws std::invalid_argument for out-of-range values.
   void Check() const;
 };
+
+// Sends one line (without its newline) to options.log, or to stderr when
+// that is empty.  printf-style.
+void LogLine(const SolveOptions& options, const char* format, ...);
 
 // Named sets of defaults, so that every front end (`pull`, `video`,
 // `defocusmatte-cli solve`) selects the same options by name.

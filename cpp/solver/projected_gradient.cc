@@ -65,7 +65,7 @@ void MinimizeLevelProjectedGradient(const MattingInput& input, const SolveOption
       }
     }
     if (options.log_iterations)
-      std::fprintf(stderr, "[%dx%d] step %d  cost %.5e -> %.5e  radius %.3e\n", L.width, L.height, iteration,
+      LogLine(options, "[%dx%d] step %d  cost %.5e -> %.5e  radius %.3e", L.width, L.height, iteration,
                    cost, best_cost, best_radius > 0 ? best_radius : radius);
     if (best_radius == 0.0) {
       objective.Evaluate(u->values, nullptr);  // back to the current point
