@@ -15,7 +15,8 @@ import cv2
 import numpy as np
 import pytest
 
-from defocusmatte import io, metrics, pipeline, synth, video
+from defocusmatte import io, metrics, pipeline, solver, synth, video
+from defocusmatte import trimap as trimap_module
 from defocusmatte.cli import main
 
 N_FRAMES = 6
@@ -300,7 +301,7 @@ def test_a_failed_write_leaves_no_partial_frame(tmp_path, monkeypatch):
             raise OSError("disk full")
         return real(src, dst)
 
-    monkeypatch.setattr(video.os, "replace", failing_replace)
+    monkeypatch.setattr(os, "replace", failing_replace)
     with pytest.raises(OSError):
         video._write_frame(tmp_path, 7, "png", arrays, {"frame": 7})
     monkeypatch.undo()
@@ -353,7 +354,7 @@ def test_unreachable_scheduler_is_a_value_error(sequences, tmp_path, radii):
 def test_background_from_adjacent_frames_improves_b0(clip, radii):
     rf, rb = radii
     temporal = video.TemporalOptions(background_frames=2)
-    tris = [video.trimap_module.trimap_from_defocus(*f.sensors, rf, rb) for f in clip]
+    tris = [trimap_module.trimap_from_defocus(*f.sensors, rf, rb) for f in clip]
     before, after, filled_before, filled_after = [], [], [], []
     for t, frame in enumerate(clip):
         neighbours = [(clip[s].sensors[0], video.background_seen(clip[s].sensors, rf, rb, temporal=temporal))
@@ -432,10 +433,10 @@ def test_solve_from_seeds_every_level_of_the_core_pyramid(camera, radii):
     rf, rb = radii
     # (a trimap from the cues alone: on this small clip the segmentation stage
     # calls a quarter of its known pixels wrongly, and this test is of the pyramid)
-    tri = video.trimap_module.trimap_from_defocus(*frame.sensors, rf, rb,
-                                                  video.trimap_module.TrimapOptions(segment=False))
+    tri = trimap_module.trimap_from_defocus(*frame.sensors, rf, rb,
+                                                  trimap_module.TrimapOptions(segment=False))
     # no start and no fill: the core's own solve
-    core = video.solver.solve(*frame.sensors, tri, rf, rb, {"max_iterations": 2})
+    core = solver.solve(*frame.sensors, tri, rf, rb, {"max_iterations": 2})
     same = video.solve_from(frame.sensors, tri, rf, rb, {"max_iterations": 2})
     np.testing.assert_array_equal(core.alpha, same.alpha)
     # with a start and no iterations, every level is the start averaged down,
@@ -455,7 +456,7 @@ def test_solve_from_seeds_every_level_of_the_core_pyramid(camera, radii):
     assert pyramid.iterations == 8 and flat.iterations == 4  # the coarse level (48 x 64) ran too
     assert metrics.sad(pyramid.alpha, frame.scene.alpha) < metrics.sad(start[0], frame.scene.alpha)
     # the caller's options are not changed
-    given = video.solver.make_options(opts)
+    given = solver.make_options(opts)
     video.solve_from(frame.sensors, tri, rf, rb, given, start)
     assert given.start_at_every_level is False
     # a fill reaches every level
@@ -476,7 +477,7 @@ def test_option_checks():
     with pytest.raises(ValueError, match="not both"):
         video.VideoOptions(jobs=2, scheduler="tcp://127.0.0.1:8786").check()
     with pytest.raises(ValueError, match="dict"):
-        video.VideoOptions(pull=pipeline.PullOptions(solve=video.solver.SolveOptions())).check()
+        video.VideoOptions(pull=pipeline.PullOptions(solve=solver.SolveOptions())).check()
 
 
 # ----------------------------------------------------------------------------

@@ -1,0 +1,115 @@
+"""Per-frame output files, written atomically (staging folder, then rename)."""
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from .. import _core, io
+
+from .options import OUTPUT_KINDS, STAGING
+
+
+def frame_paths(out, number, fmt="png"):
+    """The files of frame `number` in output folder `out` (a dict kind -> Path)."""
+    out = Path(out)
+    ext = "exr" if fmt == "exr" else "png"
+    paths = {kind: out / kind / f"{kind}_{number:04d}.{ext}" for kind in ("alpha", "foreground", "background",
+                                                                         "rgba")}
+    paths["trimap"] = out / "trimap" / f"trimap_{number:04d}.png"
+    paths["alpha_sigma"] = out / "alpha_sigma" / f"alpha_sigma_{number:04d}.png"
+    paths["report"] = out / "frames" / f"frame_{number:04d}.json"
+    return paths
+
+
+def frame_done(out, number, fmt="png"):
+    """True when all of frame `number`'s output files exist."""
+    return all(p.is_file() for p in frame_paths(out, number, fmt).values())
+
+
+def _write_frame(out, number, fmt, arrays, report):
+    """Write one frame's files: into a staging folder, then renamed into
+    place, the report last.  On any error (or Ctrl-C) none of them stays."""
+    out = Path(out)
+    final = frame_paths(out, number, fmt)
+    for p in final.values():
+        p.parent.mkdir(parents=True, exist_ok=True)
+    (out / STAGING).mkdir(exist_ok=True)
+    stage = Path(tempfile.mkdtemp(prefix=f"frame_{number:04d}-", dir=out / STAGING))
+    moved = []
+    try:
+        bits = 32 if fmt == "exr" else 16
+        staged = {k: stage / p.name for k, p in final.items()}
+        alpha = np.asarray(arrays["alpha"], np.float32)
+        io.write_image(staged["alpha"], alpha, bits=bits)
+        io.write_image(staged["foreground"], arrays["foreground"], bits=bits)
+        io.write_image(staged["background"], arrays["background"], bits=bits)
+        io.write_image(staged["rgba"], np.concatenate([arrays["foreground"], alpha[..., None]], axis=2),
+                       bits=bits)
+        io.write_trimap(staged["trimap"], arrays["trimap"])
+        io.write_image(staged["alpha_sigma"], np.asarray(arrays["alpha_sigma"], np.float32), bits=16,
+                       encoding="linear")
+        staged["report"].write_text(json.dumps(report, indent=2, default=_json_default) + "\n")
+        for kind in (*OUTPUT_KINDS, "report"):
+            os.replace(staged[kind], final[kind])
+            moved.append(final[kind])
+    except BaseException:
+        for p in moved:
+            try:
+                p.unlink()
+            except OSError:
+                pass
+        raise
+    finally:
+        shutil.rmtree(stage, ignore_errors=True)
+
+
+def _remove_frame(out, number, fmt):
+    """Remove whatever exists of a frame that did not finish (report first)."""
+    paths = frame_paths(out, number, fmt)
+    for kind in ("report", *OUTPUT_KINDS):
+        try:
+            paths[kind].unlink()
+        except OSError:
+            pass
+
+
+def _read_previous(out, number, fmt):
+    """A done frame's matte, read back, in the form `pull_frame` takes as `previous`."""
+    paths = frame_paths(out, number, fmt)
+    alpha = io.read_grey(paths["alpha"], encoding="linear")
+    return {"alpha": alpha, "raw_alpha": alpha,
+            "foreground": io.read_rgb(paths["foreground"], encoding="linear"),
+            "background": io.read_rgb(paths["background"], encoding="linear")}
+
+
+def _json_default(value):
+    if isinstance(value, (np.floating, np.integer)):
+        return value.item()
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, Path):
+        return str(value)
+    return str(value)
+
+
+def _write_json_atomic(path, data):
+    path = Path(path)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.tmp-", dir=path.parent)
+    try:
+        os.fchmod(fd, _core.default_file_mode())  # mkstemp makes it 0600
+        with os.fdopen(fd, "w") as f:
+            f.write(json.dumps(data, indent=2, default=_json_default) + "\n")
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
+        raise
+
+

@@ -1,0 +1,340 @@
+"""The run: `pull_video` and its loop over frames, the run report and the preview."""
+from __future__ import annotations
+
+import concurrent.futures as cf
+import dataclasses
+import json
+import os
+import shutil
+import sys
+import time
+from pathlib import Path
+
+import cv2
+import numpy as np
+
+from .. import io
+from .. import outputs as outputs_module
+from .. import pipeline
+
+from .options import STAGING, VIDEO_FILES, VIDEO_SOLVE, VideoOptions, VideoResult
+from .streams import open_streams
+from .files import _read_previous, _remove_frame, _write_frame, _write_json_atomic, frame_done, frame_paths
+from .worker import FrameTask, run_frame_task
+from .executors import _Bar, _InlineExecutor, _ProcessExecutor, _StopOnInterrupt, available_cores
+
+
+def _options_report(opts, threads, executor):
+    pull = dataclasses.asdict(dataclasses.replace(opts.pull, progress=None))
+    pull.pop("progress", None)
+    return {"pull": pull, "temporal": dataclasses.asdict(opts.temporal), "format": opts.format,
+            "preview": opts.preview, "encoding": opts.encoding, "resume": opts.resume,
+            "execution": {"mode": executor.mode, "jobs": opts.jobs,
+                          "parallel_frames": 1 if opts.temporal.sequential else executor.slots,
+                          "threads_per_frame": threads, "scheduler": opts.scheduler,
+                          "shared": getattr(executor, "shared", True),
+                          "sequential": opts.temporal.sequential}}
+
+
+def _inputs_report(sources):
+    out = {}
+    for name, source in zip(("pinhole", "foreground", "background"), sources):
+        out[name] = f"<{len(source)} arrays>" if isinstance(source, (list, tuple)) else os.fspath(source)
+    return out
+
+
+def pull_video(pinhole, foreground, background, out, *, rf=None, rb=None, camera=None, frames=None,
+               options=None, on_frame=None):
+    """Pull the matte of every frame of three synchronised streams.
+
+    Parameters
+    ----------
+    pinhole, foreground, background : str, Path or list of arrays
+        The three streams: video files, image-sequence patterns
+        (``pinhole_%04d.png``) or lists of (H, W, 3) linear float arrays
+        (see `open_stream`).
+    out : str or Path
+        Output folder (created; see the module docstring for its layout).
+    rf, rb : float, optional
+        Blur radii (px); or give `camera`.
+    camera : dict or Camera, optional
+        CAMERA.json contents (the radii follow from Eq. 2).
+    frames : str or (int, int), optional
+        ``"A:B"``: frames numbered A <= n < B; None: all.
+    options : VideoOptions, optional
+    on_frame : callable, optional
+        Called in this process with each finished frame's report (dict), in
+        the order frames finish.
+
+    Returns
+    -------
+    VideoResult
+
+    Raises
+    ------
+    ValueError
+        Streams that disagree in size or length, a range that selects no
+        frame, bad radii or options.
+    KeyboardInterrupt
+        After Ctrl-C, once the frames in flight are written (or aborted, on
+        a second Ctrl-C) and report.json says so.
+    """
+    if options is not None and not isinstance(options, VideoOptions):
+        raise ValueError("options must be a VideoOptions")
+    opts = dataclasses.replace(options) if options is not None else VideoOptions()
+    if not isinstance(opts.pull, pipeline.PullOptions):
+        raise ValueError("options.pull must be a PullOptions")
+    opts.pull = dataclasses.replace(opts.pull, progress=None)  # per-stage progress is not used here
+    opts.check()
+    # throughput: VIDEO_SOLVE beneath the user's own solver options
+    opts.pull = dataclasses.replace(opts.pull, solve={**VIDEO_SOLVE, **(opts.pull.solve or {})})
+    rf, rb, camera = pipeline.resolve_radii(rf, rb, camera)
+    sources = (pinhole, foreground, background)
+    inputs = [str(p) for p in sources if isinstance(p, (str, os.PathLike))]
+    state = outputs_module.check_output_folder(out, kind="video", owned=VIDEO_FILES, inputs=inputs,
+                                               overwrite=opts.overwrite, resume=opts.resume)
+    clip = open_streams(pinhole, foreground, background, frames=frames, encoding=opts.encoding)
+    try:
+        width, height = clip.size
+        if min(width, height) < 8:
+            raise ValueError(f"the frames are too small ({width}x{height})")
+        pipeline.check_radii(rf, rb, (height, width))  # the same limits as a single pull
+        if state == "previous" and not opts.resume:  # replace a previous run whole, at the end
+            with outputs_module.atomic_folder(out, kind="video", owned=VIDEO_FILES, inputs=inputs,
+                                              overwrite=True) as staging:
+                result = _run(clip, rf, rb, camera, staging, opts, on_frame, sources)
+            result.out = Path(out)
+            return result
+        folder = outputs_module.open_folder_in_place(out, kind="video", owned=VIDEO_FILES, inputs=inputs,
+                                                     resume=opts.resume)
+        return _run(clip, rf, rb, camera, folder, opts, on_frame, sources)
+    finally:
+        clip.close()
+
+
+def _make_executor(opts, sequential):
+    cores = available_cores()
+    if opts.scheduler is not None:
+        from .. import distributed
+        threads = opts.threads or 1
+        return distributed.ClusterExecutor(opts.scheduler, shared=opts.shared,
+                                           timeout=opts.connect_timeout), threads
+    if sequential or opts.jobs == 1:
+        return _InlineExecutor(), opts.threads or cores
+    threads = opts.threads or max(1, cores // opts.jobs)
+    return _ProcessExecutor(opts.jobs, threads), threads
+
+
+def _run(clip, rf, rb, camera, out, opts, on_frame, sources):
+    fmt = opts.format
+    temporal = opts.temporal
+    sequential = temporal.sequential
+    shutil.rmtree(out / STAGING, ignore_errors=True)  # left by a killed run
+    reports = {}
+    skipped = []
+    for number in clip.numbers:
+        if opts.resume and frame_done(out, number, fmt):
+            try:
+                reports[number] = json.loads(frame_paths(out, number, fmt)["report"].read_text())
+                skipped.append(number)
+            except (OSError, ValueError):
+                pass  # an unreadable report: pull the frame again
+    todo = [p for p, n in zip(clip.positions, clip.numbers) if n not in reports]
+    say = (lambda m: None) if opts.quiet else (lambda m: print(f"defocusmatte video: {m}", file=sys.stderr))
+
+    executor, threads = _make_executor(opts, sequential)
+    status, error, computed = "complete", None, []
+    started = time.perf_counter()
+    try:
+        shared = getattr(executor, "check_shared", lambda paths: True)(
+            [str(out)] + [p for p in clip.refs(clip.positions[0]) if isinstance(p, str)])
+        write_in_worker = shared
+        limit = 1 if sequential else max(1, executor.slots)
+        pull_opts = dataclasses.replace(opts.pull, progress=None,
+                                        solve={**(opts.pull.solve or {}), "num_threads": threads})
+        recent = {}  # sequential modes: number -> matte arrays of recent frames
+        bar = _Bar(len(todo), len(skipped), opts.quiet)
+        in_flight = {}
+        with _StopOnInterrupt(bar.write if not opts.quiet else (lambda m: None)) as stop:
+            try:
+                queue = list(todo)
+                while queue or in_flight:
+                    while queue and len(in_flight) < limit and not stop.requested and error is None:
+                        position = queue.pop(0)
+                        task = _task(clip, position, rf, rb, camera, pull_opts, opts, out, shared,
+                                     write_in_worker, sequential, recent, executor.mode)
+                        in_flight[executor.submit(run_frame_task, task)] = task.number
+                        clip.forget_before(position - temporal.background_frames)
+                    if not in_flight:
+                        break
+                    done, _ = cf.wait(list(in_flight), return_when=cf.FIRST_COMPLETED)
+                    for future in done:
+                        number = in_flight.pop(future)
+                        try:
+                            outcome = future.result()
+                        except Exception as e:  # a failed frame (or a crashed worker): stop
+                            if error is None:
+                                error = e
+                            if not frame_done(out, number, fmt):
+                                _remove_frame(out, number, fmt)
+                            continue
+                        if not outcome.written:
+                            _write_frame(out, number, fmt, outcome.arrays, outcome.report)
+                        if sequential:
+                            recent[number] = outcome.arrays
+                            for old in [n for n in recent if n < number - max(1, temporal.background_frames)]:
+                                del recent[old]
+                        reports[number] = outcome.report
+                        computed.append(number)
+                        bar.update()
+                        if on_frame is not None:
+                            on_frame(outcome.report)
+                    if stop.requested and not in_flight:
+                        break
+            except KeyboardInterrupt:
+                status = "aborted"
+                executor.abort()
+                for number in in_flight.values():
+                    if not frame_done(out, number, fmt):
+                        _remove_frame(out, number, fmt)
+                shutil.rmtree(out / STAGING, ignore_errors=True)
+            finally:
+                bar.close()
+        if status == "complete":
+            if error is not None:
+                status = "failed"
+            elif stop.requested:
+                status = "interrupted"
+    finally:
+        if status != "aborted":
+            executor.close()
+        else:
+            try:
+                executor.close()
+            except Exception:
+                pass
+    wall = time.perf_counter() - started
+    shutil.rmtree(out / STAGING, ignore_errors=True)
+
+    preview = None
+    if status == "complete" and opts.preview != "none":
+        preview = _write_preview(out, clip, fmt, opts)
+    report = _run_report(clip, rf, rb, reports, computed, skipped, wall, status, error, opts, threads,
+                         executor, sources, preview)
+    _write_json_atomic(out / "report.json", report)
+    result = VideoResult(out=out, numbers=list(clip.numbers), computed=sorted(computed), skipped=skipped,
+                         frames=[reports[n] for n in clip.numbers if n in reports], report=report,
+                         preview=preview, status=status, format=fmt)
+    if error is not None:
+        raise error
+    if status in ("interrupted", "aborted"):
+        say(f"{status}: {len(result.frames)} of {len(clip.numbers)} frames done; --resume goes on")
+        raise KeyboardInterrupt
+    return result
+
+
+def _task(clip, position, rf, rb, camera, pull_opts, opts, out, shared, write_in_worker, sequential, recent,
+          mode):
+    number = clip.all_numbers[position]
+    temporal = opts.temporal
+    paths_allowed = shared
+    neighbours = []
+    for step in range(1, temporal.background_frames + 1):
+        for other in (position - step, position + step):
+            if 0 <= other < clip.length:
+                other_number = clip.all_numbers[other]
+                alpha = None
+                if sequential and other_number in recent:
+                    alpha = recent[other_number]["alpha"]
+                elif sequential and other < position and other_number in clip.numbers and \
+                        frame_done(out, other_number, opts.format):
+                    alpha = _read_previous(out, other_number, opts.format)["alpha"]
+                neighbours.append((clip.refs(other, paths_allowed), alpha))
+    previous = None
+    if sequential and position > 0:
+        prev_number = clip.all_numbers[position - 1]
+        if prev_number in recent:
+            previous = recent[prev_number]
+        elif prev_number in clip.numbers and frame_done(out, prev_number, opts.format):
+            previous = _read_previous(out, prev_number, opts.format)
+    return FrameTask(number=number, images=clip.refs(position, paths_allowed), neighbours=neighbours,
+                     encoding=opts.encoding, rf=rf, rb=rb, pull=pull_opts, temporal=temporal, camera=camera,
+                     previous=previous, out=str(out) if write_in_worker else None, format=opts.format,
+                     return_arrays=sequential,
+                     limit_threads=None if mode == "inline" else pull_opts.solve["num_threads"])
+
+
+def _run_report(clip, rf, rb, reports, computed, skipped, wall, status, error, opts, threads, executor,
+                sources, preview):
+    per_frame = []
+    for n in clip.numbers:
+        r = reports.get(n)
+        if r is None:
+            continue
+        per_frame.append({"frame": n, "resumed": n in skipped, "seconds": r["seconds"]["total"],
+                          "wall_seconds": r.get("wall_seconds"), "iterations": r["iterations"],
+                          "termination": r["termination"], "trimap": r["trimap"],
+                          "temporal": r.get("temporal", {})})
+    done_now = [p for p in per_frame if not p["resumed"]]
+    iterations = [p["iterations"] for p in per_frame]
+    width, height = clip.size
+    return {
+        "status": status,
+        "error": None if error is None else f"{type(error).__name__}: {error}",
+        "frames": {"first": clip.numbers[0], "last": clip.numbers[-1], "count": len(clip.numbers),
+                   "done": len(per_frame), "computed": len(done_now), "skipped": len(skipped)},
+        "width": width, "height": height, "rf_px": rf, "rb_px": rb,
+        "wall_seconds": wall,
+        "seconds_per_frame": wall / len(done_now) if done_now else None,
+        "frames_per_minute": 60.0 * len(done_now) / wall if done_now and wall > 0 else None,
+        "solve_seconds_per_frame": (float(np.mean([p["seconds"] for p in done_now])) if done_now else None),
+        "iterations": {"total": int(sum(iterations)),
+                       "mean": float(np.mean(iterations)) if iterations else None},
+        "termination": {str(p["frame"]): p["termination"] for p in per_frame},
+        "per_frame": per_frame,
+        "options": _options_report(opts, threads, executor),
+        "inputs": _inputs_report(sources),
+        "preview": None if preview is None else preview.name,
+    }
+
+
+def _write_preview(out, clip, fmt, opts):
+    """preview.mp4 (mp4v; MJPG .avi where mp4 cannot be written), atomically."""
+    width, height = clip.size
+    frame_width = 2 * width if opts.preview == "side" else width
+    fps = opts.preview_fps or clip.fps or 24.0
+    background = outputs_module.new_background(height, width)
+    for fourcc, name in (("mp4v", "preview.mp4"), ("MJPG", "preview.avi")):
+        tmp = out / f".{Path(name).stem}-{os.getpid()}.tmp{Path(name).suffix}"
+        writer = cv2.VideoWriter(io.opencv_path(tmp), cv2.VideoWriter_fourcc(*fourcc), float(fps), (frame_width, height))
+        if writer.isOpened():
+            break
+        writer.release()
+    else:
+        return None
+    try:
+        for position, number in zip(clip.positions, clip.numbers):
+            paths = frame_paths(out, number, fmt)
+            alpha = io.read_grey(paths["alpha"], encoding="linear")
+            if opts.preview == "side":
+                pinhole = clip.read(position)[0]
+                clip.forget_before(position + 1)
+                matte = np.repeat(alpha[..., None], 3, axis=2)
+                # the matte is a display value: encode it as drawn (not as a linear radiance)
+                image = np.concatenate([io.linear_to_srgb8(pinhole),
+                                        np.clip(np.rint(matte * 255.0), 0, 255).astype(np.uint8)], axis=1)
+            else:
+                fg = io.read_rgb(paths["foreground"], encoding="linear")
+                image = io.linear_to_srgb8(outputs_module.composite_over(alpha, fg, background))
+            writer.write(np.ascontiguousarray(image[..., ::-1]))
+        writer.release()
+        final = out / name
+        os.replace(tmp, final)
+        return final
+    except BaseException:
+        writer.release()
+        try:
+            tmp.unlink()
+        except OSError:
+            pass
+        raise
