@@ -231,3 +231,17 @@ def test_presets_come_from_the_core_and_unknown_names_are_refused():
     assert solver.options_dict(solver.make_options(camera)) == solver.options_dict(solver.preset_options("camera"))
     with pytest.raises(ValueError, match="preset 'fast'"):
         solver.preset_options("fast")
+
+
+def test_options_pickle_by_value_compare_by_value_and_say_what_differs():
+    import pickle
+    options = solver.preset_options("camera")
+    options.levels = 2
+    options.log = print  # a callable stays in its process
+    copy = pickle.loads(pickle.dumps(options))
+    assert copy == options and copy is not options and copy.log is None
+    assert solver.options_dict(copy) == dict(solver.options_dict(options), log=None)
+    assert copy != solver.preset_options("camera")
+    assert repr(copy) == ("SolveOptions(discrimination=0.03, matting_laplacian=0.1, paint_untextured=True, "
+                          "backtracking_steps=3, bound_margin=0.01, levels=2)")
+    assert repr(solver.SolveOptions()) == "SolveOptions()"

@@ -92,6 +92,27 @@ def preset_overrides(name):
     return {key: value for key, value in options_dict(preset_options(name)).items() if defaults[key] != value}
 
 
+def _options_state(options):
+    state = options_dict(options)
+    state.pop("log", None)  # a callable stays in its process
+    return state
+
+
+def _options_repr(options):
+    defaults = options_dict()
+    changed = {k: v for k, v in options_dict(options).items() if k != "log" and defaults[k] != v}
+    return "SolveOptions(" + ", ".join(f"{k}={v!r}" for k, v in changed.items()) + ")"
+
+
+# pickling (by value, through make_options), comparison and a repr of the fields that differ from the
+# defaults, so options travel to worker processes and read back in logs
+SolveOptions.__reduce__ = lambda self: (make_options, (_options_state(self),))
+SolveOptions.__eq__ = lambda self, other: (isinstance(other, SolveOptions)
+                                           and _options_state(self) == _options_state(other))
+SolveOptions.__hash__ = None
+SolveOptions.__repr__ = _options_repr
+
+
 def make_options(options=None):
     """A SolveOptions from None, a SolveOptions, or a dict of field overrides
     (regularisation weights may be given at the top level or under
