@@ -79,3 +79,27 @@ def test_srgb_transfer_functions_invert_each_other_and_keep_float64():
     np.testing.assert_allclose(linear_to_srgb(np.array([-0.5, 2.0])), [0.0, 1.0], atol=1e-12)  # clipped
     codes = np.arange(256)
     np.testing.assert_allclose(srgb8_to_linear(codes), srgb_to_linear(codes / 255.0), rtol=1e-6, atol=1e-9)
+
+
+def test_the_core_stub_names_everything_the_extension_exports():
+    # python/defocusmatte/_core.pyi is generated from the bindings; a binding added or renamed
+    # without regenerating it fails here
+    import ast
+    from pathlib import Path
+
+    from defocusmatte import _core
+    stub = Path(_core.__file__).with_name("_core.pyi")
+    if not stub.exists():  # an installed wheel without the source tree's stub
+        stub = Path(__file__).resolve().parents[1] / "python" / "defocusmatte" / "_core.pyi"
+    tree = ast.parse(stub.read_text())
+    declared = {node.name for node in tree.body if isinstance(node, (ast.FunctionDef, ast.ClassDef))}
+    declared |= {t.id for node in tree.body if isinstance(node, (ast.Assign, ast.AnnAssign))
+                 for t in ([node.target] if isinstance(node, ast.AnnAssign) else node.targets)
+                 if isinstance(t, ast.Name)}
+    public = {name for name in dir(_core) if not name.startswith("_")}
+    assert public <= declared, sorted(public - declared)
+    solve_options_fields = {name for name, value in vars(_core.SolveOptions).items() if isinstance(value, property)}
+    stubbed = next(node for node in tree.body if isinstance(node, ast.ClassDef) and node.name == "SolveOptions")
+    stubbed_fields = {node.name for node in stubbed.body if isinstance(node, ast.FunctionDef)}
+    stubbed_fields |= {node.target.id for node in stubbed.body if isinstance(node, ast.AnnAssign)}
+    assert solve_options_fields <= stubbed_fields, sorted(solve_options_fields - stubbed_fields)
