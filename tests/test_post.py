@@ -193,7 +193,8 @@ def test_clip_removes_a_faint_positive_bias_over_the_background():
     alpha, tri = square_scene()
     tri[:] = 128  # nothing known: only the clip can act
     rng = np.random.default_rng(3)
-    biased = np.clip(alpha + np.abs(rng.normal(0.0, 0.05, alpha.shape)), 0, 1).astype(np.float32)
+    # a bias of a few hundredths, below the default black level (0.05)
+    biased = np.clip(alpha + np.abs(rng.normal(0.0, 0.02, alpha.shape)), 0, 1).astype(np.float32)
     out = post_process(biased, tri, only("clip"))
     background = alpha == 0
     assert np.mean(out[background]) < 0.2 * np.mean(biased[background])

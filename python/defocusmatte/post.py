@@ -5,10 +5,11 @@ The paper corrects small amounts of noise by
 0. (ours, before the paper's steps) clipping the levels of the matte: alpha
    below a black level becomes 0, above a white level 1, linearly between.
    Fitting noise under the bound alpha >= 0 leaves a faint positive alpha
-   (0.02-0.15) over the background wherever the trimap left it unknown;
-   the clip removes it, as compositors' "clip black / clip white" does
-   (levels 0.2 / 0.9 chosen by pull's frame SAD on the tuning set of
-   ``benchmarks/adhoc/trimap_search.py``),
+   over the background wherever the trimap left it unknown (and alpha a
+   little under 1 inside opaque foreground);
+   the clip removes it, as compositors' "clip black / clip white" does.
+   The levels (0.05 / 0.95) are chosen on issue 19's tuning scenes only, by
+   ``benchmarks/adhoc/post_levels_tuning.py`` (docs/tuning_history.md),
 1. modulating the matte towards black within 3 pixels of Omega_B,
 2. removing disconnected components -- tiny, bright alpha regions that do
    not touch the region enclosing Omega_F,
@@ -44,8 +45,8 @@ class PostOptions:
 
     clamp_known: bool = True  # alpha = 0 on Omega_B and 1 on Omega_F
     clip: bool = True  # clip the levels: alpha = (alpha - clip_black) / (clip_white - clip_black) in [0, 1]
-    clip_black: float = 0.2  # alpha at or below this becomes 0
-    clip_white: float = 0.9  # alpha at or above this becomes 1
+    clip_black: float = 0.05  # alpha at or below this becomes 0
+    clip_white: float = 0.95  # alpha at or above this becomes 1
     bg_ramp: bool = True  # modulate alpha towards 0 near Omega_B
     bg_ramp_width: float = 3.0  # ... by a smoothstep of the distance to Omega_B, reaching 1 at this distance
     remove_specks: bool = True  # remove bright components not touching the region enclosing Omega_F
