@@ -359,10 +359,11 @@ PREAMBLE = (
     "benchmark's user trimap (Trimap1 scaled conservatively).\n")
 #: What has been chosen on the tuning split so far; update it with every default
 #: that a tuning-split measurement changes (issue 19 §2), so the section says so.
-TUNING_STATUS = ("Nothing has been tuned on either split yet: these figures are the baseline of the product's "
-                 "defaults as they were before the split existed (chosen on the six tuning mattes and five "
-                 "tuning photographs, never on the validation split); every later change is judged against "
-                 "the validation figures below.")
+TUNING_STATUS = ("Chosen on the tuning split since it was fixed (docs/tuning_history.md, the scripts there): the "
+                 "segmentation stage of the automatic trimap and its colour start and background label "
+                 "(sessions 8 and 9), the post-processing levels (session 10). The defaults before the split "
+                 "existed were chosen on the six tuning mattes and five tuning photographs. Nothing has been "
+                 "chosen on the validation split; each change was judged on it after it was committed."))
 
 
 def run(quick=False, splits=("validation", "tuning"), peer_names=DEFAULT_PEERS):
