@@ -363,7 +363,7 @@ TUNING_STATUS = ("Chosen on the tuning split since it was fixed (docs/tuning_his
                  "segmentation stage of the automatic trimap and its colour start and background label "
                  "(sessions 8 and 9), the post-processing levels (session 10). The defaults before the split "
                  "existed were chosen on the six tuning mattes and five tuning photographs. Nothing has been "
-                 "chosen on the validation split; each change was judged on it after it was committed."))
+                 "chosen on the validation split; each change was judged on it after it was committed.")
 
 
 def run(quick=False, splits=("validation", "tuning"), peer_names=DEFAULT_PEERS):
