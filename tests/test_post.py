@@ -251,3 +251,30 @@ def test_pull_ships_the_post_processed_matte_unless_told_not_to():
                         options=pipeline.PullOptions(solve=solve, post_process=False))
     np.testing.assert_array_equal(raw.alpha, raw.raw_alpha)
     np.testing.assert_array_equal(raw.raw_alpha, shipped.raw_alpha)
+
+
+def test_pull_starts_from_the_colour_model_with_its_automatic_trimap_only(monkeypatch):
+    # PullOptions.colour_start: the automatic trimap's colour model is the solver's start over
+    # texture-less background (solver.solve(untextured_alpha=)); with a user trimap pull stays the
+    # twin of defocusmatte-cli solve, and colour_start=False paints as before
+    from defocusmatte import pipeline, simulate_sensors, solver, synth
+
+    scene = synth.noise_scene(72, 96, seed=3)
+    images = simulate_sensors(scene.alpha, scene.foreground, scene.background, 3.0, 3.0)
+    starts = []
+    real_solve = solver.solve
+
+    def recording_solve(*args, untextured_alpha=None, **kwargs):
+        starts.append(untextured_alpha)
+        return real_solve(*args, untextured_alpha=untextured_alpha, **kwargs)
+
+    monkeypatch.setattr(solver, "solve", recording_solve)
+    solve = dict(levels=1, max_iterations=1, num_threads=1)
+    auto = pipeline.pull(*images, rf=3.0, rb=3.0, options=pipeline.PullOptions(solve=solve))
+    expected = pipeline.trimap_module.colour_foreground_probability(images[0], auto.trimap)
+    assert expected is not None
+    np.testing.assert_array_equal(starts[-1], expected)
+    pipeline.pull(*images, rf=3.0, rb=3.0, options=pipeline.PullOptions(solve=solve, colour_start=False))
+    assert starts[-1] is None
+    pipeline.pull(*images, rf=3.0, rb=3.0, trimap=auto.trimap, options=pipeline.PullOptions(solve=solve))
+    assert starts[-1] is None

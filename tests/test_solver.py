@@ -365,3 +365,48 @@ def test_the_preconditioner_diagonal_holds_each_regularisation_row(rng, term):
         checked += int(at.sum())
         np.testing.assert_allclose(a[at], (b - c)[at], rtol=2e-3, atol=1e-6, err_msg=f"plane {plane}")
     assert checked > 20
+
+
+def untextured_scene(seed=2, r=4.0):
+    """The hair scene over a smooth background with a 12 px unknown band: much of the band is
+    texture-less background, where the data barely move alpha and its start decides."""
+    scene = synth.make_scene("hair", *SIZE, seed=seed, background="smooth")
+    images = simulate_sensors(scene.alpha, scene.foreground, scene.background, r, r)
+    rng = np.random.default_rng(seed)
+    images = [np.clip(i + rng.normal(0, 0.005, i.shape), 0, 1).astype(np.float32) for i in images]
+    trimap, band = true_trimap(scene.alpha, grow=12)
+    return scene, images, trimap, band
+
+
+def test_untextured_alpha_is_the_start_where_the_background_has_no_texture():
+    from defocusmatte import pipeline
+
+    scene, images, trimap, band = untextured_scene()
+    start = dict(pipeline.real_camera_solve_options(), max_iterations=0, levels=1)
+    painted = solver.solve(*images, trimap, 4.0, 4.0, start)
+    given = solver.solve(*images, trimap, 4.0, 4.0, start, untextured_alpha=np.zeros(SIZE, np.float32))
+    clear = band & (scene.alpha < 0.004)
+    assert given.alpha[clear].mean() < 0.2 and given.alpha[clear].mean() < 0.5 * painted.alpha[clear].mean()
+    assert np.all(given.alpha[trimap == 255] == 1)  # known pixels keep their values
+    without_paint = solver.solve(*images, trimap, 4.0, 4.0, dict(start, paint_untextured=False),
+                                 untextured_alpha=np.zeros(SIZE, np.float32))
+    assert np.abs(without_paint.alpha[clear] - 0.5).max() < 0.5  # only paint_untextured reads it
+    with pytest.raises(ValueError, match="untextured alpha"):
+        solver.solve(*images, trimap, 4.0, 4.0, start, untextured_alpha=np.full(SIZE, 1.5, np.float32))
+    with pytest.raises(ValueError, match="untextured alpha"):
+        solver.solve(*images, trimap, 4.0, 4.0, start, untextured_alpha=np.zeros((4, 4), np.float32))
+
+
+def test_the_colour_start_lowers_the_error_over_texture_less_background():
+    # issue 19 §4: the trimap's colour model's P(foreground) as the start where the background
+    # has no texture, against the painted start (PullOptions.colour_start)
+    from defocusmatte import pipeline
+    from defocusmatte import trimap as trimap_module
+
+    scene, images, trimap, band = untextured_scene()
+    options = pipeline.real_camera_solve_options()
+    prob = trimap_module.colour_foreground_probability(images[0], trimap)
+    painted = solver.solve(*images, trimap, 4.0, 4.0, options)
+    coloured = solver.solve(*images, trimap, 4.0, 4.0, options, untextured_alpha=prob)
+    error = lambda r: np.abs(r.alpha - scene.alpha)[band].mean()  # noqa: E731
+    assert error(coloured) < 0.75 * error(painted), (error(coloured), error(painted))

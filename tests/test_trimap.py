@@ -759,3 +759,21 @@ def test_segmentation_takes_its_background_label_where_only_the_background_cue_s
     assert np.mean(taken[far & (cues_only == UNKNOWN)] == BACKGROUND) > 0.7
     assert not np.any((taken == FOREGROUND) & (cues_only != FOREGROUND))
     assert known_wrong(taken, alpha) < 0.005
+
+
+def test_colour_foreground_probability_follows_each_layer_s_colours():
+    from defocusmatte.trimap import colour_foreground_probability
+    rng = np.random.default_rng(0)
+    image = np.empty((40, 60, 3), np.float32)
+    image[:, :30] = [0.8, 0.1, 0.1]  # red foreground on the left, blue background on the right
+    image[:, 30:] = [0.1, 0.1, 0.8]
+    image += rng.normal(0, 0.01, image.shape).astype(np.float32)
+    tri = np.full((40, 60), 128, np.uint8)
+    tri[:, :10] = 255
+    tri[:, -10:] = 0
+    prob = colour_foreground_probability(np.clip(image, 0, 1), tri)
+    assert prob.dtype == np.float32 and prob.shape == (40, 60)
+    assert prob[:, 10:30].min() > 0.9 and prob[:, 30:50].max() < 0.1
+    tri[:, -10:] = 128
+    tri[:2, -2:] = 0  # too few background pixels to fit a mixture
+    assert colour_foreground_probability(image, tri) is None

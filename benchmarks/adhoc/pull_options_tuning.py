@@ -7,7 +7,9 @@ Scenes: ``tN`` is scene N of ``validation_split.scene_specs("tuning")``;
 every tuning background, ``trimap_segment.extended_specs``); ``smooth`` is
 the 30 extended scenes over the procedural backgrounds (sky, gradient,
 night, wall, fine).  Each option set is JSON: ``{"solve": {...}, "trimap":
-{...}}`` (solver overrides of `pull`'s preset; TrimapOptions fields).
+{...}, "pull": {...}}`` (solver overrides of `pull`'s preset; TrimapOptions
+fields; PullOptions fields); ``"user_trimap": true`` pulls with the
+benchmark's user trimap instead of the automatic one.
 
     .venv/bin/python benchmarks/adhoc/pull_options_tuning.py t0,t1,t2,t3,t4,t5,t6,t7,t8,t9 \
         '{}' '{"trimap": {"segment_visible_bg": false}}'
@@ -62,9 +64,10 @@ def main(argv):
         peer = metrics.sad(closed_form, gt)
         line = f"{name:4s} {label:30s} closed form {peer:6.3f}"
         for k, option_set in enumerate(option_sets):
-            opts = pipeline.PullOptions(solve=option_set.get("solve") or None)
+            opts = pipeline.PullOptions(solve=option_set.get("solve") or None, **option_set.get("pull", {}))
             opts.trimap = dataclasses.replace(opts.trimap, **option_set.get("trimap", {}))
-            result = pipeline.pull(*sensors, camera=camera, options=opts)
+            given = user if option_set.get("user_trimap") else None  # the benchmark's trimap instead of ours
+            result = pipeline.pull(*sensors, camera=camera, trimap=given, options=opts)
             shipped, raw = metrics.sad(result.alpha, gt) / peer, metrics.sad(result.raw_alpha, gt) / peer
             ratios[k].append(shipped)
             line += f" | set {k}: shipped {shipped:6.2f} raw {raw:6.2f}"

@@ -59,7 +59,7 @@ void SolveWithoutGil(const std::function<void()>& solve) {
 
 py::dict Solve(const py::handle& pinhole, const py::handle& foreground, const py::handle& background,
                const py::handle& trimap, double rf, double rb, const SolveOptions& options,
-               const py::object& initial) {
+               const py::object& initial, const py::object& untextured_alpha) {
   FloatArray p = CheckedArray(pinhole, "pinhole", 3, {});
   const py::ssize_t H = p.shape(0), W = p.shape(1), C = p.shape(2);
   FloatArray f = CheckedArray(foreground, "foreground", 3, {H, W, C});
@@ -79,6 +79,8 @@ py::dict Solve(const py::handle& pinhole, const py::handle& foreground, const py
     ifg = CheckedArray(start[1], "initial foreground", 3, {H, W, C});
     ibg = CheckedArray(start[2], "initial background", 3, {H, W, C});
   }
+  FloatArray ua;
+  if (!untextured_alpha.is_none()) ua = CheckedArray(untextured_alpha, "untextured alpha", 2, {H, W});
   MattingResult result;
   SolveWithoutGil([&] {
     MattingInput input = ThreeSensorInput(p.data(), f.data(), b.data(), t.data(), static_cast<int>(H),
@@ -88,6 +90,7 @@ py::dict Solve(const py::handle& pinhole, const py::handle& foreground, const py
       input.initial_fg = ifg.data();
       input.initial_bg = ibg.data();
     }
+    if (!untextured_alpha.is_none()) input.untextured_alpha = ua.data();
     result = SolveMatte(input, options);
   });
   FloatArray alpha = NewArray({H, W}), fg = NewArray({H, W, C}), bg = NewArray({H, W, C});
@@ -329,7 +332,7 @@ void RegisterSolver(py::module_& m) {
         py::arg("cap") = kAlphaSigmaCap);
   m.def("solve", &Solve, py::arg("pinhole"), py::arg("foreground"), py::arg("background"),
         py::arg("trimap"), py::arg("rf"), py::arg("rb"), py::arg("options"),
-        py::arg("initial") = py::none());
+        py::arg("initial") = py::none(), py::arg("untextured_alpha") = py::none());
 }
 
 }  // namespace dm::py_bind

@@ -197,7 +197,9 @@ Unknowns InitialUnknowns(const MattingInput& in, const SolveOptions& options) {
       trusted[i] = trust[i] >= 0.5;
     }
     std::vector<float> fill(n, 0.5f);
-    if (options.paint_untextured) {
+    if (options.paint_untextured && in.untextured_alpha) {
+      fill.assign(in.untextured_alpha, in.untextured_alpha + n);
+    } else if (options.paint_untextured) {
       fill.assign(estimate.begin(), estimate.end());
       if (std::find(trusted.begin(), trusted.end(), 0) != trusted.end()) Paint(&fill, H, W, 1, trusted);
     }

@@ -30,6 +30,12 @@ struct MattingInput {
   const float* initial_alpha = nullptr;
   const float* initial_fg = nullptr;
   const float* initial_bg = nullptr;
+  // Optional H x W start of alpha where the background shows no texture
+  // (InitialEstimate::kDefocus with SolveOptions::paint_untextured), in place
+  // of painting the trusted estimates in: there the data barely move alpha,
+  // so the start decides (e.g. a colour model's P(foreground | I_P)).
+  // Averaged down the pyramid; values in [0, 1].
+  const float* untextured_alpha = nullptr;
 
   // Throws std::invalid_argument for a bad rig, a radius CheckBlurRadius
   // refuses, sizes, non-finite pixel values, or a trimap without unknown

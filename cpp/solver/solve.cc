@@ -29,6 +29,7 @@ struct Level {
   std::vector<std::vector<float>> images;
   std::vector<uint8_t> trimap;
   std::vector<float> start[3];  // alpha, F, B averaged down from a given start (else empty)
+  std::vector<float> untextured_alpha;  // averaged down (else empty)
 
   void Bind() {
     input.images.clear();
@@ -37,6 +38,7 @@ struct Level {
     input.initial_alpha = start[0].empty() ? nullptr : start[0].data();
     input.initial_fg = start[1].empty() ? nullptr : start[1].data();
     input.initial_bg = start[2].empty() ? nullptr : start[2].data();
+    input.untextured_alpha = untextured_alpha.empty() ? nullptr : untextured_alpha.data();
   }
 };
 
@@ -69,6 +71,7 @@ Level Downsample(const MattingInput& in, const Unknowns* start) {
     out.start[1] = half(start->fg(), C);
     out.start[2] = half(start->bg(), C);
   }
+  if (in.untextured_alpha) out.untextured_alpha = half(in.untextured_alpha, 1);
   out.trimap.resize(static_cast<size_t>(H) * W);
   for (int y = 0; y < H; ++y)
     for (int x = 0; x < W; ++x) {
@@ -170,6 +173,10 @@ void MattingInput::Check() const {
     DM_CHECK(image != nullptr, "image data must not be null");
     for (size_t k = 0; k < n * channels; ++k) DM_CHECK(std::isfinite(image[k]), "images hold non-finite values");
   }
+  if (untextured_alpha)
+    for (size_t k = 0; k < n; ++k)
+      DM_CHECK(untextured_alpha[k] >= 0.0f && untextured_alpha[k] <= 1.0f,
+               "the untextured alpha start must lie in [0, 1] (and be finite)");
   if (initial_alpha) {
     for (size_t k = 0; k < n; ++k) DM_CHECK(std::isfinite(initial_alpha[k]), "the start holds non-finite values");
     for (size_t k = 0; k < n * channels; ++k)

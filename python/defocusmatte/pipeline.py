@@ -96,6 +96,9 @@ class PullOptions:
     solve: object = None            # None / dict: overrides of real_camera_solve_options; or a SolveOptions
     post: post_module.PostOptions = field(default_factory=post_module.PostOptions)
     post_process: bool = True       # False: the raw solve (CLI --no-post)
+    colour_start: bool = True       # with the automatic trimap, alpha over texture-less background starts at
+                                    # its colour model's P(foreground) (trimap.colour_foreground_probability),
+                                    # not painted in
     second_pass: bool = False       # re-derive the trimap from a first solve and solve again
     progress: object = None         # callable(stage_name) called as each stage starts
 
@@ -268,7 +271,13 @@ def finish_pull(images, rf, rb, tri, source, opts, solve_options, *, solve=None,
     seconds = dict(seconds or {})
     t0 = time.perf_counter()
     notify("solve")
-    result = solve() if solve is not None else solver.solve(*images, tri, rf, rb, solve_options)
+    if solve is None:
+        # (the automatic trimap's only: `pull --trimap` stays the twin of defocusmatte-cli solve)
+        colour = opts.colour_start and source != "user"
+        start = trimap_module.colour_foreground_probability(images[0], tri) if colour else None
+        result = solver.solve(*images, tri, rf, rb, solve_options, untextured_alpha=start)
+    else:
+        result = solve()
     seconds["solve"] = time.perf_counter() - t0
     if opts.second_pass and source != "user":
         t0 = time.perf_counter()

@@ -186,7 +186,8 @@ def available_memory():
     return _core.available_memory_bytes()
 
 
-def solve(pinhole, foreground, background, trimap, rf, rb, options=None, *, initial=None):
+def solve(pinhole, foreground, background, trimap, rf, rb, options=None, *, initial=None,
+          untextured_alpha=None):
     """Solve for alpha, F and B (paper §7) from the three sensor images.
 
     Parameters
@@ -203,13 +204,17 @@ def solve(pinhole, foreground, background, trimap, rf, rb, options=None, *, init
     initial : None or (alpha, foreground, background)
         A starting point for the free pixels (e.g. the previous video frame);
         replaces the §3 estimate and the coarse levels.
+    untextured_alpha : None or (H, W) array in [0, 1]
+        With ``paint_untextured``: alpha's start where the background shows
+        no texture (the data barely move alpha there), in place of painting
+        the trusted estimates in; e.g. `trimap.colour_foreground_probability`.
 
     Returns
     -------
     SolveResult
     """
     out = _core.solve(pinhole, foreground, background, read_trimap(trimap), float(rf), float(rb),
-                      make_options(options), initial)
+                      make_options(options), initial, untextured_alpha)
     s = out["summary"]
     return SolveResult(alpha=out["alpha"], foreground=out["foreground"], background=out["background"],
                        iterations=s["iterations"], cg_iterations=s["cg_iterations"],

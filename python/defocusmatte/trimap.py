@@ -89,6 +89,7 @@ __all__ = [
     "trimap_from_defocus",
     "refine_trimap",
     "read_trimap",
+    "colour_foreground_probability",
     "validate_trimap",
 ]
 
@@ -717,6 +718,20 @@ def _srgb8(image):
 
 COLOUR_COMPONENTS = 5  # Gaussians per layer's colour mixture (GrabCut's own number)
 COLOUR_SAMPLES = 20000  # at most this many known pixels fit each mixture
+
+
+def colour_foreground_probability(pinhole, trimap):
+    """P(foreground | colour) per pixel of the linear `pinhole` image, from a
+    Gaussian mixture of each layer's colours fitted to the trimap's definite
+    pixels (`_colour_log_likelihood_ratio`, equal priors); float32 H x W, or
+    None when either layer has too few definite pixels to fit.  The solver's
+    start where the background has no texture (`pipeline.PullOptions.colour_start`)."""
+    tri = np.asarray(trimap)
+    fg, bg = tri == FOREGROUND, tri == BACKGROUND
+    if min(fg.sum(), bg.sum()) < 10 * COLOUR_COMPONENTS:
+        return None
+    ratio = _colour_log_likelihood_ratio(_srgb8(np.asarray(pinhole, np.float32)), fg, bg)
+    return (1.0 / (1.0 + np.exp(-np.clip(ratio, -50.0, 50.0)))).astype(np.float32)
 
 
 def _colour_log_likelihood_ratio(image, fg, bg):
