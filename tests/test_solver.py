@@ -292,6 +292,19 @@ TERMS_OFF = dict(alpha_coherence=0.0, foreground_coherence=0.0, background_coher
                  background_frequency=0.0, matting_laplacian=0.0)
 
 
+def regularisation_problem(rng, seed):
+    """A 24 x 32 noise scene, all unknown but three known columns each side, and a random point."""
+    H, W = 24, 32
+    scene = synth.noise_scene(H, W, seed=seed)
+    images = simulate_sensors(scene.alpha, scene.foreground, scene.background, 2.0, 2.0)
+    trimap = np.full((H, W), 128, np.uint8)
+    trimap[:, :3] = 0
+    trimap[:, -3:] = 255
+    point = (rng.random((H, W)).astype(np.float32), rng.random((H, W, 3)).astype(np.float32),
+             rng.random((H, W, 3)).astype(np.float32))
+    return H, W, images, trimap, point
+
+
 @pytest.mark.parametrize("term", sorted(REGULARIZATION_TERMS))
 def test_each_regularisation_row_matches_the_numpy_reference(rng, term):
     # issue 17: the gradient of each term (C++ with the term on, less C++ with every term off: the
@@ -300,14 +313,7 @@ def test_each_regularisation_row_matches_the_numpy_reference(rng, term):
     # the solver's own start there, not this point)
     from defocusmatte import _core
 
-    H, W = 24, 32
-    scene = synth.noise_scene(H, W, seed=4)
-    images = simulate_sensors(scene.alpha, scene.foreground, scene.background, 2.0, 2.0)
-    trimap = np.full((H, W), 128, np.uint8)
-    trimap[:, :3] = 0
-    trimap[:, -3:] = 255
-    point = (rng.random((H, W)).astype(np.float32), rng.random((H, W, 3)).astype(np.float32),
-             rng.random((H, W, 3)).astype(np.float32))
+    H, W, images, trimap, point = regularisation_problem(rng, seed=4)
     weights = REGULARIZATION_TERMS[term]
     on = solver.make_options(dict(TERMS_OFF, levels=1, **weights))
     off = solver.make_options(dict(TERMS_OFF, levels=1))
@@ -341,14 +347,7 @@ def test_the_preconditioner_diagonal_holds_each_regularisation_row(rng, term):
     # apart, no row couples two of them, so (J^T J d)_k is the diagonal entry at each.
     from defocusmatte import _core
 
-    H, W = 24, 32
-    scene = synth.noise_scene(H, W, seed=5)
-    images = simulate_sensors(scene.alpha, scene.foreground, scene.background, 2.0, 2.0)
-    trimap = np.full((H, W), 128, np.uint8)
-    trimap[:, :3] = 0
-    trimap[:, -3:] = 255
-    point = (rng.random((H, W)).astype(np.float32), rng.random((H, W, 3)).astype(np.float32),
-             rng.random((H, W, 3)).astype(np.float32))
+    H, W, images, trimap, point = regularisation_problem(rng, seed=5)
     lattice = np.zeros((H, W), bool)
     lattice[1::3, 1::3] = True
     d = (lattice.astype(np.float32), np.repeat(lattice[..., None], 3, axis=2).astype(np.float32),
