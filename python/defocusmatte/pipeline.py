@@ -273,7 +273,8 @@ def finish_pull(images, rf, rb, tri, source, opts, solve_options, *, solve=None,
     notify("solve")
     if solve is None:
         # (the automatic trimap's only: `pull --trimap` stays the twin of defocusmatte-cli solve)
-        colour = opts.colour_start and source != "user"
+        # (and only where the solver reads it: paint_untextured)
+        colour = opts.colour_start and source != "user" and solver.make_options(solve_options).paint_untextured
         start = trimap_module.colour_foreground_probability(images[0], tri) if colour else None
         result = solver.solve(*images, tri, rf, rb, solve_options, untextured_alpha=start)
     else:

@@ -86,10 +86,15 @@ def preset_options(name):
     return _core.preset_options(preset)
 
 
+def _changed(options):
+    """The fields of `options` that differ from the defaults (no log callable)."""
+    defaults = options_dict()
+    return {k: v for k, v in options_dict(options).items() if k != "log" and defaults[k] != v}
+
+
 def preset_overrides(name):
     """The fields in which preset `name` differs from the defaults, as a dict for `make_options`."""
-    defaults = options_dict()
-    return {key: value for key, value in options_dict(preset_options(name)).items() if defaults[key] != value}
+    return _changed(preset_options(name))
 
 
 def _options_state(options):
@@ -99,9 +104,7 @@ def _options_state(options):
 
 
 def _options_repr(options):
-    defaults = options_dict()
-    changed = {k: v for k, v in options_dict(options).items() if k != "log" and defaults[k] != v}
-    return "SolveOptions(" + ", ".join(f"{k}={v!r}" for k, v in changed.items()) + ")"
+    return "SolveOptions(" + ", ".join(f"{k}={v!r}" for k, v in _changed(options).items()) + ")"
 
 
 # pickling (by value, through make_options), comparison and a repr of the fields that differ from the
