@@ -172,9 +172,16 @@ CeresMattingProblem::CeresMattingProblem(const MattingInput& in, const SolveOpti
   problem_options.cost_function_ownership = ceres::TAKE_OWNERSHIP;
   problem_options.manifold_ownership = ceres::TAKE_OWNERSHIP;
   problem_ = std::make_unique<ceres::Problem>(problem_options);
-  const int H = in.height, W = in.width, C = in.channels, K = layout_.block_size();
-  const size_t n = layout_.pixels();
+  AddParameterBlocks(u);
+  AddDataRows(in, u);
+  AddRegularizationRows(in, options, u);
+}
 
+// One block of the 1 + 2C values per pixel with a free entry, bounded to [0, 1]; its fixed entries held by a
+// SubsetManifold.
+void CeresMattingProblem::AddParameterBlocks(const Unknowns& u) {
+  const int K = layout_.block_size();
+  const size_t n = layout_.pixels();
   block_of_pixel_.assign(n, -1);
   for (size_t i = 0; i < n; ++i) {
     bool any = false;
@@ -202,7 +209,12 @@ CeresMattingProblem::CeresMattingProblem(const MattingInput& in, const SolveOpti
     if (!fixed.empty()) problem_->SetManifold(p, new ceres::SubsetManifold(K, fixed));
   }
 
-  // Data rows.
+}
+
+// Data rows: one residual block (C rows) per sensor pixel that a free block reaches, the fixed pixels folded
+// into constants.
+void CeresMattingProblem::AddDataRows(const MattingInput& in, const Unknowns& u) {
+  const int H = in.height, W = in.width, C = in.channels;
   const float* alpha = u.alpha();
   const float* F = u.fg();
   const float* B = u.bg();
@@ -252,6 +264,11 @@ CeresMattingProblem::CeresMattingProblem(const MattingInput& in, const SolveOpti
     }
   }
 
+}
+
+void CeresMattingProblem::AddRegularizationRows(const MattingInput& in, const SolveOptions& options,
+                                                const Unknowns& u) {
+  const int K = layout_.block_size();
   // Regularisation rows, the same rows as the matrix-free path.
   const SensorRoles roles = FindRoles(in.rig);
   const float* pinhole = in.images[roles.pinhole >= 0 ? roles.pinhole : 0];

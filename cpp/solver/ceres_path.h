@@ -36,6 +36,10 @@ class CeresMattingProblem {
   const ceres::CostFunction* data_cost(size_t k) const { return data_costs_[k]; }
 
  private:
+  void AddParameterBlocks(const Unknowns& u);
+  void AddDataRows(const MattingInput& in, const Unknowns& u);
+  void AddRegularizationRows(const MattingInput& in, const SolveOptions& options, const Unknowns& u);
+
   std::unique_ptr<ceres::Problem> problem_;
   UnknownLayout layout_;
   std::vector<int> block_of_pixel_;           // -1: the pixel has no free entry

@@ -73,58 +73,197 @@ float PinholeAlpha(const float* I, const float* F, const float* B, int C) {
   return static_cast<float>(std::clamp(num / den, 0.0, 1.0));
 }
 
-}  // namespace
+// What the start's stages share: the frame, the sensors' roles and which pixels the trimap knows.
+struct StartFrame {
+  int H = 0, W = 0, C = 0;
+  size_t n = 0;
+  SensorRoles roles;
+  const float* pinhole = nullptr;
+  const float* bg_sensor = nullptr;  // the background-focused sensor (the pinhole when the rig has none)
+  std::vector<uint8_t> fg_known, bg_known;
+};
 
-Unknowns InitialUnknowns(const MattingInput& in, const SolveOptions& options) {
-  const int H = in.height, W = in.width, C = in.channels;
-  const size_t n = static_cast<size_t>(H) * W;
-  Unknowns u;
-  u.layout = UnknownLayout{H, W, C};
-  u.values.assign(u.layout.size(), 0.0f);
-  u.free.assign(u.layout.size(), 0);
-  const SensorRoles roles = FindRoles(in.rig);
-  const float* pinhole = in.images[roles.pinhole >= 0 ? roles.pinhole : 0];
-  const float* bg_sensor = roles.background_focused >= 0 ? in.images[roles.background_focused] : pinhole;
+StartFrame MakeStartFrame(const MattingInput& in) {
+  StartFrame f;
+  f.H = in.height;
+  f.W = in.width;
+  f.C = in.channels;
+  f.n = static_cast<size_t>(f.H) * f.W;
+  f.roles = FindRoles(in.rig);
+  f.pinhole = in.images[f.roles.pinhole >= 0 ? f.roles.pinhole : 0];
+  f.bg_sensor = f.roles.background_focused >= 0 ? in.images[f.roles.background_focused] : f.pinhole;
+  f.fg_known.resize(f.n);
+  f.bg_known.resize(f.n);
+  for (size_t i = 0; i < f.n; ++i) {
+    f.fg_known[i] = in.trimap[i] == kTrimapForeground;
+    f.bg_known[i] = in.trimap[i] == kTrimapBackground;
+  }
+  return f;
+}
 
+// Pixels within `grow` of one where `mask` is false (elliptic dilation of !mask).
+cv::Mat Near(const std::vector<uint8_t>& mask, int H, int W, int grow) {
+  cv::Mat open(H, W, CV_8U), near;
+  for (int i = 0; i < H * W; ++i) open.data[i] = mask[i] ? 0 : 255;
+  cv::dilate(open, near, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * grow + 1, 2 * grow + 1)));
+  return near;
+}
+
+// Known pixels' alpha (0 / 1), F = pinhole, B from the sensors, and which values are free.
+void KnownValuesAndFreedom(const MattingInput& in, const StartFrame& f, Unknowns* u) {
   double max_radius = 0.0;
   for (const Sensor& s : in.rig.sensors) max_radius = std::max({max_radius, s.fg_radius, s.bg_radius});
-  // Foreground pixels whose background can reach the data: within the blur of a non-foreground pixel.
-  cv::Mat not_fg(H, W, CV_8U);
-  for (size_t i = 0; i < n; ++i) not_fg.data[i] = in.trimap[i] == kTrimapForeground ? 0 : 255;
-  cv::Mat near_open;
   const int grow = static_cast<int>(std::ceil(max_radius)) + 1;
-  cv::dilate(not_fg, near_open, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * grow + 1, 2 * grow + 1)));
-
+  // Foreground pixels whose background can reach the data: within the blur of a non-foreground pixel.
+  const cv::Mat near_open = Near(f.fg_known, f.H, f.W, grow);
   // A real pinhole blurs the background a little: then the known background
   // comes from the background-focused sensor, free near anything not background
   // (where that sensor also sees the blurred foreground).
-  const bool pinhole_blurs_bg = roles.pinhole >= 0 && in.rig.sensors[roles.pinhole].bg_radius >= 0.5 &&
-                                roles.background_focused >= 0;
-  cv::Mat not_bg(H, W, CV_8U), near_not_bg;
-  for (size_t i = 0; i < n; ++i) not_bg.data[i] = in.trimap[i] == kTrimapBackground ? 0 : 255;
-  cv::dilate(not_bg, near_not_bg, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * grow + 1, 2 * grow + 1)));
-  std::vector<uint8_t> fg_known(n), bg_known(n);
-  float* alpha = u.alpha();
-  float* F = u.fg();
-  float* B = u.bg();
-  for (size_t i = 0; i < n; ++i) {
-    const uint8_t t = in.trimap[i];
-    const bool unknown = t != kTrimapForeground && t != kTrimapBackground;
-    fg_known[i] = t == kTrimapForeground;
-    bg_known[i] = t == kTrimapBackground;
-    alpha[i] = fg_known[i] ? 1.0f : 0.0f;
+  const bool pinhole_blurs_bg = f.roles.pinhole >= 0 && in.rig.sensors[f.roles.pinhole].bg_radius >= 0.5 &&
+                                f.roles.background_focused >= 0;
+  const cv::Mat near_not_bg = Near(f.bg_known, f.H, f.W, grow);
+  const int C = f.C;
+  float* alpha = u->alpha();
+  float* F = u->fg();
+  float* B = u->bg();
+  for (size_t i = 0; i < f.n; ++i) {
+    const bool unknown = !f.fg_known[i] && !f.bg_known[i];
+    alpha[i] = f.fg_known[i] ? 1.0f : 0.0f;
     for (int c = 0; c < C; ++c) {
-      const float p = std::clamp(pinhole[i * C + c], 0.0f, 1.0f);
+      const float p = std::clamp(f.pinhole[i * C + c], 0.0f, 1.0f);
       F[i * C + c] = p;
-      B[i * C + c] = bg_known[i] && !pinhole_blurs_bg ? p : std::clamp(bg_sensor[i * C + c], 0.0f, 1.0f);
+      B[i * C + c] = f.bg_known[i] && !pinhole_blurs_bg ? p : std::clamp(f.bg_sensor[i * C + c], 0.0f, 1.0f);
     }
-    u.free[u.layout.alpha(i)] = unknown;
+    u->free[u->layout.alpha(i)] = unknown;
     for (int c = 0; c < C; ++c) {
-      u.free[u.layout.fg(i, c)] = unknown;
-      u.free[u.layout.bg(i, c)] = unknown || (fg_known[i] && near_open.data[i]) ||
-                                  (pinhole_blurs_bg && bg_known[i] && near_not_bg.data[i]);
+      u->free[u->layout.fg(i, c)] = unknown;
+      u->free[u->layout.bg(i, c)] = unknown || (f.fg_known[i] && near_open.data[i]) ||
+                                    (pinhole_blurs_bg && f.bg_known[i] && near_not_bg.data[i]);
     }
   }
+}
+
+// F0: known foreground painted outward.  B0: behind known foreground, the
+// background painted inward (returned: the estimate path falls back on it);
+// in the unknown region the background-focused sensor, corrected later.
+std::vector<float> PaintLayers(const StartFrame& f, Unknowns* u) {
+  const size_t nc = f.n * f.C;
+  float* F = u->fg();
+  float* B = u->bg();
+  std::vector<float> F0(F, F + nc);
+  Paint(&F0, f.H, f.W, f.C, f.fg_known);
+  std::vector<uint8_t> not_fg_known(f.n);
+  for (size_t i = 0; i < f.n; ++i) not_fg_known[i] = !f.fg_known[i];
+  std::vector<float> B_painted(B, B + nc);
+  Paint(&B_painted, f.H, f.W, f.C, not_fg_known);
+  std::copy(F0.begin(), F0.end(), F);
+  for (size_t i = 0; i < f.n; ++i)
+    if (f.fg_known[i]) {
+      for (int c = 0; c < f.C; ++c) {
+        F[i * f.C + c] = std::clamp(f.pinhole[i * f.C + c], 0.0f, 1.0f);
+        B[i * f.C + c] = B_painted[i * f.C + c];
+      }
+    }
+  return B_painted;
+}
+
+// InitialEstimate::kDefocus: I_P - I_F = (1 - alpha)(B - B (x) g), and the
+// background-focused sensor shows B - B (x) g as D = I_B - I_B (x) g: per
+// pixel, least squares over channels in a small window, trusted as far as D
+// has texture.
+void DefocusAlpha(const MattingInput& in, const SolveOptions& options, const StartFrame& f, Unknowns* u) {
+  const int H = f.H, W = f.W, C = f.C;
+  const size_t n = f.n;
+  float* alpha = u->alpha();
+  const DiskKernel g = DiskKernel::Make(in.rig.sensors[f.roles.foreground_focused].bg_radius);
+  std::vector<float> blurred_b(n * C);
+  DiskFilter(ConstImageView(f.bg_sensor, H, W, C), g, ImageView{blurred_b.data(), H, W, C}, options.num_threads);
+  const float* fg_sensor = in.images[f.roles.foreground_focused];
+  cv::Mat num(H, W, CV_32F), den(H, W, CV_32F);
+  for (size_t i = 0; i < n; ++i) {
+    double a = 0, b = 0;
+    for (int c = 0; c < C; ++c) {
+      const double d = f.bg_sensor[i * C + c] - blurred_b[i * C + c];
+      a += (f.pinhole[i * C + c] - fg_sensor[i * C + c]) * d;
+      b += d * d;
+    }
+    num.at<float>(static_cast<int>(i)) = static_cast<float>(a);
+    den.at<float>(static_cast<int>(i)) = static_cast<float>(b);
+  }
+  cv::GaussianBlur(num, num, cv::Size(0, 0), 1.0);
+  cv::GaussianBlur(den, den, cv::Size(0, 0), 1.0);
+  const double texture = 1e-3 * C;  // |D|^2 at which the estimate gets half the say
+  // Where the background has no texture the data barely constrain alpha
+  // (B can absorb it).  There the start is a neutral 1/2, or with
+  // paint_untextured it continues the trusted estimates and the known
+  // regions around it (painted), so that a large smooth patch of
+  // foreground starts opaque and one of background clear.
+  std::vector<double> trust(n, 1.0), estimate(alpha, alpha + n);
+  std::vector<uint8_t> trusted(n, 1);
+  for (size_t i = 0; i < n; ++i) {
+    if (!u->free[u->layout.alpha(i)]) continue;
+    const double d2 = den.at<float>(static_cast<int>(i));
+    const double open = std::clamp(num.at<float>(static_cast<int>(i)) / (d2 + 1e-12), 0.0, 1.0);
+    trust[i] = d2 / (d2 + texture);
+    estimate[i] = 1.0 - open;
+    trusted[i] = trust[i] >= 0.5;
+  }
+  std::vector<float> fill(n, 0.5f);
+  if (options.paint_untextured && in.untextured_alpha) {
+    fill.assign(in.untextured_alpha, in.untextured_alpha + n);
+  } else if (options.paint_untextured) {
+    fill.assign(estimate.begin(), estimate.end());
+    if (std::find(trusted.begin(), trusted.end(), 0) != trusted.end()) Paint(&fill, H, W, 1, trusted);
+  }
+  for (size_t i = 0; i < n; ++i)
+    if (u->free[u->layout.alpha(i)])
+      alpha[i] = static_cast<float>(trust[i] * estimate[i] + (1.0 - trust[i]) * fill[i]);
+}
+
+// InitialEstimate::kEstimate: alpha from the pinhole given F and B, then
+// B = (I_B - (alpha F) (x) h) / (1 - alpha (x) h) where enough background
+// shows (B_painted elsewhere), three rounds.
+void AlternateAlphaAndBackground(const MattingInput& in, const SolveOptions& options, const StartFrame& f,
+                                 const std::vector<float>& B_painted, Unknowns* u) {
+  const int H = f.H, W = f.W, C = f.C;
+  const size_t n = f.n;
+  float* alpha = u->alpha();
+  float* F = u->fg();
+  float* B = u->bg();
+  const bool can_correct = f.roles.background_focused >= 0;
+  const DiskKernel h = DiskKernel::Make(can_correct ? in.rig.sensors[f.roles.background_focused].fg_radius : 0.0);
+  std::vector<float> packed(n * (C + 1)), blurred(n * (C + 1));
+  for (int round = 0; round < 3; ++round) {
+    for (size_t i = 0; i < n; ++i)
+      if (u->free[u->layout.alpha(i)]) alpha[i] = PinholeAlpha(f.pinhole + i * C, F + i * C, B + i * C, C);
+    if (!can_correct || round == 2) break;
+    for (size_t i = 0; i < n; ++i) {
+      for (int c = 0; c < C; ++c) packed[i * (C + 1) + c] = alpha[i] * F[i * C + c];
+      packed[i * (C + 1) + C] = alpha[i];
+    }
+    DiskFilter(ConstImageView(packed.data(), H, W, C + 1), h, ImageView{blurred.data(), H, W, C + 1},
+               options.num_threads);
+    for (size_t i = 0; i < n; ++i) {
+      if (f.fg_known[i] || f.bg_known[i]) continue;
+      const float open = 1.0f - blurred[i * (C + 1) + C];
+      for (int c = 0; c < C; ++c) {
+        const float estimate = open > 0.25f
+            ? (f.bg_sensor[i * C + c] - blurred[i * (C + 1) + c]) / open : B_painted[i * C + c];
+        B[i * C + c] = std::clamp(estimate, 0.0f, 1.0f);
+      }
+    }
+  }
+}
+
+}  // namespace
+
+Unknowns InitialUnknowns(const MattingInput& in, const SolveOptions& options) {
+  const StartFrame f = MakeStartFrame(in);
+  Unknowns u;
+  u.layout = UnknownLayout{f.H, f.W, f.C};
+  u.values.assign(u.layout.size(), 0.0f);
+  u.free.assign(u.layout.size(), 0);
+  KnownValuesAndFreedom(in, f, &u);
 
   if (options.initial == InitialEstimate::kNoise) {
     std::mt19937 rng(static_cast<unsigned>(options.seed));
@@ -133,105 +272,20 @@ Unknowns InitialUnknowns(const MattingInput& in, const SolveOptions& options) {
       if (u.free[k]) u.values[k] = uniform(rng);
     return u;
   }
-
-  // F0: known foreground painted outward.  B0: behind known foreground, the
-  // background painted inward; in the unknown region the background-focused
-  // sensor, whose background is sharp, corrected below.
-  std::vector<float> F0(F, F + n * C);
-  Paint(&F0, H, W, C, fg_known);
-  std::vector<uint8_t> not_fg_known(n);
-  for (size_t i = 0; i < n; ++i) not_fg_known[i] = !fg_known[i];
-  std::vector<float> B_painted(B, B + n * C);
-  Paint(&B_painted, H, W, C, not_fg_known);
-  std::copy(F0.begin(), F0.end(), F);
-  for (size_t i = 0; i < n; ++i)
-    if (fg_known[i]) {
-      for (int c = 0; c < C; ++c) {
-        F[i * C + c] = std::clamp(pinhole[i * C + c], 0.0f, 1.0f);
-        B[i * C + c] = B_painted[i * C + c];
-      }
-    }
-
+  const std::vector<float> B_painted = PaintLayers(f, &u);
   if (options.initial == InitialEstimate::kNeutral) {
     // alpha 0.5; B in the unknown region straight from the background-focused sensor.
-    for (size_t i = 0; i < n; ++i)
+    float* alpha = u.alpha();
+    for (size_t i = 0; i < f.n; ++i)
       if (u.free[u.layout.alpha(i)]) alpha[i] = 0.5f;
     return u;
   }
-  if (options.initial == InitialEstimate::kDefocus && roles.foreground_focused >= 0 &&
-      roles.background_focused >= 0 && roles.pinhole >= 0) {
-    // I_P - I_F = (1 - alpha)(B - B (x) g), and the background-focused sensor
-    // shows B - B (x) g as D = I_B - I_B (x) g: per pixel, least squares over
-    // channels in a small window, trusted as far as D has texture.
-    const DiskKernel g = DiskKernel::Make(in.rig.sensors[roles.foreground_focused].bg_radius);
-    std::vector<float> blurred_b(n * C);
-    DiskFilter(ConstImageView(bg_sensor, H, W, C), g, ImageView{blurred_b.data(), H, W, C}, options.num_threads);
-    const float* fg_sensor = in.images[roles.foreground_focused];
-    cv::Mat num(H, W, CV_32F), den(H, W, CV_32F);
-    for (size_t i = 0; i < n; ++i) {
-      double a = 0, b = 0;
-      for (int c = 0; c < C; ++c) {
-        const double d = bg_sensor[i * C + c] - blurred_b[i * C + c];
-        a += (pinhole[i * C + c] - fg_sensor[i * C + c]) * d;
-        b += d * d;
-      }
-      num.at<float>(static_cast<int>(i)) = static_cast<float>(a);
-      den.at<float>(static_cast<int>(i)) = static_cast<float>(b);
-    }
-    cv::GaussianBlur(num, num, cv::Size(0, 0), 1.0);
-    cv::GaussianBlur(den, den, cv::Size(0, 0), 1.0);
-    const double texture = 1e-3 * C;  // |D|^2 at which the estimate gets half the say
-    // Where the background has no texture the data barely constrain alpha
-    // (B can absorb it).  There the start is a neutral 1/2, or with
-    // paint_untextured it continues the trusted estimates and the known
-    // regions around it (painted), so that a large smooth patch of
-    // foreground starts opaque and one of background clear.
-    std::vector<double> trust(n, 1.0), estimate(alpha, alpha + n);
-    std::vector<uint8_t> trusted(n, 1);
-    for (size_t i = 0; i < n; ++i) {
-      if (!u.free[u.layout.alpha(i)]) continue;
-      const double d2 = den.at<float>(static_cast<int>(i));
-      const double open = std::clamp(num.at<float>(static_cast<int>(i)) / (d2 + 1e-12), 0.0, 1.0);
-      trust[i] = d2 / (d2 + texture);
-      estimate[i] = 1.0 - open;
-      trusted[i] = trust[i] >= 0.5;
-    }
-    std::vector<float> fill(n, 0.5f);
-    if (options.paint_untextured && in.untextured_alpha) {
-      fill.assign(in.untextured_alpha, in.untextured_alpha + n);
-    } else if (options.paint_untextured) {
-      fill.assign(estimate.begin(), estimate.end());
-      if (std::find(trusted.begin(), trusted.end(), 0) != trusted.end()) Paint(&fill, H, W, 1, trusted);
-    }
-    for (size_t i = 0; i < n; ++i)
-      if (u.free[u.layout.alpha(i)])
-        alpha[i] = static_cast<float>(trust[i] * estimate[i] + (1.0 - trust[i]) * fill[i]);
+  if (options.initial == InitialEstimate::kDefocus && f.roles.foreground_focused >= 0 &&
+      f.roles.background_focused >= 0 && f.roles.pinhole >= 0) {
+    DefocusAlpha(in, options, f, &u);
     return u;
   }
-  const bool can_correct = roles.background_focused >= 0;
-  const DiskKernel h = DiskKernel::Make(can_correct ? in.rig.sensors[roles.background_focused].fg_radius : 0.0);
-  std::vector<float> packed(n * (C + 1)), blurred(n * (C + 1));
-  for (int round = 0; round < 3; ++round) {
-    for (size_t i = 0; i < n; ++i)
-      if (u.free[u.layout.alpha(i)]) alpha[i] = PinholeAlpha(pinhole + i * C, F + i * C, B + i * C, C);
-    if (!can_correct || round == 2) break;
-    // B = (I_B - (alpha F) (x) h) / (1 - alpha (x) h) where enough background shows.
-    for (size_t i = 0; i < n; ++i) {
-      for (int c = 0; c < C; ++c) packed[i * (C + 1) + c] = alpha[i] * F[i * C + c];
-      packed[i * (C + 1) + C] = alpha[i];
-    }
-    DiskFilter(ConstImageView(packed.data(), H, W, C + 1), h, ImageView{blurred.data(), H, W, C + 1},
-               options.num_threads);
-    for (size_t i = 0; i < n; ++i) {
-      if (fg_known[i] || bg_known[i]) continue;
-      const float open = 1.0f - blurred[i * (C + 1) + C];
-      for (int c = 0; c < C; ++c) {
-        const float estimate = open > 0.25f
-            ? (bg_sensor[i * C + c] - blurred[i * (C + 1) + c]) / open : B_painted[i * C + c];
-        B[i * C + c] = std::clamp(estimate, 0.0f, 1.0f);
-      }
-    }
-  }
+  AlternateAlphaAndBackground(in, options, f, B_painted, &u);
   return u;
 }
 

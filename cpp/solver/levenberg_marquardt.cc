@@ -169,6 +169,118 @@ ObjectiveProbe ProbeObjective(const MattingInput& input, const SolveOptions& opt
   return probe;
 }
 
+namespace {
+
+// D: the block diagonal, floored per kind of variable (alpha, F, B) at a
+// share of its mean so that unobserved entries (F where alpha = 0) do not jump.
+void FlooredDiagonal(const UnknownLayout& L, const std::vector<uint8_t>& active, const std::vector<float>& blocks,
+                     double damping_floor, std::vector<float>* diag) {
+  const int K = L.block_size();
+  double mean[3] = {0, 0, 0};
+  size_t count[3] = {0, 0, 0};
+  for (size_t i = 0; i < L.pixels(); ++i)
+    for (int k = 0; k < K; ++k) {
+      const int kind = k == 0 ? 0 : k <= L.channels ? 1 : 2;
+      if (!active[L.block_var(i, k)]) continue;
+      mean[kind] += blocks[(i * K + k) * K + k];
+      ++count[kind];
+    }
+  for (int kind = 0; kind < 3; ++kind) mean[kind] = count[kind] ? mean[kind] / count[kind] : 1.0;
+  for (size_t i = 0; i < L.pixels(); ++i)
+    for (int k = 0; k < K; ++k) {
+      const int kind = k == 0 ? 0 : k <= L.channels ? 1 : 2;
+      const float floor = static_cast<float>(std::max(damping_floor * mean[kind], 1e-9));
+      (*diag)[L.block_var(i, k)] = std::max(blocks[(i * K + k) * K + k], floor);
+    }
+}
+
+// Scratch vectors of the conjugate-gradient solve, kept across LM steps.
+struct CgWork {
+  std::vector<float> r, z, p, q;
+};
+
+// PCG on (J^T J + mu D) x = -g over the active variables, from x = 0 until
+// the residual falls under `tolerance` (absolute), a step of negative
+// curvature, or max_cg_iterations; counts its iterations in the summary.
+void SolveDampedNormalEquations(LevelObjective& objective, const std::vector<float>& values,
+                                const std::vector<float>& g, const std::vector<uint8_t>& active,
+                                const std::vector<float>& diag, double mu,
+                                const BlockPreconditioner& preconditioner, double tolerance, int max_cg_iterations,
+                                SolveSummary* summary, CgWork* w, std::vector<float>* x_out) {
+  const int threads = objective.threads();
+  const size_t size = g.size();
+  const long long count = static_cast<long long>(size);
+  const float mu_f = static_cast<float>(mu);
+  std::vector<float>& x = *x_out;
+  std::vector<float>&r = w->r, &z = w->z, &p = w->p, &q = w->q;
+  x.assign(size, 0.0f);
+  r.resize(size);
+  for (size_t k = 0; k < size; ++k) r[k] = -g[k];
+  z.assign(size, 0.0f);
+  double rz = preconditioner.Apply(r, &z);
+  p = z;
+  for (int k = 0; k < max_cg_iterations; ++k) {
+    ThrowIfInterrupted();
+    ++summary->cg_iterations;
+    objective.NormalTimes(values, p, &q);
+    double pq = 0.0;
+#pragma omp parallel for num_threads(threads) schedule(static) reduction(+ : pq)
+    for (long long j = 0; j < count; ++j) {
+      q[j] = active[j] ? q[j] + mu_f * diag[j] * p[j] : 0.0f;
+      pq += double(p[j]) * q[j];
+    }
+    if (!(pq > 0)) break;
+    const float step = static_cast<float>(rz / pq);
+    double rr = 0.0;
+#pragma omp parallel for num_threads(threads) schedule(static) reduction(+ : rr)
+    for (long long j = 0; j < count; ++j) {
+      x[j] += step * p[j];
+      r[j] -= step * q[j];
+      rr += double(r[j]) * r[j];
+    }
+    if (std::sqrt(rr) < tolerance) break;
+    const double rz_next = preconditioner.Apply(r, &z);
+    const float beta = static_cast<float>(rz_next / rz);
+    rz = rz_next;
+#pragma omp parallel for num_threads(threads) schedule(static)
+    for (long long j = 0; j < count; ++j) p[j] = z[j] + beta * p[j];
+  }
+}
+
+// trial = values + x projected onto [0, 1] (active entries only); x becomes
+// the projected step.  Returns the largest |change| of any entry.
+double ProjectStep(const std::vector<float>& values, const std::vector<uint8_t>& active, std::vector<float>* x,
+                   std::vector<float>* trial) {
+  double largest_change = 0.0;
+  for (size_t k = 0; k < values.size(); ++k) {
+    (*trial)[k] = active[k] ? std::clamp(values[k] + (*x)[k], 0.0f, 1.0f) : values[k];
+    largest_change = std::max(largest_change, double(std::abs((*trial)[k] - values[k])));
+  }
+  for (size_t k = 0; k < values.size(); ++k) (*x)[k] = (*trial)[k] - values[k];
+  return largest_change;
+}
+
+// Which entries may move (free, and not pressed against a bound by the
+// gradient); the gradient is zeroed elsewhere.  Returns its largest |entry|.
+double ActiveSet(const Unknowns& u, float bound_margin, std::vector<float>* g, std::vector<uint8_t>* active) {
+  double projected_norm = 0.0;
+  for (size_t k = 0; k < g->size(); ++k) {
+    (*active)[k] = CanMove(u.free[k], u.values[k], (*g)[k], bound_margin);
+    if (!(*active)[k]) (*g)[k] = 0.0f;
+    projected_norm = std::max(projected_norm, double(std::abs((*g)[k])));
+  }
+  return projected_norm;
+}
+
+// Mean |x| over the first `pixels` entries (alpha), per free alpha.
+double MeanAlphaChange(const std::vector<float>& x, size_t pixels, size_t free_alpha) {
+  double sum = 0.0;
+  for (size_t i = 0; i < pixels; ++i) sum += std::abs(x[i]);
+  return sum / static_cast<double>(std::max<size_t>(free_alpha, 1));
+}
+
+}  // namespace
+
 void MinimizeLevel(const MattingInput& input, const SolveOptions& options, int level, Unknowns* u,
                    SolveSummary* summary) {
   using Clock = std::chrono::steady_clock;
@@ -181,7 +293,8 @@ void MinimizeLevel(const MattingInput& input, const SolveOptions& options, int l
   double cost = objective.Evaluate(u->values, nullptr);
   summary->cost_history.push_back(cost);
   double mu = options.initial_damping, nu = 2.0;
-  std::vector<float> g, blocks, x, r, z, p, q, trial(size), diag(size);
+  std::vector<float> g, blocks, x, trial(size), diag(size);
+  CgWork cg;
   BlockPreconditioner preconditioner;
   std::vector<uint8_t> active(size);
   summary->termination = "max_iterations";
@@ -194,99 +307,33 @@ void MinimizeLevel(const MattingInput& input, const SolveOptions& options, int l
     ThrowIfInterrupted();
     ++summary->iterations;
     objective.Gradient(u->values, &g);
-    double projected_norm = 0.0;
-    for (size_t k = 0; k < size; ++k) {
-      active[k] = CanMove(u->free[k], u->values[k], g[k], bound_margin);
-      if (!active[k]) g[k] = 0.0f;
-      projected_norm = std::max(projected_norm, double(std::abs(g[k])));
-    }
-    if (projected_norm < 1e-10) {
+    if (ActiveSet(*u, bound_margin, &g, &active) < 1e-10) {
       summary->termination = "gradient_tolerance";
       break;
     }
     objective.BlockDiagonal(u->values, &blocks);
-    const int K = L.block_size();
-    // D: the block diagonal, floored per kind of variable (alpha, F, B) at a
-    // share of its mean so that unobserved entries (F where alpha = 0) do not jump.
-    {
-      double mean[3] = {0, 0, 0};
-      size_t count[3] = {0, 0, 0};
-      for (size_t i = 0; i < L.pixels(); ++i)
-        for (int k = 0; k < K; ++k) {
-          const int kind = k == 0 ? 0 : k <= L.channels ? 1 : 2;
-          if (!active[L.block_var(i, k)]) continue;
-          mean[kind] += blocks[(i * K + k) * K + k];
-          ++count[kind];
-        }
-      for (int kind = 0; kind < 3; ++kind) mean[kind] = count[kind] ? mean[kind] / count[kind] : 1.0;
-      for (size_t i = 0; i < L.pixels(); ++i)
-        for (int k = 0; k < K; ++k) {
-          const int kind = k == 0 ? 0 : k <= L.channels ? 1 : 2;
-          const float floor = static_cast<float>(std::max(options.damping_floor * mean[kind], 1e-9));
-          diag[L.block_var(i, k)] = std::max(blocks[(i * K + k) * K + k], floor);
-        }
-    }
+    FlooredDiagonal(L, active, blocks, options.damping_floor, &diag);
     preconditioner.Build(L, active, mu, diag, blocks, !options.block_preconditioner, threads);
 
-    // PCG on (J^T J + mu D) x = -g over the active variables.
-    const long long count = static_cast<long long>(size);
-    const float mu_f = static_cast<float>(mu);
-    x.assign(size, 0.0f);
-    r.resize(size);
-    for (size_t k = 0; k < size; ++k) r[k] = -g[k];
-    z.assign(size, 0.0f);
-    double rz = preconditioner.Apply(r, &z);
-    p = z;
-    const double r0 = std::sqrt(Dot(r, r, threads));
+    const double g_norm = std::sqrt(Dot(g, g, threads));
     // Inexact Newton (Eisenstat-Walker style): loose inner solves while the
     // gradient is large, down to cg_tolerance as it vanishes.
-    if (first_gradient_norm < 0) first_gradient_norm = r0;
+    if (first_gradient_norm < 0) first_gradient_norm = g_norm;
     const double forcing = options.adaptive_cg
-        ? std::clamp(std::sqrt(r0 / std::max(first_gradient_norm, 1e-300)), options.cg_tolerance, 0.1)
+        ? std::clamp(std::sqrt(g_norm / std::max(first_gradient_norm, 1e-300)), options.cg_tolerance, 0.1)
         : options.cg_tolerance;
-    for (int k = 0; k < options.max_cg_iterations; ++k) {
-      ThrowIfInterrupted();
-      ++summary->cg_iterations;
-      objective.NormalTimes(u->values, p, &q);
-      double pq = 0.0;
-#pragma omp parallel for num_threads(threads) schedule(static) reduction(+ : pq)
-      for (long long j = 0; j < count; ++j) {
-        q[j] = active[j] ? q[j] + mu_f * diag[j] * p[j] : 0.0f;
-        pq += double(p[j]) * q[j];
-      }
-      if (!(pq > 0)) break;
-      const float step = static_cast<float>(rz / pq);
-      double rr = 0.0;
-#pragma omp parallel for num_threads(threads) schedule(static) reduction(+ : rr)
-      for (long long j = 0; j < count; ++j) {
-        x[j] += step * p[j];
-        r[j] -= step * q[j];
-        rr += double(r[j]) * r[j];
-      }
-      if (std::sqrt(rr) < forcing * r0) break;
-      const double rz_next = preconditioner.Apply(r, &z);
-      const float beta = static_cast<float>(rz_next / rz);
-      rz = rz_next;
-#pragma omp parallel for num_threads(threads) schedule(static)
-      for (long long j = 0; j < count; ++j) p[j] = z[j] + beta * p[j];
-    }
+    SolveDampedNormalEquations(objective, u->values, g, active, diag, mu, preconditioner, forcing * g_norm,
+                               options.max_cg_iterations, summary, &cg, &x);
 
     // Projected trial point and the model's predicted decrease.
-    double largest_change = 0.0;
-    for (size_t k = 0; k < size; ++k) {
-      trial[k] = active[k] ? std::clamp(u->values[k] + x[k], 0.0f, 1.0f) : u->values[k];
-      largest_change = std::max(largest_change, double(std::abs(trial[k] - u->values[k])));
-    }
-    for (size_t k = 0; k < size; ++k) x[k] = trial[k] - u->values[k];
+    const double largest_change = ProjectStep(u->values, active, &x, &trial);
     const double slope = Dot(g, x, threads), curvature = objective.JacobianNormSquared(u->values, x);
     double predicted = -(slope + 0.5 * curvature);
     if (largest_change < options.step_tolerance) {
       summary->termination = "step_tolerance";
       break;
     }
-    double alpha_change = 0.0;  // mean |d alpha| over the free alpha
-    for (size_t i = 0; i < L.pixels(); ++i) alpha_change += std::abs(x[i]);
-    alpha_change /= static_cast<double>(std::max<size_t>(free_alpha, 1));
+    double alpha_change = MeanAlphaChange(x, L.pixels(), free_alpha);
     double trial_cost = objective.Evaluate(trial, nullptr);
     // A failed projected step is shortened along itself (it stays inside the
     // bounds) before the damping grows: a cost evaluation is far cheaper than
@@ -304,12 +351,10 @@ void MinimizeLevel(const MattingInput& input, const SolveOptions& options, int l
     if (options.log_iterations) {
       double alpha_step = 0.0;
       for (size_t i = 0; i < L.pixels(); ++i) alpha_step = std::max(alpha_step, double(std::abs(x[i])));
-      LogLine(options,
-                   "[%dx%d] step %d  %.2f s  cost %.5e -> %.5e (predicted decrease %.3e)  mu %.2e  cg %d  "
-                   "mean / max |d alpha| %.5f / %.4f  max |d u| %.4f",
-                   L.width, L.height, iteration, std::chrono::duration<double>(Clock::now() - level_start).count(),
-                   cost, trial_cost, predicted, mu, summary->cg_iterations, alpha_change,
-                   alpha_step, largest_change);
+      LogLine(options, "[%dx%d] step %d  %.2f s  cost %.5e -> %.5e (predicted decrease %.3e)  mu %.2e  cg %d  "
+              "mean / max |d alpha| %.5f / %.4f  max |d u| %.4f", L.width, L.height, iteration,
+              std::chrono::duration<double>(Clock::now() - level_start).count(), cost, trial_cost, predicted, mu,
+              summary->cg_iterations, alpha_change, alpha_step, largest_change);
     }
     if (actual > 0 && std::isfinite(trial_cost)) {
       const double rho = predicted > 0 ? actual / predicted : 1.0;
