@@ -249,6 +249,34 @@ def test_video_input_range_and_exr(videos, tmp_path, radii):
     cap.release()
 
 
+def test_layer_filters_write_the_filtered_composite_of_every_frame(sequences, tmp_path, radii):
+    """OUT/filtered/ holds each frame's layers through the filters, composited: checked against a NumPy
+    computation on the frame's own written layers (desaturated background, foreground gain 0.5)."""
+    out = tmp_path / "out"
+    result = video.pull_video(*sequences, out, rf=radii[0], rb=radii[1], frames="1:3",
+                              options=options(fg_filters=("gain:0.5",), bg_filters=("desaturate",),
+                                              preview="composite"))
+    assert result.report["options"]["filters"] == {"foreground": ["gain:0.5"], "background": ["desaturate"]}
+    luma = np.array([0.2126, 0.7152, 0.0722], np.float32)
+    for n in (1, 2):
+        paths = video.frame_paths(out, n)
+        alpha = io.read_grey(paths["alpha"], encoding="linear")[..., None]
+        fg = io.read_rgb(paths["foreground"], encoding="linear")
+        grey = np.repeat((io.read_rgb(paths["background"], encoding="linear") @ luma)[..., None], 3, axis=2)
+        expected = alpha * (0.5 * fg) + (1 - alpha) * grey
+        filtered = io.read_rgb(out / "filtered" / f"filtered_{n:04d}.png", encoding="linear")
+        assert np.abs(filtered - expected).max() < 2e-4  # 16-bit quantisation
+        background = alpha[..., 0] == 0
+        assert background.any() and np.ptp(filtered[background], axis=1).max() < 2e-4  # grey there
+    assert sorted(p.name for p in (out / "filtered").iterdir()) == ["filtered_0001.png", "filtered_0002.png"]
+    plain = video.pull_video(*sequences, tmp_path / "plain", rf=radii[0], rb=radii[1], frames="1:2",
+                             options=options())
+    assert not (plain.out / "filtered").exists()
+    with pytest.raises(ValueError, match="unknown filter"):
+        video.pull_video(*sequences, tmp_path / "bad", rf=radii[0], rb=radii[1], options=options(
+            bg_filters=("sepia",)))
+
+
 def test_resume_skips_frames_that_are_done(sequences, tmp_path, radii):
     out = tmp_path / "out"
     first = video.pull_video(*sequences, out, rf=radii[0], rb=radii[1], frames="0:3", options=options())
@@ -496,6 +524,7 @@ def test_cli_video_runs(sequences, tmp_path, radii, capsys):
     assert video.frame_done(out, 2) and video.frame_done(out, 3) and not video.frame_done(out, 1)
     report = json.loads((out / "report.json").read_text())
     assert report["options"]["temporal"]["background_frames"] == 1 and report["preview"] is None
+    assert not (out / "filtered").exists()
     code = main(["video", *streams_args(sequences), "--rf", str(radii[0]), "--rb", str(radii[1]), "--out", str(out),
                  "--frames", "2:4", "--resume"])
     captured = capsys.readouterr()
@@ -507,8 +536,8 @@ def test_cli_camera_file(sequences, tmp_path, camera):
     path.write_text(json.dumps(camera.to_dict()))
     out = tmp_path / "out"
     assert main(["video", *streams_args(sequences), "--camera", str(path), "--out", str(out), "--frames", "5",
-                 "--quiet"]) == 0
-    assert video.frame_done(out, 5)
+                 "--quiet", "--fg-filter", "blur:2", "--bg-filter", "hue:30"]) == 0
+    assert video.frame_done(out, 5) and (out / "filtered" / "filtered_0005.png").is_file()
     assert json.loads((out / "report.json").read_text())["rf_px"] == pytest.approx(camera.radii()[0])
 
 
@@ -528,6 +557,7 @@ def test_cli_bad_input_is_one_line_and_exit_2(sequences, tmp_path, clip, capsys)
          "foreground stream not found"),
         ([*streams_args(other), "--rf", "4", "--rb", "4"], "background stream is 32x24"),
         ([*streams_args(sequences), "--rf", "4", "--rb", "4", "--format", "tiff"], "format"),
+        ([*streams_args(sequences), "--rf", "4", "--rb", "4", "--bg-filter", "sepia"], "unknown filter"),
     ]
     for args, expected in cases:
         code = main([*base, *args, "--quiet"])

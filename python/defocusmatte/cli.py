@@ -345,7 +345,8 @@ def run_video(args):
                                                            solve=_memory_option(args)), temporal=temporal,
                                  format=args.format, preview=args.preview, encoding=_encoding(args),
                                  jobs=args.jobs or 1, threads=args.threads, scheduler=args.scheduler,
-                                 resume=args.resume, overwrite=args.overwrite, quiet=args.quiet)
+                                 resume=args.resume, overwrite=args.overwrite, quiet=args.quiet,
+                                 fg_filters=tuple(args.fg_filter), bg_filters=tuple(args.bg_filter))
     result = video.pull_video(args.pinhole, args.foreground, args.background, args.out, rf=args.rf, rb=args.rb,
                               camera=camera, frames=args.frames, options=options)
     if not args.quiet:
@@ -415,6 +416,13 @@ def _add_encoding(parser, linear_help, srgb_help):
     group.add_argument("--srgb", action="store_true", help=srgb_help)
 
 
+def _add_filters(parser):
+    parser.add_argument("--fg-filter", type=_filter, action="append", default=[], metavar="F",
+                        help="filter the foreground layer: desaturate, blur:R, hue:DEG, gain:X (repeat for more)")
+    parser.add_argument("--bg-filter", type=_filter, action="append", default=[], metavar="F",
+                        help="filter the background layer: desaturate, blur:R, hue:DEG, gain:X (repeat for more)")
+
+
 def _add_lens(parser):
     parser.add_argument("--rf", type=_RADIUS, metavar="PX",
                         help="blur (px) of the foreground plane in the background-focused image")
@@ -462,10 +470,7 @@ def _parser():
     c.add_argument("--over", metavar="IMAGE", help="the new background (default: the pulled background)")
     c.add_argument("--out", required=True, metavar="FILE",
                    help="image to write (.png 16-bit, .jpg 8-bit, .exr float)")
-    c.add_argument("--fg-filter", type=_filter, action="append", default=[], metavar="F",
-                   help="filter the foreground layer: desaturate, blur:R, hue:DEG, gain:X (repeat for more)")
-    c.add_argument("--bg-filter", type=_filter, action="append", default=[], metavar="F",
-                   help="filter the background layer: desaturate, blur:R, hue:DEG, gain:X (repeat for more)")
+    _add_filters(c)
     _add_picture_options(c)
     c.set_defaults(run=run_composite)
 
@@ -526,6 +531,7 @@ def _parser():
                    help="start each solve from the previous frame's matte (sequential)")
     _add_encoding(v, "input files hold linear values", "input files are sRGB-encoded")
     v.add_argument("--no-post", action="store_true", help="write the raw solves")
+    _add_filters(v)  # OUT/filtered/: each frame's layers through them, over its recovered background
     _add_memory(v)
     _add_out(v, "output folder (sequences, preview.mp4, report.json)")
     v.set_defaults(run=run_video)

@@ -11,6 +11,8 @@ sequences, one folder per kind::
     OUT/trimap/trimap_0000.png         8-bit 0 / 128 / 255
     OUT/alpha_sigma/alpha_sigma_0000.png 16-bit grey: the standard deviation of alpha (65535 = 1), 0 where known
     OUT/frames/frame_0000.json         the frame's report (written last: the frame is done)
+    OUT/filtered/filtered_0000.png     16-bit linear RGB: the layers through ``fg_filters`` / ``bg_filters``,
+                                       composited (only when a filter is given; written once every frame is done)
     OUT/preview.mp4                    matte beside the pinhole, or a composite
     OUT/report.json                    the run: frames, timings, iterations, options
 
@@ -68,7 +70,7 @@ Temporal help (`TemporalOptions`, all off by default, all measured in
 """
 from __future__ import annotations
 
-from .options import ENCODINGS, FORMATS, FrameResult, OUTPUT_KINDS, PREVIEWS, PROPAGATE_MERGES, STAGING, TemporalOptions, VIDEO_FILES, VIDEO_SOLVE, VideoOptions, VideoResult  # noqa: F401
+from .options import ENCODINGS, FILTERED, FORMATS, FrameResult, OUTPUT_KINDS, PREVIEWS, PROPAGATE_MERGES, STAGING, TemporalOptions, VIDEO_FILES, VIDEO_SOLVE, VideoOptions, VideoResult  # noqa: F401
 from .streams import ArrayStream, Clip, ImageSequence, VideoFile, open_stream, open_streams, parse_frame_range  # noqa: F401
 from .frame import background_fill, background_seen, estimate, initial_background, propagated_trimap, pull_frame, solve_from  # noqa: F401
 from .run import pull_video  # noqa: F401

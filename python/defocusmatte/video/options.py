@@ -7,6 +7,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import io
+from .. import layers
 from .. import pipeline
 
 
@@ -15,9 +16,10 @@ PREVIEWS = ("side", "composite", "none")
 PROPAGATE_MERGES = ("both", "paper")
 ENCODINGS = ("auto", "srgb", "linear")
 OUTPUT_KINDS = ("alpha", "foreground", "background", "rgba", "trimap", "alpha_sigma")
+FILTERED = "filtered"  # OUT/filtered/filtered_NNNN: the layers through their filters (when any is given)
 STAGING = ".staging"
 # What a video run may leave in its folder (the manifest of outputs.open_folder_in_place).
-VIDEO_FILES = tuple(f"{kind}/*" for kind in (*OUTPUT_KINDS, "frames")) + (
+VIDEO_FILES = tuple(f"{kind}/*" for kind in (*OUTPUT_KINDS, "frames", FILTERED)) + (
     "report.json", ".report.json.tmp-*", "preview.mp4", "preview.avi", ".preview-*", f"{STAGING}/*",
     f"{STAGING}/*/*")
 # What a video run changes from `pull`'s solver settings, for throughput:
@@ -86,9 +88,19 @@ class VideoOptions:
     resume: bool = False  # go on with a previous run at `out`: skip frames whose outputs all exist
     overwrite: bool = False  # replace a previous run at `out` (staged beside it, swapped in at the end)
     quiet: bool = False  # no progress bar or messages
+    fg_filters: tuple = ()  # filters of the foreground layer (layers.LayerFilter or text such as "blur:2")
+    bg_filters: tuple = ()  # ... of the background layer; either set: OUT/filtered/ holds each frame's composite
+
+    @property
+    def filtered(self) -> bool:
+        """True when the run writes OUT/filtered/ (a layer filter is given)."""
+        return bool(self.fg_filters or self.bg_filters)
 
     def check(self) -> None:
         """Raise ValueError for unusable values."""
+        for f in (*self.fg_filters, *self.bg_filters):
+            if not isinstance(f, layers.LayerFilter):
+                layers.parse_filter(f)
         if self.format not in FORMATS:
             raise ValueError(f"format must be one of {FORMATS}, got {self.format!r}")
         if self.preview not in PREVIEWS:

@@ -14,10 +14,11 @@ import cv2
 import numpy as np
 
 from .. import io
+from .. import layers
 from .. import outputs as outputs_module
 from .. import pipeline
 
-from .options import STAGING, VIDEO_FILES, VIDEO_SOLVE, VideoOptions, VideoResult
+from .options import FILTERED, STAGING, VIDEO_FILES, VIDEO_SOLVE, VideoOptions, VideoResult
 from .streams import open_streams
 from .files import _read_previous, _remove_frame, _write_frame, _write_json_atomic, frame_done, frame_paths
 from .worker import FrameTask, run_frame_task
@@ -29,11 +30,18 @@ def _options_report(opts, threads, executor):
     pull.pop("progress", None)
     return {"pull": pull, "temporal": dataclasses.asdict(opts.temporal), "format": opts.format,
             "preview": opts.preview, "encoding": opts.encoding, "resume": opts.resume,
+            "filters": {"foreground": [_filter_text(f) for f in opts.fg_filters],
+                        "background": [_filter_text(f) for f in opts.bg_filters]},
             "execution": {"mode": executor.mode, "jobs": opts.jobs,
                           "parallel_frames": 1 if opts.temporal.sequential else executor.slots,
                           "threads_per_frame": threads, "scheduler": opts.scheduler,
                           "shared": getattr(executor, "shared", True),
                           "sequential": opts.temporal.sequential}}
+
+
+def _filter_text(f):
+    f = f if isinstance(f, layers.LayerFilter) else layers.parse_filter(f)
+    return f.name if f.name == "desaturate" else f"{f.name}:{f.value:g}"
 
 
 def _inputs_report(sources):
@@ -216,6 +224,8 @@ def _run(clip, rf, rb, camera, out, opts, on_frame, sources):
     wall = time.perf_counter() - started
     shutil.rmtree(out / STAGING, ignore_errors=True)
 
+    if status == "complete" and opts.filtered:
+        _write_filtered(out, clip, fmt, opts)
     preview = None
     if status == "complete" and opts.preview != "none":
         preview = _write_preview(out, clip, fmt, opts)
@@ -298,6 +308,25 @@ def _run_report(clip, rf, rb, reports, computed, skipped, wall, status, error, o
     }
 
 
+def _filtered_frame(paths, opts):
+    """One frame's layers through the run's filters, composited (linear)."""
+    alpha = io.read_grey(paths["alpha"], encoding="linear")
+    foreground = io.read_rgb(paths["foreground"], encoding="linear")
+    background = io.read_rgb(paths["background"], encoding="linear")
+    return layers.filtered_composite(alpha, foreground, background, opts.fg_filters, opts.bg_filters)
+
+
+def _write_filtered(out, clip, fmt, opts):
+    """OUT/filtered/filtered_NNNN (the sequences' format, linear) for every frame of the range; each file
+    atomic, made from the frame's written layers (so a resumed run's frames get them too)."""
+    folder = Path(out) / FILTERED
+    folder.mkdir(exist_ok=True)
+    bits = 32 if fmt == "exr" else 16
+    for number in clip.numbers:
+        image = _filtered_frame(frame_paths(out, number, fmt), opts)
+        io.write_image(folder / f"{FILTERED}_{number:04d}.{fmt}", image, bits=bits, encoding="linear")
+
+
 def _write_preview(out, clip, fmt, opts):
     """preview.mp4 (mp4v; MJPG .avi where mp4 cannot be written), atomically."""
     width, height = clip.size
@@ -323,6 +352,8 @@ def _write_preview(out, clip, fmt, opts):
                 # the matte is a display value: encode it as drawn (not as a linear radiance)
                 image = np.concatenate([io.linear_to_srgb8(pinhole),
                                         np.clip(np.rint(matte * 255.0), 0, 255).astype(np.uint8)], axis=1)
+            elif opts.filtered:  # the filtered layers, as OUT/filtered/ holds them
+                image = io.linear_to_srgb8(_filtered_frame(paths, opts))
             else:
                 fg = io.read_rgb(paths["foreground"], encoding="linear")
                 image = io.linear_to_srgb8(outputs_module.composite_over(alpha, fg, background))
