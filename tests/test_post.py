@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 from scipy import ndimage
 
-from defocusmatte.post import PostOptions, crop_box, post_process
+from defocusmatte.post import PostOptions, crop_box, post_process, refit_foreground
 
 H, W = 80, 100
 
@@ -251,6 +251,40 @@ def test_pull_ships_the_post_processed_matte_unless_told_not_to():
                         options=pipeline.PullOptions(solve=solve, post_process=False))
     np.testing.assert_array_equal(raw.alpha, raw.raw_alpha)
     np.testing.assert_array_equal(raw.raw_alpha, shipped.raw_alpha)
+    # the shipped F is the solver's refitted to the shipped alpha; the raw pull ships the solver's F
+    np.testing.assert_array_equal(shipped.foreground, refit_foreground(
+        shipped.alpha, shipped.raw_alpha, raw.foreground, raw.background, images[0]))
+    np.testing.assert_array_equal(raw.foreground, raw.solve.foreground)
+
+
+def test_refit_foreground_composites_back_to_the_pinhole_where_alpha_moved():
+    rng = np.random.default_rng(4)
+    solved = rng.uniform(0, 1, (H, W)).astype(np.float32)
+    f = rng.uniform(0, 1, (H, W, 3)).astype(np.float32)
+    b = rng.uniform(0, 1, (H, W, 3)).astype(np.float32)
+    pinhole = solved[..., None] * f + (1 - solved[..., None]) * b  # the solver's layers fit the image
+    alpha = post_process(solved, None, only("clip", clip_black=0.2, clip_white=0.8))
+    refit = refit_foreground(alpha, solved, f, b, pinhole)
+    a = alpha[..., None]
+    moved = np.abs(alpha - solved) > 1e-4
+    kept = (alpha > 0.2) & moved  # (the pull towards the solver's F weighs 1e-4 against alpha^2)
+    want = np.clip((pinhole - (1 - a) * b) / np.maximum(a, 1e-6), 0, 1)  # Eq. 5 solved for F
+    np.testing.assert_allclose(refit[kept], want[kept], atol=5e-3)
+    np.testing.assert_array_equal(refit[~moved], f[~moved])  # untouched where alpha stayed
+    inside = kept & np.all((want > 0) & (want < 1), axis=2)
+    composite = a * refit + (1 - a) * b
+    assert np.abs(composite - pinhole)[inside].max() < 2e-3
+    assert np.abs(a * f + (1 - a) * b - pinhole)[inside].max() > 0.05  # the solver's F does not
+    # the pinhole's own background blur enters through B (x) disk(r_p)
+    from defocusmatte.model import disk_filter
+    blurred = disk_filter(b, 1.5)
+    pinhole = solved[..., None] * f + (1 - solved[..., None]) * blurred
+    refit = refit_foreground(alpha, solved, f, b, pinhole, pinhole_bg_radius=1.5)
+    want = (pinhole - (1 - a) * blurred) / np.maximum(a, 1e-6)
+    inside = kept & np.all((want > 0) & (want < 1), axis=2)
+    assert np.abs(a * refit + (1 - a) * blurred - pinhole)[inside].max() < 2e-3
+    with pytest.raises(ValueError, match="one frame size"):
+        refit_foreground(alpha, solved, f[:-1], b, pinhole)
 
 
 def test_pull_starts_from_the_colour_model_with_its_automatic_trimap_only(monkeypatch):

@@ -296,12 +296,15 @@ def finish_pull(images, rf, rb, tri, source, opts, solve_options, *, solve=None,
         seconds["second_pass"] = time.perf_counter() - t0
 
     t0 = time.perf_counter()
-    alpha = result.alpha
+    alpha, foreground = result.alpha, result.foreground
     if opts.post_process:
         notify("post-process")
         alpha = post_module.post_process(result.alpha, tri, opts.post, radius=max(rf, rb))
+        # F to the alpha it ships with, so that the layers composite back to the photograph
+        foreground = post_module.refit_foreground(alpha, result.alpha, result.foreground, result.background,
+                                                  images[0], solver.make_options(solve_options).pinhole_bg_radius)
     seconds["post"] = time.perf_counter() - t0
     seconds["total"] = sum(v for k, v in seconds.items() if k != "total")
-    return PullResult(alpha=np.asarray(alpha, np.float32), foreground=result.foreground,
+    return PullResult(alpha=np.asarray(alpha, np.float32), foreground=foreground,
                       background=result.background, trimap=tri, raw_alpha=result.alpha, rf=rf,
                       rb=rb, seconds=seconds, solve=result, trimap_source=source, alpha_sigma=result.alpha_sigma)

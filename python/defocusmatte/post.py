@@ -36,7 +36,7 @@ import numpy as np
 
 from .trimap import distance_to
 
-__all__ = ["PostOptions", "post_process", "crop_box"]
+__all__ = ["PostOptions", "post_process", "crop_box", "refit_foreground"]
 
 
 @dataclass
@@ -181,6 +181,52 @@ def post_process(alpha, trimap, options=None, radius=None):
     if opts.crop:
         a = _crop_border(a, t, radius)
     return a
+
+
+def refit_foreground(alpha, solved_alpha, foreground, background, pinhole, pinhole_bg_radius=0.0):
+    """The foreground colour that, with the post-processed `alpha`, explains the pinhole image.
+
+    The solver fits F to its own alpha; where post-processing moved alpha
+    (clip levels, filled holes, removed specks), F no longer composites back
+    to the photograph, and a composite or a refocus shows it.  There F is
+    re-solved per pixel from the pinhole's Eq. 5,
+    ``I_P = alpha F + (1 - alpha) (B (x) disk(r_p))``, in least squares with
+    a slight pull (weight 1e-4) towards the solver's F, so that F stays put
+    as alpha goes to 0; clipped to [0, 1].  Pixels whose alpha did not move
+    keep the solver's F.
+
+    Parameters
+    ----------
+    alpha, solved_alpha : (H, W) arrays
+        The post-processed alpha and the solver's.
+    foreground, background : (H, W, C) arrays
+        The solver's straight F and B (linear).
+    pinhole : (H, W, C) array
+        The pinhole image (linear).
+    pinhole_bg_radius : float
+        The pinhole's own blur of the background plane (px).
+
+    Returns
+    -------
+    (H, W, C) float32 array: a new foreground.
+    """
+    from .model import disk_filter
+
+    a = np.asarray(alpha, np.float32)
+    f = np.asarray(foreground, np.float32)
+    b = np.asarray(background, np.float32)
+    i = np.asarray(pinhole, np.float32)
+    if not (a.shape == np.shape(solved_alpha) == f.shape[:2] == b.shape[:2] == i.shape[:2]) or f.shape != b.shape \
+            or f.shape != i.shape:
+        raise ValueError("alpha, the solved alpha, F, B and the pinhole image must have one frame size")
+    moved = np.abs(a - np.asarray(solved_alpha, np.float32)) > 1e-4
+    if not moved.any():
+        return f.copy()
+    blurred = disk_filter(np.ascontiguousarray(b), float(pinhole_bg_radius)) if pinhole_bg_radius >= 0.5 else b
+    weight = np.float32(1e-4)
+    am = a[..., None]
+    refit = np.clip((am * (i - (1.0 - am) * blurred) + weight * f) / (am * am + weight), 0.0, 1.0)
+    return np.where(moved[..., None], refit, f).astype(np.float32)
 
 
 def _clip_levels(a, black, white):
