@@ -21,7 +21,10 @@ import numpy as np
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
+import bench_validation  # noqa: E402
+import common  # noqa: E402
 import peers  # noqa: E402
+import validation_split  # noqa: E402
 import pull_options_tuning as tuning  # noqa: E402
 from defocusmatte import metrics, pipeline, post  # noqa: E402
 
@@ -54,17 +57,29 @@ VARIANTS = {
 }
 
 
+def load(name):
+    """A tuning scene as `pull_options_tuning.load` gives it; ``noise`` is the tuning split's noise-on-noise
+    scene, whose "user" trimap is the true band (its bar compares with closed form given that band)."""
+    if name != "noise":
+        return tuning.load(name)
+    spec = validation_split.noise_scene_spec("tuning")
+    scene, _ = validation_split.build_scene(spec, validation_split.SIZE)
+    sensors, camera = bench_validation._render(scene, spec)
+    return "noise on noise", sensors, camera.to_dict(), scene.alpha, common.true_trimap(scene.alpha, 4)
+
+
 def scene_arrays(name, cache):
     path = Path(cache) / f"{name}.npz"
     if path.exists():
         return dict(np.load(path))
-    label, sensors, camera, gt, user = tuning.load(name)
+    label, sensors, camera, gt, user = load(name)
     peer, _ = peers.PEERS["closed_form"](sensors[0], user)
     raw = pipeline.PullOptions(post_process=False)
     auto = pipeline.pull(*sensors, camera=camera, options=raw)
     given = pipeline.pull(*sensors, camera=camera, trimap=user, options=raw)
     out = {"gt": gt, "peer": peer, "auto": auto.raw_alpha, "auto_trimap": auto.trimap, "user": given.raw_alpha,
-           "user_trimap": given.trimap, "radius": np.float64(max(auto.rf, auto.rb)), "label": np.array(label)}
+           "user_trimap": given.trimap, "auto_sigma": auto.alpha_sigma, "user_sigma": given.alpha_sigma,
+           "radius": np.float64(max(auto.rf, auto.rb)), "label": np.array(label)}
     np.savez_compressed(path, **out)
     return out
 
