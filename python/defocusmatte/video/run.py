@@ -8,6 +8,7 @@ import os
 import shutil
 import sys
 import time
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import cv2
@@ -133,72 +134,101 @@ def _make_executor(opts, sequential):
     return _ProcessExecutor(opts.jobs, threads), threads
 
 
-def _run(clip, rf, rb, camera, out, opts, on_frame, sources):
-    fmt = opts.format
-    temporal = opts.temporal
-    sequential = temporal.sequential
-    shutil.rmtree(out / STAGING, ignore_errors=True)  # left by a killed run
-    reports = {}
-    skipped = []
+@dataclass
+class _Progress:
+    """What the run has done so far."""
+
+    reports: dict  # number -> frame report (resumed or pulled)
+    skipped: list  # numbers whose outputs a resumed run found done
+    computed: list = field(default_factory=list)  # numbers pulled by this run, in the order they finished
+    recent: dict = field(default_factory=dict)  # sequential modes: number -> matte arrays of recent frames
+    error: BaseException | None = None  # the first failed frame's error
+
+
+def _resumed(clip, out, opts):
+    """A `_Progress` holding, with ``resume``, the reports of the frames already done."""
+    progress = _Progress(reports={}, skipped=[])
     for number in clip.numbers:
-        if opts.resume and frame_done(out, number, fmt):
+        if opts.resume and frame_done(out, number, opts.format):
             try:
-                reports[number] = json.loads(frame_paths(out, number, fmt)["report"].read_text())
-                skipped.append(number)
+                progress.reports[number] = json.loads(frame_paths(out, number, opts.format)["report"].read_text())
+                progress.skipped.append(number)
             except (OSError, ValueError):
                 pass  # an unreadable report: pull the frame again
-    todo = [p for p, n in zip(clip.positions, clip.numbers) if n not in reports]
+    return progress
+
+
+def _collect(future, number, progress, out, opts, bar, on_frame):
+    """One finished frame task: its files written (unless the worker did), its report kept; a failure is
+    recorded in `progress` and whatever the frame left is removed."""
+    fmt, temporal = opts.format, opts.temporal
+    try:
+        outcome = future.result()
+    except Exception as e:  # a failed frame (or a crashed worker): stop
+        if progress.error is None:
+            progress.error = e
+        if not frame_done(out, number, fmt):
+            _remove_frame(out, number, fmt)
+        return
+    if not outcome.written:
+        _write_frame(out, number, fmt, outcome.arrays, outcome.report)
+    if temporal.sequential:
+        progress.recent[number] = outcome.arrays
+        for old in [n for n in progress.recent if n < number - max(1, temporal.background_frames)]:
+            del progress.recent[old]
+    progress.reports[number] = outcome.report
+    progress.computed.append(number)
+    bar.update()
+    if on_frame is not None:
+        on_frame(outcome.report)
+
+
+def _dispatch(clip, todo, make_task, executor, progress, in_flight, out, opts, bar, stop, on_frame):
+    """Submits the frames at `todo` positions, at most as many at once as the executor has slots (one in the
+    sequential modes), until all are done, one failed, or Ctrl-C asked to stop.  `in_flight` (future ->
+    number, filled here) holds the frames still running when a second Ctrl-C (KeyboardInterrupt) cuts the
+    loop short."""
+    limit = 1 if opts.temporal.sequential else max(1, executor.slots)
+    queue = list(todo)
+    while queue or in_flight:
+        while queue and len(in_flight) < limit and not stop.requested and progress.error is None:
+            position = queue.pop(0)
+            task = make_task(position)
+            in_flight[executor.submit(run_frame_task, task)] = task.number
+            clip.forget_before(position - opts.temporal.background_frames)
+        if not in_flight:
+            break
+        done, _ = cf.wait(list(in_flight), return_when=cf.FIRST_COMPLETED)
+        for future in done:
+            _collect(future, in_flight.pop(future), progress, out, opts, bar, on_frame)
+        if stop.requested and not in_flight:
+            break
+
+
+def _run(clip, rf, rb, camera, out, opts, on_frame, sources):
+    fmt = opts.format
+    sequential = opts.temporal.sequential
+    shutil.rmtree(out / STAGING, ignore_errors=True)  # left by a killed run
+    progress = _resumed(clip, out, opts)
+    todo = [p for p, n in zip(clip.positions, clip.numbers) if n not in progress.reports]
     say = (lambda m: None) if opts.quiet else (lambda m: print(f"defocusmatte video: {m}", file=sys.stderr))
 
     executor, threads = _make_executor(opts, sequential)
-    status, error, computed = "complete", None, []
+    status = "complete"
     started = time.perf_counter()
     try:
         shared = getattr(executor, "check_shared", lambda paths: True)(
             [str(out)] + [p for p in clip.refs(clip.positions[0]) if isinstance(p, str)])
-        write_in_worker = shared
-        limit = 1 if sequential else max(1, executor.slots)
         pull_opts = dataclasses.replace(opts.pull, progress=None,
                                         solve={**(opts.pull.solve or {}), "num_threads": threads})
-        recent = {}  # sequential modes: number -> matte arrays of recent frames
-        bar = _Bar(len(todo), len(skipped), opts.quiet)
+        make_task = lambda position: _task(  # noqa: E731
+            clip, position, rf, rb, camera, pull_opts, opts, out, shared, shared, sequential, progress.recent,
+            executor.mode)
+        bar = _Bar(len(todo), len(progress.skipped), opts.quiet)
         in_flight = {}
         with _StopOnInterrupt(bar.write if not opts.quiet else (lambda m: None)) as stop:
             try:
-                queue = list(todo)
-                while queue or in_flight:
-                    while queue and len(in_flight) < limit and not stop.requested and error is None:
-                        position = queue.pop(0)
-                        task = _task(clip, position, rf, rb, camera, pull_opts, opts, out, shared,
-                                     write_in_worker, sequential, recent, executor.mode)
-                        in_flight[executor.submit(run_frame_task, task)] = task.number
-                        clip.forget_before(position - temporal.background_frames)
-                    if not in_flight:
-                        break
-                    done, _ = cf.wait(list(in_flight), return_when=cf.FIRST_COMPLETED)
-                    for future in done:
-                        number = in_flight.pop(future)
-                        try:
-                            outcome = future.result()
-                        except Exception as e:  # a failed frame (or a crashed worker): stop
-                            if error is None:
-                                error = e
-                            if not frame_done(out, number, fmt):
-                                _remove_frame(out, number, fmt)
-                            continue
-                        if not outcome.written:
-                            _write_frame(out, number, fmt, outcome.arrays, outcome.report)
-                        if sequential:
-                            recent[number] = outcome.arrays
-                            for old in [n for n in recent if n < number - max(1, temporal.background_frames)]:
-                                del recent[old]
-                        reports[number] = outcome.report
-                        computed.append(number)
-                        bar.update()
-                        if on_frame is not None:
-                            on_frame(outcome.report)
-                    if stop.requested and not in_flight:
-                        break
+                _dispatch(clip, todo, make_task, executor, progress, in_flight, out, opts, bar, stop, on_frame)
             except KeyboardInterrupt:
                 status = "aborted"
                 executor.abort()
@@ -209,7 +239,7 @@ def _run(clip, rf, rb, camera, out, opts, on_frame, sources):
             finally:
                 bar.close()
         if status == "complete":
-            if error is not None:
+            if progress.error is not None:
                 status = "failed"
             elif stop.requested:
                 status = "interrupted"
@@ -223,20 +253,26 @@ def _run(clip, rf, rb, camera, out, opts, on_frame, sources):
                 pass
     wall = time.perf_counter() - started
     shutil.rmtree(out / STAGING, ignore_errors=True)
+    return _finish(clip, rf, rb, out, opts, progress, wall, status, threads, executor, sources, say)
 
+
+def _finish(clip, rf, rb, out, opts, progress, wall, status, threads, executor, sources, say):
+    """The run's closing outputs (filtered frames, the preview, report.json) and its result or exception."""
+    fmt = opts.format
     if status == "complete" and opts.filtered:
         _write_filtered(out, clip, fmt, opts)
     preview = None
     if status == "complete" and opts.preview != "none":
         preview = _write_preview(out, clip, fmt, opts)
-    report = _run_report(clip, rf, rb, reports, computed, skipped, wall, status, error, opts, threads,
-                         executor, sources, preview)
+    report = _run_report(clip, rf, rb, progress.reports, progress.computed, progress.skipped, wall, status,
+                         progress.error, opts, threads, executor, sources, preview)
     _write_json_atomic(out / "report.json", report)
-    result = VideoResult(out=out, numbers=list(clip.numbers), computed=sorted(computed), skipped=skipped,
-                         frames=[reports[n] for n in clip.numbers if n in reports], report=report,
-                         preview=preview, status=status, format=fmt)
-    if error is not None:
-        raise error
+    result = VideoResult(out=out, numbers=list(clip.numbers), computed=sorted(progress.computed),
+                         skipped=progress.skipped,
+                         frames=[progress.reports[n] for n in clip.numbers if n in progress.reports],
+                         report=report, preview=preview, status=status, format=fmt)
+    if progress.error is not None:
+        raise progress.error
     if status in ("interrupted", "aborted"):
         say(f"{status}: {len(result.frames)} of {len(clip.numbers)} frames done; --resume goes on")
         raise KeyboardInterrupt
