@@ -2,6 +2,7 @@
 images back, on ray-traced scenes.
 
     .venv/bin/python benchmarks/bench_refocus.py [--split validation] [--out FILE.md]
+    .venv/bin/python benchmarks/run_all.py --only refocus    # into BENCHMARKS.md
 
 Per scene of the split (`validation_split.scene_specs`: a real alphamatting
 matte over a background, ray-traced by the thin-lens renderer at the scene's
@@ -54,16 +55,15 @@ def refocus_errors(sensors, camera):
     return errors, result
 
 
-def main(argv=None):
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--split", default="validation", choices=("tuning", "validation"))
-    parser.add_argument("--out", help="write the table (markdown) here too")
-    args = parser.parse_args(argv)
-    if not alphamatting.available(names=alphamatting.ALL_SCENES):
-        print("bench_refocus: ../shared/data/alphamatting is absent; nothing to measure")
-        return 0
+def measure(split, quick=False):
+    """(markdown table and verdict lines, worst per sensor) over the split's scenes (the first four with
+    `quick`); scenes the time budget leaves out are listed as skipped."""
     rows, worst = [], {k: 0.0 for k in BARS}
-    for spec in split_module.scene_specs(args.split):
+    specs = list(split_module.scene_specs(split))
+    for spec in specs[:4] if quick else specs:
+        if common.over_budget():
+            rows.append([spec.label, "-", "-"] + [common.SKIPPED] * len(BARS))
+            continue
         spec = dataclasses.replace(spec, noise=0.0)
         scene, _ = split_module.build_scene(spec)
         camera = spec.camera()
@@ -73,11 +73,31 @@ def main(argv=None):
         for k, v in errors.items():
             worst[k] = max(worst[k], v)
         rows.append([spec.label, fmt(result.rf), fmt(result.rb)] + [fmt(errors[k]) for k in BARS])
-        print(" | ".join(rows[-1]), flush=True)
+        common.log(" | ".join(rows[-1]))
     lines = [table(["scene", "r_F", "r_B", *(f"{k}: mean abs diff" for k in BARS)], rows), ""]
     for k, bar in BARS.items():
         lines.append(f"- {k}: worst {worst[k]:.4f} (bar <= {bar}) -> **{'met' if worst[k] <= bar else 'not met'}**")
-    text = "\n".join(lines)
+    return "\n".join(lines), worst
+
+
+def run(quick=False):
+    """The run_all section: the validation split."""
+    if not alphamatting.available(names=alphamatting.ALL_SCENES):
+        return (f"**Skipped:** the seventeen alphamatting mattes are not at `{alphamatting.DATA_DIR}` "
+                "(research data, not part of the repository).\n")
+    intro = (__doc__.split("\n\n")[2].replace("\n", " ") + "\n\n")  # the paragraph that says what is measured
+    return intro + measure("validation", quick)[0] + "\n"
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--split", default="validation", choices=("tuning", "validation"))
+    parser.add_argument("--out", help="write the table (markdown) here too")
+    args = parser.parse_args(argv)
+    if not alphamatting.available(names=alphamatting.ALL_SCENES):
+        print("bench_refocus: ../shared/data/alphamatting is absent; nothing to measure")
+        return 0
+    text, _ = measure(args.split)
     print(text)
     if args.out:
         Path(args.out).write_text(text + "\n")

@@ -29,6 +29,7 @@ SECTIONS = {
     "quality": ("bench_quality", "Quality on real ground-truth mattes against single-image peers"),
     "video": ("bench_video", "Video: frames per minute, local workers and a Dask cluster"),
     "validation": ("bench_validation", "Validation split (issue 19 protocol)"),
+    "refocus": ("bench_refocus", "Refocus: the captured images from the pulled layers (issue 18)"),
 }
 #: Sections run when --only is not given.  "validation" (both splits, about half an
 #: hour on 2 cores) runs only when named, on a budget of its own (VALIDATION_MIN).
@@ -38,9 +39,9 @@ OUTPUT = REPO_ROOT / "BENCHMARKS.md"
 #: run in proportion to their weights; a section that runs out skips its
 #: remaining parts (and says so), unused time passes to the next.
 TOTAL_MIN = (29.0, 4.5)
-WEIGHTS = {"model": 3.0, "solver": 11.0, "quality": 8.0, "video": 7.0, "validation": 45.0}
-#: Minutes added to the run's budget when "validation" is selected (full, quick).
-VALIDATION_MIN = (45.0, 10.0)
+WEIGHTS = {"model": 3.0, "solver": 11.0, "quality": 8.0, "video": 7.0, "validation": 45.0, "refocus": 10.0}
+#: Sections that run only when named, and the minutes each adds to the run's budget (full, quick).
+NAMED_ONLY_MIN = {"validation": (45.0, 10.0), "refocus": (10.0, 4.0)}
 
 
 def _command(argv):
@@ -117,9 +118,8 @@ def main(argv=None):
     clock = time.monotonic()
     selected = [name for name in SECTIONS if name in names]
     shares = {name: WEIGHTS[name] for name in selected}
-    minutes = TOTAL_MIN[1 if args.quick else 0] if set(selected) - {"validation"} else 0.0
-    if "validation" in selected:
-        minutes += VALIDATION_MIN[1 if args.quick else 0]
+    minutes = TOTAL_MIN[1 if args.quick else 0] if set(selected) - set(NAMED_ONLY_MIN) else 0.0
+    minutes += sum(NAMED_ONLY_MIN[name][1 if args.quick else 0] for name in selected if name in NAMED_ONLY_MIN)
     deadline = clock + 60.0 * minutes
     for index, name in enumerate(selected):
         left = deadline - time.monotonic()

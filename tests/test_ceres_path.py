@@ -60,7 +60,7 @@ def test_gradient_checker_catches_regularisation_rows_too(rng):
 
 
 @pytest.mark.parametrize("linear_solver, dogleg", [("cgnr", False), ("sparse_normal_cholesky", True)])
-def test_ceres_solve_improves_and_agrees(linear_solver, dogleg):
+def test_ceres_solve_halves_the_start_band_error_and_cuts_the_cost_tenfold(linear_solver, dogleg):
     scene, images, trimap = problem(1.5)
     band = trimap == 128
     start = solver.solve(*images, trimap, 1.5, 1.5, dict(max_iterations=0, levels=1))
