@@ -114,9 +114,10 @@ def test_bad_input_gives_one_line_and_exit_2(scene_dir, tmp_path, capsys):
                                    tmp_path, capsys)
     assert "> 0" in run_bad([*base(d), "--rf", "0", "--rb", "3"], tmp_path, capsys)
     assert "quarter" in run_bad([*base(d), "--rf", "40", "--rb", "3"], tmp_path, capsys)
-    assert "--rf" in run_bad(base(d), tmp_path, capsys)
+    assert "--rf and --rb together" in run_bad([*base(d), "--rf", "3"], tmp_path, capsys)
+    lens_only = {k: v for k, v in cam.items() if k not in ("rf_px", "rb_px")}  # measured radii need no lens keys
     for key in ("focal_mm", "bg_depth_m"):
-        broken = dict(cam)
+        broken = dict(lens_only)
         del broken[key]
         (tmp_path / "cam.json").write_text(json.dumps(broken))
         assert key in run_bad([*base(d), "--camera", str(tmp_path / "cam.json")], tmp_path, capsys)

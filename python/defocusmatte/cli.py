@@ -1,4 +1,4 @@
-"""The ``defocusmatte`` command: pull, composite, refocus, synth, demo and video.
+"""The ``defocusmatte`` command: pull, calibrate, composite, refocus, synth, demo and video.
 
 Every sub-command only parses its arguments and calls the library.  Bad input
 gives one line on stderr and exit code 2; Ctrl-C exits 130.  An output is
@@ -138,8 +138,8 @@ def _pull_inputs(args):
 
 def run_pull(args):
     from . import outputs, pipeline
-    if args.camera is None and (args.rf is None or args.rb is None):
-        raise UsageError("give --rf and --rb, or --camera")
+    if args.camera is None and (args.rf is None) != (args.rb is None):
+        raise UsageError("give --rf and --rb together, or --camera (or neither: the radii are then estimated)")
     if args.camera is not None and (args.rf is not None or args.rb is not None):
         raise UsageError("give either --rf/--rb or --camera, not both")
     inputs = _pull_inputs(args)
@@ -168,6 +168,23 @@ def run_pull(args):
     if not args.quiet:
         print(f"matte written to {args.out} ({result.seconds['total']:.1f} s, "
               f"{result.solve.iterations} iterations, stopped: {result.solve.termination})")
+    return 0
+
+
+def run_calibrate(args):
+    """CAMERA.json for the rig that took three images: its blur radii measured from them."""
+    from . import calibrate, outputs
+    inputs = {k: _input_file(getattr(args, k), what) for k, what in
+              (("pinhole", "pinhole image"), ("foreground", "foreground image"),
+               ("background", "background image"), ("camera", "camera file")) if getattr(args, k) is not None}
+    outputs.check_output_file(args.out, inputs=inputs.values(), overwrite=args.overwrite)  # before the work
+    images = _read_images(args)
+    partial = _read_camera(args.camera) if args.camera else None
+    camera = calibrate.calibrate(*images, partial, max_radius=args.max_radius)
+    outputs.write_json_atomic(args.out, camera)
+    if not args.quiet:
+        print(f"{args.out}: rf {camera['rf_px']:.2f} px, rb {camera['rb_px']:.2f} px, pinhole background blur "
+              f"{camera['pinhole_bg_radius_px']:.2f} px")
     return 0
 
 
@@ -331,8 +348,8 @@ def run_video(args):
     from . import pipeline, video
     if args.resume and args.overwrite:
         raise UsageError("give --resume (go on with a previous run) or --overwrite (replace it), not both")
-    if args.camera is None and (args.rf is None or args.rb is None):
-        raise UsageError("give --rf and --rb, or --camera")
+    if args.camera is None and (args.rf is None) != (args.rb is None):
+        raise UsageError("give --rf and --rb together, or --camera (or neither: the radii are then estimated)")
     if args.camera is not None and (args.rf is not None or args.rb is not None):
         raise UsageError("give either --rf/--rb or --camera, not both")
     if args.scheduler is not None and args.jobs is not None:
@@ -428,7 +445,8 @@ def _add_lens(parser):
                         help="blur (px) of the foreground plane in the background-focused image")
     parser.add_argument("--rb", type=_RADIUS, metavar="PX",
                         help="blur (px) of the background plane in the foreground-focused image")
-    parser.add_argument("--camera", metavar="CAMERA.json", help="lens and depths (instead of --rf/--rb)")
+    parser.add_argument("--camera", metavar="CAMERA.json",
+                        help="lens and depths, or radii measured by calibrate (instead of --rf/--rb)")
 
 
 def run_synth(args):
@@ -462,6 +480,24 @@ def _parser():
     _add_out(q, "output folder: alpha.png, foreground.png, background.png, trimap.png, rgba.png, "
                 "preview.png, report.json")
     q.set_defaults(run=run_pull)
+
+    k = sub.add_parser("calibrate", help="measure the rig's blur radii from three images (CAMERA.json)",
+                       description="Estimate the blur radii of a three-sensor rig from three images of a "
+                                   "scene (rf_px, rb_px and the pinhole's own background blur "
+                                   "pinhole_bg_radius_px, with their fit) and write a CAMERA.json that "
+                                   "pull --camera and video --camera accept.")
+    k.add_argument("--pinhole", required=True, metavar="IMAGE", help="small-aperture (pinhole) image")
+    k.add_argument("--foreground", required=True, metavar="IMAGE", help="foreground-focused image")
+    k.add_argument("--background", required=True, metavar="IMAGE", help="background-focused image")
+    k.add_argument("--camera", metavar="PARTIAL.json", help="a CAMERA.json to complete (its keys are kept)")
+    k.add_argument("--max-radius", type=_number(1, above=False), metavar="PX",
+                   help="the largest blur radius considered (default 20 px, or what the frame allows)")
+    _add_encoding(k, "input files hold linear values", "input files are sRGB-encoded "
+                  "(default: 8-bit files sRGB, 16-bit and float linear)")
+    k.add_argument("--out", required=True, metavar="CAMERA.json", help="the camera file to write")
+    k.add_argument("--overwrite", action="store_true", help="replace an existing file at --out")
+    k.add_argument("--quiet", action="store_true", help="no summary line")
+    k.set_defaults(run=run_calibrate)
 
     c = sub.add_parser("composite", help="composite a pulled matte over a background",
                        description="Composite a pulled matte's foreground over a new background (or over "

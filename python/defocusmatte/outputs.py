@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import json
 import os
+import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -21,7 +22,7 @@ from .io import srgb_to_linear
 
 __all__ = ["write_matte_folder", "read_matte_folder", "composite_over", "preview_montage",
            "checkerboard", "atomic_folder", "check_output_folder", "check_output_file",
-           "open_folder_in_place", "MATTE_FILES"]
+           "open_folder_in_place", "MATTE_FILES", "write_json_atomic", "json_default"]
 
 
 def checkerboard(height, width, cell=16):
@@ -149,3 +150,33 @@ def read_matte_folder(folder):
     alpha = io.read_grey(folder / "alpha.png", encoding="linear")
     foreground = io.read_rgb(folder / "foreground.png", encoding="linear")
     return alpha, foreground
+
+
+def json_default(value):
+    """json.dumps's `default`: NumPy numbers and arrays as plain values, paths as text."""
+    if isinstance(value, (np.floating, np.integer)):
+        return value.item()
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, Path):
+        return str(value)
+    return str(value)
+
+
+def write_json_atomic(path, data):
+    """`data` as indented JSON at `path`, atomically (a temporary file beside it, then a rename)."""
+    path = Path(path)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.tmp-", dir=path.parent)
+    try:
+        os.fchmod(fd, _core.default_file_mode())  # mkstemp makes it 0600
+        with os.fdopen(fd, "w") as f:
+            f.write(json.dumps(data, indent=2, default=json_default) + "\n")
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
+        raise
+
+

@@ -30,27 +30,34 @@ REAL_CAMERA_SOLVE = solver.preset_overrides("camera")
 
 
 OPTIONAL_CAMERA_KEYS = ("pinhole_fnumber",)
+# Radii measured by `calibrate` (NOTES §4): when present they override what the lens keys give, and with
+# rf_px and rb_px the lens keys are not needed.
+CALIBRATED_KEYS = ("rf_px", "rb_px", "pinhole_bg_radius_px")
 
 
 def camera_values(camera):
     """The CAMERA.json numbers as floats (required keys, and the optional
     ones present), or ValueError naming the key: missing, not a number (true
-    and "2" are not numbers), not finite, or not positive.  Unknown keys are
-    ignored (NOTES §4)."""
+    and "2" are not numbers), not finite, or not positive (the pinhole's
+    measured blur may be 0).  The lens keys are required unless the
+    calibrated radii rf_px and rb_px are given.  Unknown keys are ignored
+    (NOTES §4)."""
     if not isinstance(camera, dict):
         raise ValueError("camera must be a mapping with keys " + ", ".join(CAMERA_KEYS))
+    calibrated = "rf_px" in camera and "rb_px" in camera
     missing = [k for k in CAMERA_KEYS if k not in camera]
-    if missing:
-        raise ValueError("camera file is missing " + ", ".join(missing))
+    if missing and not calibrated:
+        raise ValueError("camera file is missing " + ", ".join(missing) + " (or the measured rf_px and rb_px)")
     values = {}
-    for k in CAMERA_KEYS + tuple(k for k in OPTIONAL_CAMERA_KEYS if k in camera):
+    present = [k for k in CAMERA_KEYS + OPTIONAL_CAMERA_KEYS + CALIBRATED_KEYS if k in camera]
+    for k in present:
         v = camera[k]
         if isinstance(v, bool) or not isinstance(v, (int, float)):
             raise ValueError(f"camera value {k} must be a number, got {json_repr(v)}")
-        if not np.isfinite(v) or v <= 0:
+        if not np.isfinite(v) or v < 0 or (v == 0 and k != "pinhole_bg_radius_px"):
             raise ValueError(f"camera value {k} must be a positive number, got {v!r}")
         values[k] = float(v)
-    if values["bg_depth_m"] <= values["fg_depth_m"]:
+    if "fg_depth_m" in values and "bg_depth_m" in values and values["bg_depth_m"] <= values["fg_depth_m"]:
         raise ValueError(f"background depth ({values['bg_depth_m']} m) must be behind the "
                          f"foreground ({values['fg_depth_m']} m)")
     return values
@@ -66,9 +73,16 @@ def json_repr(value):
 
 
 def pinhole_background_radius(camera):
-    """Blur (px) of the background in the pinhole image of a real f/N lens
-    focused on the foreground (Eq. 2 with the camera's pinhole_fnumber), or 0."""
-    if not isinstance(camera, dict) or "pinhole_fnumber" not in camera:
+    """Blur (px) of the background in the pinhole image: the camera's measured
+    pinhole_bg_radius_px, else that of a real f/N lens focused on the
+    foreground (Eq. 2 with the camera's pinhole_fnumber), or 0; below half a
+    pixel it counts as none."""
+    if not isinstance(camera, dict):
+        return 0.0
+    if "pinhole_bg_radius_px" in camera:
+        r = camera_values(camera)["pinhole_bg_radius_px"]
+        return r if r >= 0.5 else 0.0
+    if "pinhole_fnumber" not in camera or not all(k in camera for k in CAMERA_KEYS):
         return 0.0
     from .model import psf_radius
     c = camera_values(camera)
@@ -129,6 +143,7 @@ class PullResult:
     solve: solver.SolveResult
     trimap_source: str
     alpha_sigma: np.ndarray = None  # (H, W) standard deviation of alpha (solver.SolveResult.alpha_sigma)
+    calibration: dict = None  # what `calibrate` measured when pull was given no lens information (else None)
 
     def report(self):
         """A JSON-friendly report: radii, size, seconds per stage, the solve."""
@@ -139,7 +154,8 @@ class PullResult:
                 "seconds": self.seconds, "iterations": self.solve.iterations,
                 "cg_iterations": self.solve.cg_iterations, "termination": self.solve.termination,
                 "initial_costs": self.solve.initial_costs, "final_costs": self.solve.final_costs,
-                "alpha_sigma": _sigma_report(self.alpha_sigma, self.trimap, self.solve.noise_variance)}
+                "alpha_sigma": _sigma_report(self.alpha_sigma, self.trimap, self.solve.noise_variance),
+                "calibration": self.calibration}
 
 
 def trimap_options_for(trimap_options, solve_options):
@@ -173,14 +189,23 @@ def check_sensor_images(pinhole, foreground, background):
 
 
 def radii_from_camera(camera):
-    """(r_F, r_B) from a CAMERA.json mapping; ValueError naming what is wrong."""
-    return camera_radii(camera_values(camera))
+    """(r_F, r_B) from a CAMERA.json mapping (its measured rf_px and rb_px
+    when present, else the lens keys); ValueError naming what is wrong."""
+    values = camera_values(camera)
+    if "rf_px" in values and "rb_px" in values:
+        return values["rf_px"], values["rb_px"]
+    return camera_radii(values)
 
 
-def resolve_radii(rf, rb, camera):
+def resolve_radii(rf, rb, camera, images=None):
     """(rf, rb, camera as a dict or None) from either the radii or a camera
     (a CAMERA.json mapping or an object with ``to_dict``); ValueError when
-    both or neither are given."""
+    both are given.  With neither, the radii are estimated from `images`
+    (`calibrate.calibrate`; the camera returned holds what it found), or
+    ValueError when there are none."""
+    if camera is None and rf is None and rb is None and images is not None:
+        from .calibrate import calibrate
+        camera = calibrate(*images)
     if camera is not None:
         if rf is not None or rb is not None:
             raise ValueError("give either rf/rb or camera, not both")
@@ -212,7 +237,9 @@ def pull(pinhole, foreground, background, *, rf=None, rb=None, camera=None, trim
     rf, rb : float, optional
         Blur radii (px); r_F blurs the foreground plane in the
         background-focused image, r_B the background plane in the
-        foreground-focused image.  Give them or `camera`.
+        foreground-focused image.  Give them or `camera`; with neither,
+        they are estimated from the images (`defocusmatte.calibrate`) and
+        the result's ``calibration`` says what was found.
     camera : dict, optional
         CAMERA.json contents (focal_mm, pixel_um, fg_depth_m, bg_depth_m,
         lens_fnumber); the radii follow from Eq. 2.
@@ -228,9 +255,12 @@ def pull(pinhole, foreground, background, *, rf=None, rb=None, camera=None, trim
     opts = options or PullOptions()
     notify = opts.progress or (lambda stage: None)
     images = check_sensor_images(pinhole, foreground, background)
-    rf, rb, camera = resolve_radii(rf, rb, camera)
+    t0 = time.perf_counter()
+    estimated = camera is None and rf is None and rb is None
+    rf, rb, camera = resolve_radii(rf, rb, camera, images=images)
+    calibration = camera if estimated else None
+    seconds = {"calibrate": time.perf_counter() - t0} if calibration is not None else {}
     check_radii(rf, rb, images[0].shape)
-    seconds = {}
 
     solve_options = real_camera_solve_options(opts.solve, camera)
     trimap_options = trimap_options_for(opts.trimap, solve_options)
@@ -254,8 +284,10 @@ def pull(pinhole, foreground, background, *, rf=None, rb=None, camera=None, trim
     trimap_module.validate_trimap(tri, images[0].shape[:2])
     seconds["trimap"] = time.perf_counter() - t0
 
-    return finish_pull(images, rf, rb, tri, source, opts, solve_options, seconds=seconds,
-                       trimap_options=trimap_options)
+    result = finish_pull(images, rf, rb, tri, source, opts, solve_options, seconds=seconds,
+                         trimap_options=trimap_options)
+    result.calibration = calibration
+    return result
 
 
 def finish_pull(images, rf, rb, tri, source, opts, solve_options, *, solve=None, seconds=None,

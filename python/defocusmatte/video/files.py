@@ -9,7 +9,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import _core, io
+from .. import io
+from ..outputs import json_default as _json_default, write_json_atomic as _write_json_atomic  # noqa: F401
 
 from .options import OUTPUT_KINDS, STAGING
 
@@ -85,31 +86,3 @@ def _read_previous(out, number, fmt):
     return {"alpha": alpha, "raw_alpha": alpha,
             "foreground": io.read_rgb(paths["foreground"], encoding="linear"),
             "background": io.read_rgb(paths["background"], encoding="linear")}
-
-
-def _json_default(value):
-    if isinstance(value, (np.floating, np.integer)):
-        return value.item()
-    if isinstance(value, np.ndarray):
-        return value.tolist()
-    if isinstance(value, Path):
-        return str(value)
-    return str(value)
-
-
-def _write_json_atomic(path, data):
-    path = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.tmp-", dir=path.parent)
-    try:
-        os.fchmod(fd, _core.default_file_mode())  # mkstemp makes it 0600
-        with os.fdopen(fd, "w") as f:
-            f.write(json.dumps(data, indent=2, default=_json_default) + "\n")
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        raise
-
-

@@ -65,7 +65,9 @@ def pull_video(pinhole, foreground, background, out, *, rf=None, rb=None, camera
     out : str or Path
         Output folder (created; see the module docstring for its layout).
     rf, rb : float, optional
-        Blur radii (px); or give `camera`.
+        Blur radii (px); or give `camera`; with neither, they are measured
+        on the clip's first frame (`defocusmatte.calibrate`) and report.json's
+        ``camera`` holds what was found.
     camera : dict or Camera, optional
         CAMERA.json contents (the radii follow from Eq. 2).
     frames : str or (int, int), optional
@@ -97,7 +99,9 @@ def pull_video(pinhole, foreground, background, out, *, rf=None, rb=None, camera
     opts.check()
     # throughput: VIDEO_SOLVE beneath the user's own solver options
     opts.pull = dataclasses.replace(opts.pull, solve={**VIDEO_SOLVE, **(opts.pull.solve or {})})
-    rf, rb, camera = pipeline.resolve_radii(rf, rb, camera)
+    estimate = rf is None and rb is None and camera is None
+    if not estimate:
+        rf, rb, camera = pipeline.resolve_radii(rf, rb, camera)
     sources = (pinhole, foreground, background)
     inputs = [str(p) for p in sources if isinstance(p, (str, os.PathLike))]
     state = outputs_module.check_output_folder(out, kind="video", owned=VIDEO_FILES, inputs=inputs,
@@ -107,6 +111,9 @@ def pull_video(pinhole, foreground, background, out, *, rf=None, rb=None, camera
         width, height = clip.size
         if min(width, height) < 8:
             raise ValueError(f"the frames are too small ({width}x{height})")
+        if estimate:  # the paper calibrates once per rig set-up: here once per clip, on its first frame
+            from ..calibrate import calibrate
+            rf, rb, camera = pipeline.resolve_radii(None, None, calibrate(*clip.read(clip.positions[0])))
         pipeline.check_radii(rf, rb, (height, width))  # the same limits as a single pull
         if state == "previous" and not opts.resume:  # replace a previous run whole, at the end
             with outputs_module.atomic_folder(out, kind="video", owned=VIDEO_FILES, inputs=inputs,
@@ -253,10 +260,10 @@ def _run(clip, rf, rb, camera, out, opts, on_frame, sources):
                 pass
     wall = time.perf_counter() - started
     shutil.rmtree(out / STAGING, ignore_errors=True)
-    return _finish(clip, rf, rb, out, opts, progress, wall, status, threads, executor, sources, say)
+    return _finish(clip, rf, rb, camera, out, opts, progress, wall, status, threads, executor, sources, say)
 
 
-def _finish(clip, rf, rb, out, opts, progress, wall, status, threads, executor, sources, say):
+def _finish(clip, rf, rb, camera, out, opts, progress, wall, status, threads, executor, sources, say):
     """The run's closing outputs (filtered frames, the preview, report.json) and its result or exception."""
     fmt = opts.format
     if status == "complete" and opts.filtered:
@@ -266,6 +273,7 @@ def _finish(clip, rf, rb, out, opts, progress, wall, status, threads, executor, 
         preview = _write_preview(out, clip, fmt, opts)
     report = _run_report(clip, rf, rb, progress.reports, progress.computed, progress.skipped, wall, status,
                          progress.error, opts, threads, executor, sources, preview)
+    report["camera"] = camera  # CAMERA.json as given, or what calibrate measured on the first frame
     _write_json_atomic(out / "report.json", report)
     result = VideoResult(out=out, numbers=list(clip.numbers), computed=sorted(progress.computed),
                          skipped=progress.skipped,

@@ -1,0 +1,142 @@
+"""defocusmatte.calibrate: the rig's blur radii from its three images (issue 15), against the truth of the
+filter model and of the thin-lens ray tracer."""
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from defocusmatte import calibrate, pipeline, synth
+from defocusmatte.cli import main
+from defocusmatte.model import Model, Rig
+
+H, W = 120, 160
+
+
+def filter_model_images(scene, rf, rb, p):
+    """The three images of the filter model with a pinhole that blurs the background by p."""
+    model = Model(Rig([(0.0, p, 1.0), (0.0, rb, 1.0), (rf, 0.0, 1.0)]), *scene.alpha.shape, 3, 0)
+    model.set_scene(*(np.asarray(x, np.float32) for x in (scene.alpha, scene.foreground, scene.background)))
+    return [np.asarray(x) for x in model.composites()]
+
+
+# (r_F and r_B of one lens focused at two distant planes agree within a few per cent; calibrate.RADII_AGREE)
+@pytest.mark.parametrize("rf, rb, p", [(3.0, 3.2, 0.6), (6.7, 6.6, 0.9), (6.7, 6.6, 0.0), (11.0, 11.8, 1.5)])
+def test_radii_of_the_filter_model(rf, rb, p):
+    # measured error on these scenes: at most 1.3 % for the radii and 0.02 px for p
+    scene = synth.noise_scene(H, W, seed=5)
+    c = calibrate.estimate_radii(*filter_model_images(scene, rf, rb, p))
+    assert c.rf.value == pytest.approx(rf, rel=0.03) and c.rb.value == pytest.approx(rb, rel=0.03)
+    assert c.pinhole_bg.value == pytest.approx(p, abs=0.1)
+    assert c.rf.source == c.rb.source == c.pinhole_bg.source == "fit"
+    assert 0 < c.rb.support <= 1 and np.isfinite(c.rb.uncertainty) and c.rb.uncertainty < 0.1 * rb
+
+
+@pytest.mark.parametrize("radius", [3.0, 7.0, 13.0])
+def test_radii_of_ray_traced_scenes_within_3_percent(radius):
+    # issue 15's bar: radii within 3 %, the pinhole's blur within 0.3 px, r from 3 to 13 px
+    camera = synth.camera_for_radius(radius)
+    scene = synth.noise_scene(2 * H, 2 * W, seed=3)
+    sensors = synth.render_thin_lens(scene, camera, seed=1)
+    c = calibrate.estimate_radii(*sensors)
+    rf, rb = camera.radii()
+    assert c.rf.value == pytest.approx(rf, rel=0.03) and c.rb.value == pytest.approx(rb, rel=0.03)
+    assert c.pinhole_bg.value == pytest.approx(camera.pinhole_background_radius(), abs=0.3)
+
+
+def test_a_textureless_background_takes_the_foreground_radius():
+    # over a flat background no window shows r_B: it is taken from r_F, and the fit says so
+    scene = synth.noise_scene(H, W, seed=5)
+    scene.background[:] = 0.4
+    c = calibrate.estimate_radii(*filter_model_images(scene, 5.0, 5.0, 0.0))
+    assert c.rf.source == "fit" and c.rf.value == pytest.approx(5.0, rel=0.03)
+    assert c.rb.source.startswith("rf_px") and c.rb.value == c.rf.value and c.rb.support == 0
+    assert c.pinhole_bg.source.startswith("rb_px x")
+    keys = c.camera_keys()
+    json.dumps(keys, allow_nan=False)  # plain JSON: no NaN in the fit
+    assert keys["fit"]["rb_px"]["source"] == c.rb.source
+
+
+def test_images_without_texture_are_refused():
+    flat = np.full((H, W, 3), 0.5, np.float32)
+    with pytest.raises(ValueError, match="no part of the frame"):
+        calibrate.estimate_radii(flat, flat, flat)
+    with pytest.raises(ValueError, match="too small"):
+        calibrate.estimate_radii(flat[:40], flat[:40], flat[:40], max_radius=20.0)
+    with pytest.raises(ValueError, match="one size"):
+        calibrate.estimate_radii(flat, flat, flat[:, :-1])
+
+
+def test_measured_radii_in_a_camera_override_the_lens_keys():
+    lens = synth.camera_for_radius(6.7).to_dict()
+    lens = {k: lens[k] for k in pipeline.CAMERA_KEYS + ("pinhole_fnumber",)}
+    assert pipeline.radii_from_camera(lens) == pytest.approx(synth.camera_for_radius(6.7).radii())
+    measured = {**lens, "rf_px": 5.0, "rb_px": 4.0, "pinhole_bg_radius_px": 0.7}
+    assert pipeline.radii_from_camera(measured) == (5.0, 4.0)
+    assert pipeline.pinhole_background_radius(measured) == 0.7
+    only_radii = {"rf_px": 5.0, "rb_px": 4.0}  # no lens keys needed
+    assert pipeline.radii_from_camera(only_radii) == (5.0, 4.0)
+    assert pipeline.pinhole_background_radius(only_radii) == 0.0
+    with pytest.raises(ValueError, match="rf_px must be a positive number"):
+        pipeline.radii_from_camera({"rf_px": 0, "rb_px": 4.0})
+    with pytest.raises(ValueError, match="missing"):
+        pipeline.radii_from_camera({"rf_px": 5.0})
+
+
+@pytest.fixture(scope="module")
+def scene_folder(tmp_path_factory):
+    root = tmp_path_factory.mktemp("cal")
+    camera = synth.camera_for_radius(4.0)
+    scene = synth.noise_scene(H, W, seed=2)
+    sensors = synth.render_thin_lens(scene, camera, seed=1)
+    synth.write_scene(root / "s", sensors, scene, camera)
+    return root / "s", camera
+
+
+def images_args(folder):
+    return ["--pinhole", str(folder / "pinhole.png"), "--foreground", str(folder / "foreground.png"),
+            "--background", str(folder / "background.png")]
+
+
+def test_cli_calibrate_then_pull_with_its_camera_is_pull_with_no_lens_information(scene_folder, tmp_path):
+    folder, camera = scene_folder
+    out = tmp_path / "CAMERA.json"
+    partial = tmp_path / "partial.json"
+    partial.write_text(json.dumps({"focal_mm": 50.0, "note": "kept"}))
+    assert main(["calibrate", *images_args(folder), "--camera", str(partial), "--out", str(out), "--quiet"]) == 0
+    measured = json.loads(out.read_text())
+    assert measured["note"] == "kept" and measured["focal_mm"] == 50.0
+    assert measured["rf_px"] == pytest.approx(camera.radii()[0], rel=0.03)
+    assert set(measured["fit"]) == {"rf_px", "rb_px", "pinhole_bg_radius_px"}
+    solve = ["--no-post", "--quiet"]
+    assert main(["pull", *images_args(folder), "--camera", str(out), "--out", str(tmp_path / "a"), *solve]) == 0
+    assert main(["pull", *images_args(folder), "--out", str(tmp_path / "b"), *solve]) == 0
+    report = json.loads((tmp_path / "b" / "report.json").read_text())
+    assert report["rf_px"] == pytest.approx(measured["rf_px"], abs=1e-4)
+    assert report["calibration"]["pinhole_bg_radius_px"] == measured["pinhole_bg_radius_px"]
+    assert json.loads((tmp_path / "a" / "report.json").read_text())["calibration"] is None
+    from defocusmatte import io
+    a = io.read_grey(tmp_path / "a" / "alpha.png", encoding="linear")
+    b = io.read_grey(tmp_path / "b" / "alpha.png", encoding="linear")
+    np.testing.assert_array_equal(a, b)
+
+
+def test_cli_calibrate_bad_input_is_one_line_and_exit_2(scene_folder, tmp_path, capsys):
+    folder, _ = scene_folder
+    taken = tmp_path / "taken.json"
+    taken.write_text("{}")
+    cases = [
+        (["calibrate", "--pinhole", str(tmp_path / "none.png"), "--foreground", "f", "--background", "b", "--out",
+          str(tmp_path / "c.json")], "not found"),
+        (["calibrate", *images_args(folder), "--out", str(taken)], "exists"),
+        (["calibrate", *images_args(folder), "--max-radius", "100", "--out", str(tmp_path / "c.json")], "max_radius"),
+        (["pull", *images_args(folder), "--rf", "3", "--out", str(tmp_path / "m")], "--rf and --rb together"),
+    ]
+    for args, expected in cases:
+        code = main([*args, "--quiet"])
+        err = capsys.readouterr().err.strip()
+        assert code == 2, args
+        assert len(err.splitlines()) == 1 and expected in err, (args, err)
+    assert taken.read_text() == "{}"
+    assert not (tmp_path / "c.json").exists() and not (tmp_path / "m").exists()
