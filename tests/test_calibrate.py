@@ -84,6 +84,74 @@ def test_measured_radii_in_a_camera_override_the_lens_keys():
         pipeline.radii_from_camera({"rf_px": 5.0})
 
 
+def moved(image, dx, dy, degrees, scale, gain):
+    """`image` moved as a misaligned sensor would see it, and the 2x3 matrix that moved it (warpAffine's)."""
+    import cv2
+    h, w = image.shape[:2]
+    matrix = cv2.getRotationMatrix2D(((w - 1) / 2, (h - 1) / 2), degrees, scale)
+    matrix[:, 2] += (dx, dy)
+    out = cv2.warpAffine(image, matrix, (w, h), flags=cv2.INTER_LINEAR, borderMode=cv2.BORDER_REFLECT)
+    return (out * np.float32(gain)).astype(np.float32), matrix
+
+
+def test_registration_of_shifted_rotated_scaled_sensors_within_0_2_px_and_colour_within_2_percent():
+    # issue 15's bar: alignment within 0.2 px RMS over the frame for shifts <= 8 px, rotations <= 3 deg,
+    # scale <= 2 %; colour maps within 2 %.  Measured here: 0.045 / 0.018 px.
+    camera = synth.camera_for_radius(4.0)
+    scene = synth.noise_scene(H, W, seed=2)
+    ideal = synth.render_thin_lens(scene, camera, seed=1)
+    f, mf = moved(ideal[1], 5.0, -3.0, 2.0, 1.015, (1.04, 0.98, 1.01))
+    b, mb = moved(ideal[2], -7.5, 4.0, -3.0, 0.985, (0.96, 1.02, 0.99))
+    reg = calibrate.register(ideal[0], f, b, radius=4.0)
+    ys, xs = np.mgrid[0:H:4, 0:W:4]
+    points = np.stack([xs.ravel(), ys.ravel(), np.ones(xs.size)])
+    rng = np.random.default_rng(0)
+    colours = rng.uniform(0.2, 0.9, (500, 3))
+    for name, matrix, gain in (("foreground", mf, (1.04, 0.98, 1.01)), ("background", mb, (0.96, 1.02, 0.99))):
+        back = np.array(reg["align"][name]) @ (np.vstack([matrix, [0, 0, 1]]) @ points)  # pinhole -> sensor -> back
+        rms = np.sqrt(((back[:2] / back[2] - points[:2]) ** 2).sum(axis=0).mean())
+        assert rms < 0.2, (name, rms)
+        colour = np.array(reg["colour"][name])
+        mapped = (colours * gain) @ colour[:, :3].T + colour[:, 3]
+        assert np.abs(mapped / colours - 1).mean() < 0.02, name
+    # apply_camera puts the sensors back on the pinhole's pixels; the border the warp moved in is not valid
+    p, f2, b2, valid = calibrate.apply_camera(ideal[0], f, b, reg)
+    assert 0.8 < valid.mean() < 1.0
+    # (what remains is mostly the bilinear resampling that made the misaligned images: measured 0.012 and
+    # 0.037 mean |difference| against 0.097 and 0.156 before)
+    for before, after, truth in ((f, f2, ideal[1]), (b, b2, ideal[2])):
+        assert np.abs(after - truth)[valid].mean() < 0.4 * np.abs(before - truth)[valid].mean()
+
+
+def test_pull_align_recovers_a_misaligned_rig():
+    # frame SAD /1000 measured: ideal rig 0.60, misaligned 9.0, misaligned with align 1.16
+    camera = synth.camera_for_radius(4.0)
+    scene = synth.noise_scene(H, W, seed=2)
+    ideal = synth.render_thin_lens(scene, camera, seed=1)
+    f, _ = moved(ideal[1], 5.0, -3.0, 2.0, 1.015, (1.04, 0.98, 1.01))
+    b, _ = moved(ideal[2], -7.0, 4.0, -3.0, 0.985, (0.96, 1.02, 0.99))
+    from defocusmatte import metrics
+    plain = pipeline.pull(ideal[0], f, b, camera=camera.to_dict())
+    aligned = pipeline.pull(ideal[0], f, b, camera=camera.to_dict(), options=pipeline.PullOptions(align=True))
+    reference = pipeline.pull(*ideal, camera=camera.to_dict())
+    assert metrics.sad(aligned.alpha, scene.alpha) < 3.0 * metrics.sad(reference.alpha, scene.alpha)
+    assert metrics.sad(aligned.alpha, scene.alpha) < 0.25 * metrics.sad(plain.alpha, scene.alpha)
+    assert aligned.registration is not None and plain.registration is None
+    assert np.all(aligned.trimap[:2] == 128)  # the border the registration moved in stays unknown
+
+
+def test_apply_camera_checks_its_matrices():
+    flat = np.zeros((H, W, 3), np.float32)
+    with pytest.raises(ValueError, match="3x3"):
+        calibrate.apply_camera(flat, flat, flat, {"align": {"foreground": [[1, 0], [0, 1]]}})
+    with pytest.raises(ValueError, match="singular"):
+        calibrate.apply_camera(flat, flat, flat, {"align": {"background": np.zeros((3, 3)).tolist()}})
+    with pytest.raises(ValueError, match="foreground / background"):
+        calibrate.apply_camera(flat, flat, flat, {"colour": {"pinhole": np.eye(3, 4).tolist()}})
+    same = calibrate.apply_camera(flat + 0.5, flat + 0.25, flat + 0.75, {})
+    assert same[3].all() and np.all(same[1] == 0.25)
+
+
 @pytest.fixture(scope="module")
 def scene_folder(tmp_path_factory):
     root = tmp_path_factory.mktemp("cal")
@@ -99,7 +167,7 @@ def images_args(folder):
             "--background", str(folder / "background.png")]
 
 
-def test_cli_calibrate_then_pull_with_its_camera_is_pull_with_no_lens_information(scene_folder, tmp_path):
+def test_cli_calibrate_then_pull_with_its_camera_is_pull_align_with_no_lens_information(scene_folder, tmp_path):
     folder, camera = scene_folder
     out = tmp_path / "CAMERA.json"
     partial = tmp_path / "partial.json"
@@ -109,13 +177,19 @@ def test_cli_calibrate_then_pull_with_its_camera_is_pull_with_no_lens_informatio
     assert measured["note"] == "kept" and measured["focal_mm"] == 50.0
     assert measured["rf_px"] == pytest.approx(camera.radii()[0], rel=0.03)
     assert set(measured["fit"]) == {"rf_px", "rb_px", "pinhole_bg_radius_px"}
+    for name in ("foreground", "background"):  # the scene's sensors are aligned: near-identity maps
+        matrix = np.array(measured["align"][name])
+        assert np.abs(matrix[:, :2] - np.eye(3)[:, :2]).max() < 0.01 and np.abs(matrix[:2, 2]).max() < 0.1
+        assert np.abs(np.array(measured["colour"][name]) - np.eye(3, 4)).max() < 0.03
     solve = ["--no-post", "--quiet"]
     assert main(["pull", *images_args(folder), "--camera", str(out), "--out", str(tmp_path / "a"), *solve]) == 0
-    assert main(["pull", *images_args(folder), "--out", str(tmp_path / "b"), *solve]) == 0
+    assert main(["pull", *images_args(folder), "--align", "--out", str(tmp_path / "b"), *solve]) == 0
     report = json.loads((tmp_path / "b" / "report.json").read_text())
     assert report["rf_px"] == pytest.approx(measured["rf_px"], abs=1e-4)
     assert report["calibration"]["pinhole_bg_radius_px"] == measured["pinhole_bg_radius_px"]
-    assert json.loads((tmp_path / "a" / "report.json").read_text())["calibration"] is None
+    assert report["registration"]["align"] == measured["align"]
+    given = json.loads((tmp_path / "a" / "report.json").read_text())
+    assert given["calibration"] is None and given["registration"]["colour"] == measured["colour"]
     from defocusmatte import io
     a = io.read_grey(tmp_path / "a" / "alpha.png", encoding="linear")
     b = io.read_grey(tmp_path / "b" / "alpha.png", encoding="linear")

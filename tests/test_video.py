@@ -280,7 +280,7 @@ def test_layer_filters_write_the_filtered_composite_of_every_frame(sequences, tm
 def test_a_clip_without_lens_information_is_calibrated_on_its_first_frame(sequences, tmp_path, clip):
     from defocusmatte import calibrate
     result = video.pull_video(*sequences, tmp_path / "out", frames="2:4", options=options())
-    measured = calibrate.calibrate(*clip[2].sensors)
+    measured = calibrate.calibrate(*clip[2].sensors, align=False)  # (video measures the radii, registers nothing)
     # (the clip's files are 16-bit: the same estimate to rounding)
     assert result.report["camera"]["rf_px"] == pytest.approx(measured["rf_px"], rel=1e-3)
     assert "fit" in result.report["camera"] and result.report["rf_px"] == result.report["camera"]["rf_px"]

@@ -21,11 +21,21 @@ then on a 0.05 px grid around its minimum, and a parabola through the three
 lowest points gives the radius.  The four quadrants of the frame are fitted on
 their own too; their spread gives the uncertainty (a standard error).
 
-`calibrate` turns the estimates into the CAMERA.json keys ``rf_px``,
-``rb_px``, ``pinhole_bg_radius_px`` and ``fit`` (NOTES §4), on top of a
-partial CAMERA.json when one is given; `pull` runs the same estimation when
-it is given no lens information.  Registration (``align``) and colour maps
-(``colour``) are not estimated yet.
+`register` aligns the foreground- and background-focused images onto the
+pinhole's: a homography each (OpenCV's ECC, coarse to fine over an image
+pyramid, on grey images: the disk blur that tells the sensors apart is
+symmetric, so it lowers the correlation without moving its peak), then an
+affine colour map each, fitted in least squares (trimmed at three median
+deviations, twice) between the images smoothed by a Gaussian of twice the
+larger blur radius, where defocus no longer tells them apart.
+`apply_camera` warps and colour-maps the two sensors as a CAMERA.json's
+``align`` and ``colour`` say and reports which pixels the warp could fill.
+
+`calibrate` turns the estimates into the CAMERA.json keys ``align``,
+``colour``, ``rf_px``, ``rb_px``, ``pinhole_bg_radius_px`` and ``fit``
+(NOTES §4), on top of a partial CAMERA.json when one is given; `pull` runs
+the same estimation of the radii when it is given no lens information, and
+the registration with ``PullOptions.align``.
 """
 from __future__ import annotations
 
@@ -37,7 +47,7 @@ import numpy as np
 
 from .model import disk_filter
 
-__all__ = ["RadiusFit", "Calibration", "estimate_radii", "calibrate"]
+__all__ = ["RadiusFit", "Calibration", "estimate_radii", "register", "apply_camera", "calibrate"]
 
 WINDOW_SIGMA = 2.0  # px: the Gaussian window that scores each pixel's fit
 COARSE_STEP = 0.25  # px: the scan of r_F and r_B
@@ -47,8 +57,8 @@ FINE_STEP = 0.05  # px: the scan of the pinhole's small background blur (from 0:
 EXPLAINED_SHARE = 0.9
 PINHOLE_MAX_RADIUS = 4.0  # px: the largest pinhole background blur considered
 # r_F and r_B of one lens focused at two distant planes differ by (z_F - f) z_B / ((z_B - f) z_F), about 1 %
-# for f = 50 mm at 2 and 5 m: when the two fits disagree by more than this share, the one fitted on fewer
-# windows is taken to be the wrong one (a texture-less or periodic plane) and replaced by the other.
+# for f = 50 mm at 2 and 5 m: when the two fits disagree by more than this share, one of them is taken to be
+# misled (a texture-less or periodic plane) and both get the value that both planes' windows accept.
 RADII_AGREE = 0.1
 # When no window shows the pinhole's blur, it is r_B scaled by the f-numbers' ratio: the partial camera's
 # (lens_fnumber / pinhole_fnumber) or the core's default rig (f/1.6 against f/12).
@@ -237,20 +247,33 @@ def estimate_radii(pinhole, foreground, background, *, max_radius=None, fnumber_
     if min(h, w) < 2 * margin + 16:
         raise ValueError(f"the frame ({w}x{h}) is too small to estimate radii up to {max_radius:g} px; "
                          f"it needs at least {2 * margin + 16} px on each side")
-    fits, background = {}, None
+    fits, windows, relations = {}, {}, {}
     for name, sharp, blurred in (("rb", b, f), ("rf", f, b)):
-        fits[name], windows = _fit(_Relation(sharp, blurred, margin), max_radius, COARSE_STEP, EXPLAINED_SHARE)
-        if name == "rb":
-            background = windows  # the windows that showed the background's blur
+        relations[name] = _Relation(sharp, blurred, margin)
+        fits[name], windows[name] = _fit(relations[name], max_radius, COARSE_STEP, EXPLAINED_SHARE)
     rf, rb = fits["rf"], fits["rb"]
     if rf is None and rb is None:
         raise ValueError("no part of the frame shows the blur of either plane (images without texture?); "
                          "give the radii or a camera")
-    if rb is None or (rf is not None and abs(rf.value - rb.value) > RADII_AGREE * max(rf.value, rb.value)
-                      and rf.support > rb.support):
-        fits["rb"] = _borrowed(rf, "rf_px: too few windows show the background's blur, or they disagree")
-    elif rf is None or abs(rf.value - rb.value) > RADII_AGREE * max(rf.value, rb.value):
-        fits["rf"] = _borrowed(rb, "rb_px: too few windows show the foreground's blur, or they disagree")
+    if rb is None:
+        fits["rb"] = _borrowed(rf, "rf_px: no window shows the background's blur")
+    elif rf is None:
+        fits["rf"] = _borrowed(rb, "rb_px: no window shows the foreground's blur")
+    elif abs(rf.value - rb.value) > RADII_AGREE * max(rf.value, rb.value):
+        # One plane's texture misleads its fit (a periodic texture aliases the radius, a texture-less one
+        # leaves a few stray windows): take the radius that both planes' windows accept best, scored by how
+        # much worse than its own fit each relation finds the other's value.
+        def worse(name, value):
+            own = relations[name].errors(fits[name].value)[windows[name]].sum()
+            return float(relations[name].errors(value)[windows[name]].sum() / max(own, 1e-30))
+        rb_worse_at_rf, rf_worse_at_rb = worse("rb", rf.value), worse("rf", rb.value)
+        if rb_worse_at_rf <= rf_worse_at_rb:
+            fits["rb"] = _borrowed(rf, f"rf_px: the background's windows accept it ({rb_worse_at_rf:.3g}x their "
+                                       f"own fit) where the foreground's reject that fit ({rf_worse_at_rb:.3g}x)")
+        else:
+            fits["rf"] = _borrowed(rb, f"rb_px: the foreground's windows accept it ({rf_worse_at_rb:.3g}x their "
+                                       f"own fit) where the background's reject that fit ({rb_worse_at_rf:.3g}x)")
+    background = windows["rb"]
     # The pinhole's blur (maybe none) over the background windows of the r_B fit, when that fit stands.
     if fits["rb"].source == "fit":
         pinhole = _Relation(b, p, margin)
@@ -264,14 +287,145 @@ def estimate_radii(pinhole, foreground, background, *, max_radius=None, fnumber_
     return Calibration(rf=fits["rf"], rb=fits["rb"], pinhole_bg=fits["pinhole_bg"])
 
 
-def calibrate(pinhole, foreground, background, camera=None, *, max_radius=None):
+SENSORS = ("foreground", "background")  # the sensors registered onto the pinhole, in CAMERA.json's order
+ECC_COARSEST = 40  # px: the smallest side of the coarsest pyramid level of the registration
+ECC_CRITERIA = (3, 200, 1e-6)  # cv2.TERM_CRITERIA_EPS | COUNT: 200 iterations or a step below 1e-6
+COLOUR_SMOOTHING = 2.0  # the colour fit's Gaussian, in units of the larger blur radius
+
+
+def _grey(image):
+    return np.ascontiguousarray(np.asarray(image, np.float32).mean(axis=2))
+
+
+def _homography(reference, moving):
+    """The homography H with moving(H x) ~ reference(x) (x in the reference's pixels), by ECC from the
+    coarsest pyramid level down; ValueError when ECC does not converge."""
+    h, w = reference.shape
+    levels = max(0, int(math.floor(math.log2(max(min(h, w), 1) / ECC_COARSEST))))
+    warp = np.eye(3, dtype=np.float32)
+    for level in range(levels, -1, -1):
+        scale = 2 ** level
+        size = (max(1, w // scale), max(1, h // scale))
+        ref = cv2.resize(reference, size, interpolation=cv2.INTER_AREA) if scale > 1 else reference
+        mov = cv2.resize(moving, size, interpolation=cv2.INTER_AREA) if scale > 1 else moving
+        down = np.diag([1.0 / scale, 1.0 / scale, 1.0]).astype(np.float32)
+        up = np.diag([float(scale), float(scale), 1.0]).astype(np.float32)
+        level_warp = (down @ warp @ up).astype(np.float32)
+        try:
+            _, level_warp = cv2.findTransformECC(ref, mov, level_warp, cv2.MOTION_HOMOGRAPHY, ECC_CRITERIA, None, 5)
+        except cv2.error as e:
+            raise ValueError(f"the registration did not converge ({str(e).strip().splitlines()[-1]})") from None
+        warp = (up @ level_warp @ down).astype(np.float32)
+    return warp.astype(np.float64)
+
+
+def _check_matrix(value, shape, what):
+    m = np.asarray(value, np.float64)
+    if m.shape != shape or not np.all(np.isfinite(m)):
+        raise ValueError(f"camera {what} must be a {shape[0]}x{shape[1]} matrix of finite numbers")
+    return m
+
+
+def _warp(image, to_pinhole, size):
+    """The image resampled on the pinhole's pixels: out(x) = image(to_pinhole^-1 x).  Lanczos (8x8): a
+    bilinear resampling would blur by a fraction of a pixel, which the solver would read as defocus
+    (benchmarks/adhoc/align_interpolation.py compares them)."""
+    return cv2.warpPerspective(np.ascontiguousarray(image, np.float32), to_pinhole, size,
+                               flags=cv2.INTER_LANCZOS4, borderMode=cv2.BORDER_REPLICATE)
+
+
+def _apply_colour(image, colour):
+    return np.ascontiguousarray(image @ colour[:, :3].T + colour[:, 3], np.float32)
+
+
+def _fit_colour(pinhole, sensor, valid, sigma):
+    """The affine map A (3 x 4) with pinhole ~ A [sensor; 1], in least squares over the valid pixels of the
+    two images smoothed by a Gaussian of `sigma`, trimmed twice at three median absolute deviations."""
+    p = cv2.GaussianBlur(pinhole, (0, 0), sigma)[valid].astype(np.float64)
+    x = cv2.GaussianBlur(sensor, (0, 0), sigma)[valid].astype(np.float64)
+    design = np.hstack([x, np.ones((len(x), 1))])
+    keep = np.ones(len(x), bool)
+    for _ in range(3):
+        coef, *_ = np.linalg.lstsq(design[keep], p[keep], rcond=None)
+        residual = np.abs(design @ coef - p).max(axis=1)
+        mad = np.median(np.abs(residual[keep] - np.median(residual[keep]))) + 1e-12
+        keep = residual <= np.median(residual[keep]) + 3 * 1.4826 * mad
+    return coef.T  # (3, 4)
+
+
+def register(pinhole, foreground, background, *, radius=None):
+    """``align`` and ``colour`` for CAMERA.json: per sensor, the homography taking its pixel coordinates
+    onto the pinhole's and the affine map of its (aligned) linear colours onto the pinhole's.
+
+    `radius` (px, the larger blur radius; default: estimated) sets the smoothing of the colour fit.
+    ValueError when the images differ in size or the registration does not converge."""
+    p, f, b = _check_images((pinhole, foreground, background))
+    if p.shape[2] != 3:
+        raise ValueError("the registration needs RGB images")
+    if radius is None:
+        c = estimate_radii(p, f, b)
+        radius = max(c.rf.value, c.rb.value)
+    h, w = p.shape[:2]
+    align, colour = {}, {}
+    for name, image in zip(SENSORS, (f, b)):
+        to_sensor = _homography(_grey(p), _grey(image))
+        to_pinhole = np.linalg.inv(to_sensor)
+        warped = _warp(image, to_pinhole, (w, h))
+        valid = _valid(to_pinhole, (h, w))
+        colour[name] = _fit_colour(p, warped, valid, max(2.0, COLOUR_SMOOTHING * float(radius)))
+        align[name] = to_pinhole / to_pinhole[2, 2]
+    return {"align": {k: v.tolist() for k, v in align.items()}, "colour": {k: v.tolist() for k, v in colour.items()}}
+
+
+def _valid(to_pinhole, shape):
+    """The pinhole pixels whose source lies inside the sensor's frame (one pixel in)."""
+    h, w = shape
+    ones = np.ones((h, w), np.float32)
+    inside = cv2.warpPerspective(ones, to_pinhole, (w, h), flags=cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT,
+                                 borderValue=0.0)
+    return cv2.erode((inside >= 1.0 - 1e-4).astype(np.uint8), np.ones((3, 3), np.uint8)) > 0
+
+
+def apply_camera(pinhole, foreground, background, camera):
+    """The three images with the camera's ``align`` and ``colour`` applied to the two focused sensors (each
+    that it names), and the mask of pinhole pixels that every warp could fill (False: the border the
+    registration moved in; `pull` leaves it unknown).  A camera without those keys changes nothing."""
+    images = _check_images((pinhole, foreground, background))
+    h, w = images[0].shape[:2]
+    valid = np.ones((h, w), bool)
+    camera = camera or {}
+    align, colour = camera.get("align") or {}, camera.get("colour") or {}
+    for key, value in (("align", align), ("colour", colour)):
+        if not isinstance(value, dict) or set(value) - set(SENSORS):
+            raise ValueError(f"camera {key} must map foreground / background to a matrix")
+    out = [images[0]]
+    for name, image in zip(SENSORS, images[1:]):
+        if name in align:
+            to_pinhole = _check_matrix(align[name], (3, 3), f"align.{name}")
+            if abs(np.linalg.det(to_pinhole)) < 1e-9:
+                raise ValueError(f"camera align.{name} is singular")
+            image = _warp(image, to_pinhole, (w, h))
+            valid &= _valid(to_pinhole, (h, w))
+        if name in colour:
+            image = _apply_colour(image, _check_matrix(colour[name], (3, 4), f"colour.{name}"))
+        out.append(image)
+    return (*out, valid)
+
+
+def calibrate(pinhole, foreground, background, camera=None, *, max_radius=None, align=True):
     """CAMERA.json contents for the rig that took the three images.
 
     `camera` (a partial CAMERA.json mapping, optional) is kept and the
     estimated keys ``rf_px``, ``rb_px``, ``pinhole_bg_radius_px`` and ``fit``
-    are set on top (they override the radii its lens keys would give).
+    are set on top (they override the radii its lens keys would give).  With
+    `align` (the default) the sensors are registered first (`register`:
+    ``align`` and ``colour``) and the radii measured on the registered
+    images.
     """
     out = dict(camera or {})
+    if align:
+        out.update(register(pinhole, foreground, background))
+        pinhole, foreground, background, _ = apply_camera(pinhole, foreground, background, out)
     ratio = None
     if all(isinstance(out.get(k), (int, float)) and out.get(k) > 0 for k in ("lens_fnumber", "pinhole_fnumber")):
         ratio = float(out["lens_fnumber"]) / float(out["pinhole_fnumber"])

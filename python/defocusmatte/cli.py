@@ -151,7 +151,7 @@ def run_pull(args):
         raise UsageError(f"trimap is {trimap.shape[1]}x{trimap.shape[0]} but the images are "
                          f"{images[0].shape[1]}x{images[0].shape[0]}")
     progress = _Progress(["trimap", "solve", "post-process", "write"], args.quiet)
-    options = pipeline.PullOptions(post_process=not args.no_post, progress=progress,
+    options = pipeline.PullOptions(post_process=not args.no_post, progress=progress, align=args.align,
                                    second_pass=args.second_pass, solve=_memory_option(args))
     try:
         result = pipeline.pull(*images, rf=args.rf, rb=args.rb, camera=camera, trimap=trimap,
@@ -159,7 +159,8 @@ def run_pull(args):
         progress("write")
         report = {"version": _version(),
                   "command": {"encoding": _encoding(args), "post_process": not args.no_post,
-                              "second_pass": args.second_pass, "rf": args.rf, "rb": args.rb},
+                              "second_pass": args.second_pass, "align": args.align, "rf": args.rf,
+                              "rb": args.rb},
                   "inputs": {k: _file_record(p) for k, p in inputs.items()}}
         outputs.write_matte_folder(args.out, result, images[0], extra_report=report,
                                    inputs=inputs.values(), overwrite=args.overwrite)
@@ -180,7 +181,7 @@ def run_calibrate(args):
     outputs.check_output_file(args.out, inputs=inputs.values(), overwrite=args.overwrite)  # before the work
     images = _read_images(args)
     partial = _read_camera(args.camera) if args.camera else None
-    camera = calibrate.calibrate(*images, partial, max_radius=args.max_radius)
+    camera = calibrate.calibrate(*images, partial, max_radius=args.max_radius, align=not args.no_align)
     outputs.write_json_atomic(args.out, camera)
     if not args.quiet:
         print(f"{args.out}: rf {camera['rf_px']:.2f} px, rb {camera['rb_px']:.2f} px, pinhole background blur "
@@ -476,20 +477,25 @@ def _parser():
                   "(default: 8-bit files sRGB, 16-bit and float linear)")
     q.add_argument("--no-post", action="store_true", help="write the raw solve (no post-processing)")
     q.add_argument("--second-pass", action="store_true", help="refine the trimap from a first solve")
+    q.add_argument("--align", action="store_true",
+                   help="register the focused images (geometry and colour) onto the pinhole image first")
     _add_memory(q)
     _add_out(q, "output folder: alpha.png, foreground.png, background.png, trimap.png, rgba.png, "
                 "preview.png, report.json")
     q.set_defaults(run=run_pull)
 
     k = sub.add_parser("calibrate", help="measure the rig's blur radii from three images (CAMERA.json)",
-                       description="Estimate the blur radii of a three-sensor rig from three images of a "
-                                   "scene (rf_px, rb_px and the pinhole's own background blur "
-                                   "pinhole_bg_radius_px, with their fit) and write a CAMERA.json that "
-                                   "pull --camera and video --camera accept.")
+                       description="Register the focused images onto the pinhole's (align: a homography "
+                                   "each; colour: an affine colour map each), estimate the rig's blur radii "
+                                   "from the registered images (rf_px, rb_px and the pinhole's own "
+                                   "background blur pinhole_bg_radius_px, with their fit) and write a "
+                                   "CAMERA.json that pull --camera and video --camera accept.")
     k.add_argument("--pinhole", required=True, metavar="IMAGE", help="small-aperture (pinhole) image")
     k.add_argument("--foreground", required=True, metavar="IMAGE", help="foreground-focused image")
     k.add_argument("--background", required=True, metavar="IMAGE", help="background-focused image")
     k.add_argument("--camera", metavar="PARTIAL.json", help="a CAMERA.json to complete (its keys are kept)")
+    k.add_argument("--no-align", action="store_true",
+                   help="the sensors are registered already: measure the radii only (no align / colour keys)")
     k.add_argument("--max-radius", type=_number(1, above=False), metavar="PX",
                    help="the largest blur radius considered (default 20 px, or what the frame allows)")
     _add_encoding(k, "input files hold linear values", "input files are sRGB-encoded "

@@ -18,7 +18,7 @@ from .model import camera_radii
 
 __all__ = ["PullOptions", "PullResult", "pull", "check_sensor_images", "radii_from_camera",
            "pinhole_background_radius", "real_camera_solve_options", "trimap_options_for", "check_radii",
-           "resolve_radii", "finish_pull",
+           "resolve_radii", "finish_pull", "registered_images",
            "CAMERA_KEYS", "camera_values"]
 
 CAMERA_KEYS = ("focal_mm", "pixel_um", "fg_depth_m", "bg_depth_m", "lens_fnumber")
@@ -110,6 +110,7 @@ class PullOptions:
     solve: object = None            # None / dict: overrides of real_camera_solve_options; or a SolveOptions
     post: post_module.PostOptions = field(default_factory=post_module.PostOptions)
     post_process: bool = True       # False: the raw solve (CLI --no-post)
+    align: bool = False  # register the focused sensors onto the pinhole (calibrate.register) before the solve
     colour_start: bool = True       # with the automatic trimap, alpha over texture-less background starts at
                                     # its colour model's P(foreground) (trimap.colour_foreground_probability),
                                     # not painted in
@@ -144,6 +145,7 @@ class PullResult:
     trimap_source: str
     alpha_sigma: np.ndarray = None  # (H, W) standard deviation of alpha (solver.SolveResult.alpha_sigma)
     calibration: dict = None  # what `calibrate` measured when pull was given no lens information (else None)
+    registration: dict = None  # the sensors' align / colour applied before the solve (PullOptions.align, camera)
 
     def report(self):
         """A JSON-friendly report: radii, size, seconds per stage, the solve."""
@@ -155,7 +157,7 @@ class PullResult:
                 "cg_iterations": self.solve.cg_iterations, "termination": self.solve.termination,
                 "initial_costs": self.solve.initial_costs, "final_costs": self.solve.final_costs,
                 "alpha_sigma": _sigma_report(self.alpha_sigma, self.trimap, self.solve.noise_variance),
-                "calibration": self.calibration}
+                "calibration": self.calibration, "registration": self.registration}
 
 
 def trimap_options_for(trimap_options, solve_options):
@@ -205,7 +207,7 @@ def resolve_radii(rf, rb, camera, images=None):
     ValueError when there are none."""
     if camera is None and rf is None and rb is None and images is not None:
         from .calibrate import calibrate
-        camera = calibrate(*images)
+        camera = calibrate(*images, align=False)  # (pull registers the sensors itself, with PullOptions.align)
     if camera is not None:
         if rf is not None or rb is not None:
             raise ValueError("give either rf/rb or camera, not both")
@@ -256,10 +258,11 @@ def pull(pinhole, foreground, background, *, rf=None, rb=None, camera=None, trim
     notify = opts.progress or (lambda stage: None)
     images = check_sensor_images(pinhole, foreground, background)
     t0 = time.perf_counter()
+    images, registration, valid = registered_images(images, rf, rb, camera, opts.align)
     estimated = camera is None and rf is None and rb is None
     rf, rb, camera = resolve_radii(rf, rb, camera, images=images)
-    calibration = camera if estimated else None
-    seconds = {"calibrate": time.perf_counter() - t0} if calibration is not None else {}
+    calibration = {**camera, **(registration or {})} if estimated else None
+    seconds = {"calibrate": time.perf_counter() - t0} if estimated or opts.align else {}
     check_radii(rf, rb, images[0].shape)
 
     solve_options = real_camera_solve_options(opts.solve, camera)
@@ -281,13 +284,33 @@ def pull(pinhole, foreground, background, *, rf=None, rb=None, camera=None, trim
             raise ValueError(f"the automatic trimap found no definite foreground or background in this "
                              f"{width}x{height} frame (the background needs texture, and the frame must be "
                              f"several blur radii wide); give a trimap (--trimap)")
+    if not valid.all():  # the border the registration moved in: no sensor saw it as the pinhole did
+        tri = np.where(valid, tri, trimap_module.UNKNOWN).astype(np.uint8)
     trimap_module.validate_trimap(tri, images[0].shape[:2])
     seconds["trimap"] = time.perf_counter() - t0
 
     result = finish_pull(images, rf, rb, tri, source, opts, solve_options, seconds=seconds,
                          trimap_options=trimap_options)
     result.calibration = calibration
+    result.registration = registration
     return result
+
+
+def registered_images(images, rf, rb, camera, align):
+    """(images, the registration applied or None, the pixels it could fill): with `align` the sensors are
+    registered here (`calibrate.register`, on top of the camera's lens keys); else the camera's own
+    ``align`` / ``colour`` are applied where it has them."""
+    from . import calibrate
+    camera = dict(camera.to_dict() if hasattr(camera, "to_dict") else camera) if camera is not None else {}
+    if align:
+        radius = max(rf, rb) if rf is not None and rb is not None else None
+        registration = calibrate.register(*images, radius=radius)
+    elif "align" in camera or "colour" in camera:
+        registration = {k: camera[k] for k in ("align", "colour") if k in camera}
+    else:
+        return images, None, np.ones(images[0].shape[:2], bool)
+    *registered, valid = calibrate.apply_camera(*images, registration)
+    return tuple(registered), registration, valid
 
 
 def finish_pull(images, rf, rb, tri, source, opts, solve_options, *, solve=None, seconds=None,

@@ -214,11 +214,13 @@ def pull_frame(pinhole, foreground, background, *, rf, rb, camera=None, options=
         info["unknown_share"] = float(np.mean(result.trimap == trimap_module.UNKNOWN))
         return FrameResult(result, info)
     images = pipeline.check_sensor_images(pinhole, foreground, background)
+    images, _, valid = pipeline.registered_images(images, rf, rb, camera, opts.align)  # as `pull` registers
     solve_options = pipeline.real_camera_solve_options(opts.solve, camera)  # as `pull` solves
     extra = {}
     t0 = time.perf_counter()
     trimap_options = pipeline.trimap_options_for(opts.trimap, solve_options)
     tri = trimap_module.trimap_from_defocus(*images, rf, rb, trimap_options)
+    tri = np.where(valid, tri, trimap_module.UNKNOWN).astype(np.uint8)
     trimap_module.validate_trimap(tri, images[0].shape[:2])
     source = "defocus"
     if use_propagation:

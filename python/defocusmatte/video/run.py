@@ -113,7 +113,7 @@ def pull_video(pinhole, foreground, background, out, *, rf=None, rb=None, camera
             raise ValueError(f"the frames are too small ({width}x{height})")
         if estimate:  # the paper calibrates once per rig set-up: here once per clip, on its first frame
             from ..calibrate import calibrate
-            rf, rb, camera = pipeline.resolve_radii(None, None, calibrate(*clip.read(clip.positions[0])))
+            rf, rb, camera = pipeline.resolve_radii(None, None, calibrate(*clip.read(clip.positions[0]), align=False))
         pipeline.check_radii(rf, rb, (height, width))  # the same limits as a single pull
         if state == "previous" and not opts.resume:  # replace a previous run whole, at the end
             with outputs_module.atomic_folder(out, kind="video", owned=VIDEO_FILES, inputs=inputs,
