@@ -50,14 +50,17 @@ def cpu_model():
 
 
 def git_commit():
-    """``git rev-parse --short HEAD``, plus ``+dirty`` if the tree has changes."""
+    """``git rev-parse --short HEAD``, plus ``+dirty`` if the tree has changes other than the benchmark's own
+    outputs (BENCHMARKS.md, benchmarks/_results, benchmarks/plots: an earlier section of the same run writes
+    them)."""
     try:
         head = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=REPO_ROOT,
                               capture_output=True, text=True, check=True).stdout.strip()
     except (OSError, subprocess.CalledProcessError):
         return "unknown"
     try:
-        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"],
+        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no", "--", ".",
+                                ":!BENCHMARKS.md", ":!benchmarks/_results", ":!benchmarks/plots"],
                                cwd=REPO_ROOT, capture_output=True, text=True,
                                check=True).stdout.strip()
     except (OSError, subprocess.CalledProcessError):
