@@ -214,3 +214,53 @@ def test_cli_calibrate_bad_input_is_one_line_and_exit_2(scene_folder, tmp_path, 
         assert len(err.splitlines()) == 1 and expected in err, (args, err)
     assert taken.read_text() == "{}"
     assert not (tmp_path / "c.json").exists() and not (tmp_path / "m").exists()
+
+
+@pytest.mark.parametrize("mirror", ["", "h"])
+def test_synth_faults_write_the_registration_that_register_finds(mirror):
+    # synth's misregistered rig (shift, rotation, scale, gain, cross-talk, a mirrored sensor) and its truth
+    # (synth.sensor_registration, the CAMERA.json keys): register finds it within issue 15's bars
+    camera = synth.camera_for_radius(4.0)
+    scene = synth.noise_scene(H, W, seed=2)
+    ideal = synth.render_thin_lens(scene, camera, seed=1)
+    options = synth.DegradeOptions(random_shift_px=6.0, random_rotation_deg=2.5, random_scale=0.015,
+                                   random_gain=0.05, random_colour=0.03, mirror=("", "", mirror))
+    sensors = synth.degrade(ideal, options, seed=4)
+    truth = synth.sensor_registration(options, (H, W), seed=4)
+    found = calibrate.register(*sensors, radius=4.0, mirror={"background": mirror} if mirror else None)
+    ys, xs = np.mgrid[0:H:4, 0:W:4]
+    points = np.stack([xs.ravel(), ys.ravel(), np.ones(xs.size)])
+    colours = np.random.default_rng(1).uniform(0.2, 0.9, (500, 3))
+    for name in calibrate.SENSORS:
+        a, b = np.array(truth["align"][name]) @ points, np.array(found["align"][name]) @ points
+        assert np.sqrt(((a[:2] / a[2] - b[:2] / b[2]) ** 2).sum(axis=0).mean()) < 0.2, name
+        ct, cf = np.array(truth["colour"][name]), np.array(found["colour"][name])
+        want, got = colours @ ct[:, :3].T + ct[:, 3], colours @ cf[:, :3].T + cf[:, 3]
+        assert np.abs(got / want - 1).mean() < 0.02, name
+    # the truth, applied, puts the sensors back where the ideal rig had them (conventions agree)
+    _, f, b, valid = calibrate.apply_camera(*sensors, truth)
+    for before, after, want in ((sensors[1], f, ideal[1]), (sensors[2], b, ideal[2])):
+        assert np.abs(after - want)[valid].mean() < 0.3 * np.abs(before - want)[valid].mean()
+
+
+def test_cli_synth_faults_then_calibrate_with_a_mirrored_sensor(tmp_path):
+    # (the synth CLI mirrors nothing; the mirror comes from flipping its background image here)
+    from defocusmatte import io
+    assert main(["synth", "--scene", "noise", "--size", "160x120", "--rf", "4", "--faults", "--out",
+                 str(tmp_path / "s"), "--quiet"]) == 0
+    truth = json.loads((tmp_path / "s" / "camera.json").read_text())
+    assert truth["faults"] and set(truth["align"]) == set(truth["colour"]) == {"foreground", "background"}
+    flipped = io.read_image(tmp_path / "s" / "background.png")[:, ::-1]
+    io.write_image(tmp_path / "s" / "background.png", np.ascontiguousarray(flipped), bits=16)
+    out = tmp_path / "CAMERA.json"
+    assert main(["calibrate", *images_args(tmp_path / "s"), "--mirror", "background:h", "--out", str(out),
+                 "--quiet"]) == 0
+    found = json.loads(out.read_text())
+    flip = calibrate.mirror_matrix("h", 160, 120)
+    ys, xs = np.mgrid[0:120:4, 0:160:4]
+    points = np.stack([xs.ravel(), ys.ravel(), np.ones(xs.size)])
+    a = np.array(truth["align"]["background"]) @ (flip @ points)  # raw (flipped) pixels -> pinhole
+    b = np.array(found["align"]["background"]) @ points
+    assert np.sqrt(((a[:2] / a[2] - b[:2] / b[2]) ** 2).sum(axis=0).mean()) < 0.2
+    assert main(["pull", *images_args(tmp_path / "s"), "--mirror", "background:x", "--out", str(tmp_path / "m"),
+                 "--quiet"]) == 2

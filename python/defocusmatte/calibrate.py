@@ -47,7 +47,7 @@ import numpy as np
 
 from .model import disk_filter
 
-__all__ = ["RadiusFit", "Calibration", "estimate_radii", "register", "apply_camera", "calibrate"]
+__all__ = ["RadiusFit", "Calibration", "estimate_radii", "register", "apply_camera", "calibrate", "mirror_matrix"]
 
 WINDOW_SIGMA = 2.0  # px: the Gaussian window that scores each pixel's fit
 COARSE_STEP = 0.25  # px: the scan of r_F and r_B
@@ -353,12 +353,31 @@ def _fit_colour(pinhole, sensor, valid, sigma):
     return coef.T  # (3, 4)
 
 
-def register(pinhole, foreground, background, *, radius=None):
+MIRRORS = ("h", "v")  # a sensor's image flipped left-right or up-down (a beam-splitter rig)
+
+
+def mirror_matrix(mirror, width, height):
+    """The homography of a mirrored image's pixel coordinates: "h" flips x, "v" flips y, "" none."""
+    if mirror == "h":
+        return np.array([[-1.0, 0.0, width - 1.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]])
+    if mirror == "v":
+        return np.array([[1.0, 0.0, 0.0], [0.0, -1.0, height - 1.0], [0.0, 0.0, 1.0]])
+    if mirror:
+        raise ValueError(f"mirror must be one of {MIRRORS}, got {mirror!r}")
+    return np.eye(3)
+
+
+def register(pinhole, foreground, background, *, radius=None, mirror=None):
     """``align`` and ``colour`` for CAMERA.json: per sensor, the homography taking its pixel coordinates
     onto the pinhole's and the affine map of its (aligned) linear colours onto the pinhole's.
 
     `radius` (px, the larger blur radius; default: estimated) sets the smoothing of the colour fit.
+    `mirror` maps "foreground" / "background" to "h" or "v" for a sensor whose image is mirrored: it is
+    flipped before the registration (which starts from no motion), and ``align`` includes the flip.
     ValueError when the images differ in size or the registration does not converge."""
+    mirror = dict(mirror or {})
+    if set(mirror) - set(SENSORS):
+        raise ValueError(f"mirror names sensors foreground / background, got {sorted(mirror)}")
     p, f, b = _check_images((pinhole, foreground, background))
     if p.shape[2] != 3:
         raise ValueError("the registration needs RGB images")
@@ -368,8 +387,10 @@ def register(pinhole, foreground, background, *, radius=None):
     h, w = p.shape[:2]
     align, colour = {}, {}
     for name, image in zip(SENSORS, (f, b)):
-        to_sensor = _homography(_grey(p), _grey(image))
-        to_pinhole = np.linalg.inv(to_sensor)
+        flip = mirror_matrix(mirror.get(name, ""), w, h)
+        flipped = _warp(image, flip, (w, h)) if mirror.get(name) else image
+        to_sensor = _homography(_grey(p), _grey(flipped))
+        to_pinhole = np.linalg.inv(to_sensor) @ flip
         warped = _warp(image, to_pinhole, (w, h))
         valid = _valid(to_pinhole, (h, w))
         colour[name] = _fit_colour(p, warped, valid, max(2.0, COLOUR_SMOOTHING * float(radius)))
@@ -412,19 +433,19 @@ def apply_camera(pinhole, foreground, background, camera):
     return (*out, valid)
 
 
-def calibrate(pinhole, foreground, background, camera=None, *, max_radius=None, align=True):
+def calibrate(pinhole, foreground, background, camera=None, *, max_radius=None, align=True, mirror=None):
     """CAMERA.json contents for the rig that took the three images.
 
     `camera` (a partial CAMERA.json mapping, optional) is kept and the
     estimated keys ``rf_px``, ``rb_px``, ``pinhole_bg_radius_px`` and ``fit``
     are set on top (they override the radii its lens keys would give).  With
     `align` (the default) the sensors are registered first (`register`:
-    ``align`` and ``colour``) and the radii measured on the registered
-    images.
+    ``align`` and ``colour``; `mirror` as there) and the radii measured on
+    the registered images.
     """
     out = dict(camera or {})
     if align:
-        out.update(register(pinhole, foreground, background))
+        out.update(register(pinhole, foreground, background, mirror=mirror))
         pinhole, foreground, background, _ = apply_camera(pinhole, foreground, background, out)
     ratio = None
     if all(isinstance(out.get(k), (int, float)) and out.get(k) > 0 for k in ("lens_fnumber", "pinhole_fnumber")):

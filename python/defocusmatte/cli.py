@@ -152,6 +152,7 @@ def run_pull(args):
                          f"{images[0].shape[1]}x{images[0].shape[0]}")
     progress = _Progress(["trimap", "solve", "post-process", "write"], args.quiet)
     options = pipeline.PullOptions(post_process=not args.no_post, progress=progress, align=args.align,
+                                   mirror=dict(args.mirror) or None,
                                    second_pass=args.second_pass, solve=_memory_option(args))
     try:
         result = pipeline.pull(*images, rf=args.rf, rb=args.rb, camera=camera, trimap=trimap,
@@ -181,7 +182,10 @@ def run_calibrate(args):
     outputs.check_output_file(args.out, inputs=inputs.values(), overwrite=args.overwrite)  # before the work
     images = _read_images(args)
     partial = _read_camera(args.camera) if args.camera else None
-    camera = calibrate.calibrate(*images, partial, max_radius=args.max_radius, align=not args.no_align)
+    if args.no_align and args.mirror:
+        raise UsageError("--mirror needs the registration (drop --no-align)")
+    camera = calibrate.calibrate(*images, partial, max_radius=args.max_radius, align=not args.no_align,
+                                 mirror=dict(args.mirror))
     outputs.write_json_atomic(args.out, camera)
     if not args.quiet:
         print(f"{args.out}: rf {camera['rf_px']:.2f} px, rb {camera['rb_px']:.2f} px, pinhole background blur "
@@ -434,6 +438,20 @@ def _add_encoding(parser, linear_help, srgb_help):
     group.add_argument("--srgb", action="store_true", help=srgb_help)
 
 
+def _mirror(text):
+    sensor, _, how = str(text).partition(":")
+    if sensor not in ("foreground", "background") or how not in ("h", "v"):
+        raise argparse.ArgumentTypeError(f"expected foreground:h, foreground:v, background:h or background:v, "
+                                         f"got {text!r}")
+    return sensor, how
+
+
+def _add_mirror(parser):
+    parser.add_argument("--mirror", type=_mirror, action="append", default=[], metavar="SENSOR:h|v",
+                        help="that sensor's image is mirrored left-right (h) or up-down (v), as a beam "
+                             "splitter does: flipped before anything else (repeat for both)")
+
+
 def _add_filters(parser):
     parser.add_argument("--fg-filter", type=_filter, action="append", default=[], metavar="F",
                         help="filter the foreground layer: desaturate, blur:R, hue:DEG, gain:X (repeat for more)")
@@ -479,6 +497,7 @@ def _parser():
     q.add_argument("--second-pass", action="store_true", help="refine the trimap from a first solve")
     q.add_argument("--align", action="store_true",
                    help="register the focused images (geometry and colour) onto the pinhole image first")
+    _add_mirror(q)
     _add_memory(q)
     _add_out(q, "output folder: alpha.png, foreground.png, background.png, trimap.png, rgba.png, "
                 "preview.png, report.json")
@@ -494,6 +513,7 @@ def _parser():
     k.add_argument("--foreground", required=True, metavar="IMAGE", help="foreground-focused image")
     k.add_argument("--background", required=True, metavar="IMAGE", help="background-focused image")
     k.add_argument("--camera", metavar="PARTIAL.json", help="a CAMERA.json to complete (its keys are kept)")
+    _add_mirror(k)
     k.add_argument("--no-align", action="store_true",
                    help="the sensors are registered already: measure the radii only (no align / colour keys)")
     k.add_argument("--max-radius", type=_number(1, above=False), metavar="PX",

@@ -111,6 +111,7 @@ class PullOptions:
     post: post_module.PostOptions = field(default_factory=post_module.PostOptions)
     post_process: bool = True       # False: the raw solve (CLI --no-post)
     align: bool = False  # register the focused sensors onto the pinhole (calibrate.register) before the solve
+    mirror: dict = None  # {"foreground" / "background": "h" or "v"}: that sensor's image is mirrored
     colour_start: bool = True       # with the automatic trimap, alpha over texture-less background starts at
                                     # its colour model's P(foreground) (trimap.colour_foreground_probability),
                                     # not painted in
@@ -258,7 +259,7 @@ def pull(pinhole, foreground, background, *, rf=None, rb=None, camera=None, trim
     notify = opts.progress or (lambda stage: None)
     images = check_sensor_images(pinhole, foreground, background)
     t0 = time.perf_counter()
-    images, registration, valid = registered_images(images, rf, rb, camera, opts.align)
+    images, registration, valid = registered_images(images, rf, rb, camera, opts.align, opts.mirror)
     estimated = camera is None and rf is None and rb is None
     rf, rb, camera = resolve_radii(rf, rb, camera, images=images)
     calibration = {**camera, **(registration or {})} if estimated else None
@@ -296,15 +297,19 @@ def pull(pinhole, foreground, background, *, rf=None, rb=None, camera=None, trim
     return result
 
 
-def registered_images(images, rf, rb, camera, align):
+def registered_images(images, rf, rb, camera, align, mirror=None):
     """(images, the registration applied or None, the pixels it could fill): with `align` the sensors are
-    registered here (`calibrate.register`, on top of the camera's lens keys); else the camera's own
-    ``align`` / ``colour`` are applied where it has them."""
+    registered here (`calibrate.register`, on top of the camera's lens keys; `mirror` flips a sensor
+    first); with `mirror` alone they are only flipped; else the camera's own ``align`` / ``colour`` are
+    applied where it has them."""
     from . import calibrate
     camera = dict(camera.to_dict() if hasattr(camera, "to_dict") else camera) if camera is not None else {}
     if align:
         radius = max(rf, rb) if rf is not None and rb is not None else None
-        registration = calibrate.register(*images, radius=radius)
+        registration = calibrate.register(*images, radius=radius, mirror=mirror)
+    elif mirror:
+        h, w = images[0].shape[:2]
+        registration = {"align": {k: calibrate.mirror_matrix(v, w, h).tolist() for k, v in mirror.items()}}
     elif "align" in camera or "colour" in camera:
         registration = {k: camera[k] for k in ("align", "colour") if k in camera}
     else:

@@ -17,7 +17,7 @@ import re
 import sys
 from typing import List, Optional
 
-from .degrade import DegradeOptions, degrade, sensor_gains, sensor_transforms
+from .degrade import DegradeOptions, degrade, sensor_gains, sensor_registration, sensor_transforms
 from .scenes import (
     BACKGROUND_KINDS,
     SCENE_NAMES,
@@ -70,6 +70,7 @@ __all__ = [
     "render_thin_lens",
     "samples_for_radius",
     "sensor_gains",
+    "sensor_registration",
     "sensor_transforms",
     "square_scene",
     "synth_main",
@@ -169,6 +170,10 @@ def add_arguments(parser):
                         help="shot-noise std at signal 1 (read noise LEVEL/4; the pinhole twice as noisy)")
     parser.add_argument("--misalign", action="store_true",
                         help="misalign the focused sensors: up to 0.5 px shift and 0.25 deg rotation each")
+    parser.add_argument("--faults", action="store_true",
+                        help="a misregistered rig: each focused sensor shifted up to 6 px, rotated up to 2.5 deg, "
+                             "scaled up to 1.5 %%, gained up to 5 %% per channel, with 3 %% channel cross-talk; "
+                             "camera.json holds the true align and colour")
     parser.add_argument("--samples", type=_positive_int, default=None, metavar="N",
                         help="thin-lens aperture samples per sub-pixel position (default: at least 64, "
                              "more for large radii so blur disks are filled)")
@@ -206,15 +211,18 @@ def _run(args):
                                    seed=args.seed)
     else:
         sensors = ideal_sensors(scene, *radii)
-    options = DegradeOptions(
-        shot_noise=args.noise,
-        read_noise=args.noise / 4.0,
-        random_shift_px=0.5 if args.misalign else 0.0,
-        random_rotation_deg=0.25 if args.misalign else 0.0,
-    )
+    if args.faults and args.misalign:
+        raise _UsageError("give --misalign (sub-pixel) or --faults (a misregistered rig), not both")
+    misregistration = dict(random_shift_px=0.5, random_rotation_deg=0.25) if args.misalign else {}
+    if args.faults:
+        misregistration = dict(random_shift_px=6.0, random_rotation_deg=2.5, random_scale=0.015,
+                               random_gain=0.05, random_colour=0.03)
+    options = DegradeOptions(shot_noise=args.noise, read_noise=args.noise / 4.0, **misregistration)
     sensors = degrade(sensors, options, seed=args.seed)
     metadata = {"renderer": args.renderer, "background": args.background, "noise": args.noise,
-                "misalign": bool(args.misalign)}
+                "misalign": bool(args.misalign), "faults": bool(args.faults)}
+    if args.faults:  # the truth, in the keys pull --camera applies (NOTES §4)
+        metadata.update(sensor_registration(options, (height, width), seed=args.seed))
     if args.scene == "square":
         metadata["background"] = "flat"
     out = write_scene(args.out, sensors, scene, camera, radii=radii, metadata=metadata,

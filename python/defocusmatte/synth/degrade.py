@@ -21,12 +21,18 @@ from typing import Sequence, Tuple
 import cv2
 import numpy as np
 
-__all__ = ["DegradeOptions", "sensor_transforms", "sensor_gains", "degrade"]
+from ..calibrate import mirror_matrix
+
+__all__ = ["DegradeOptions", "sensor_transforms", "sensor_gains", "sensor_colour_matrices", "sensor_registration",
+           "degrade"]
 
 _SENSOR_COUNT = 3
 _NO_SHIFT = ((0.0, 0.0),) * _SENSOR_COUNT
 _NO_ROTATION = (0.0,) * _SENSOR_COUNT
 _UNIT_GAIN = ((1.0, 1.0, 1.0),) * _SENSOR_COUNT
+_UNIT_SCALE = (1.0,) * _SENSOR_COUNT
+_NO_MIRROR = ("",) * _SENSOR_COUNT
+_MIRRORS = ("", "h", "v")
 
 
 @dataclass(frozen=True)
@@ -55,6 +61,16 @@ class DegradeOptions:
         Fixed multiplicative gain per sensor and channel.
     random_gain : float
         Extra relative gain per channel, uniform in [-a, a], for sensors 1 and 2.
+    scale : sequence of three float
+        Fixed magnification of each sensor's image about the image centre.
+    random_scale : float
+        Extra relative magnification, uniform in [-a, a], for sensors 1 and 2.
+    random_colour : float
+        Cross-talk between channels for sensors 1 and 2: each off-diagonal entry of the sensor's colour
+        matrix (applied before its gain) uniform in [-a, a], the diagonal making each row sum to 1.
+    mirror : sequence of three str
+        "" (none), "h" (left-right) or "v" (up-down): a beam-splitter rig's mirrored sensor, applied last
+        to the geometry (``pull --mirror`` undoes it).
     clip : bool
         Clip the results to [0, 1] (a sensor cannot record below 0 or above saturation).
     """
@@ -68,11 +84,15 @@ class DegradeOptions:
     random_rotation_deg: float = 0.0
     gain: Sequence[Tuple[float, float, float]] = _UNIT_GAIN
     random_gain: float = 0.0
+    scale: Sequence[float] = _UNIT_SCALE
+    random_scale: float = 0.0
+    random_colour: float = 0.0
+    mirror: Sequence[str] = _NO_MIRROR
     clip: bool = True
 
     def __post_init__(self):
         for name in ("shot_noise", "read_noise", "pinhole_noise_factor", "random_shift_px",
-                     "random_rotation_deg", "random_gain"):
+                     "random_rotation_deg", "random_gain", "random_scale", "random_colour"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, numbers.Real) or not math.isfinite(value) \
                     or value < 0:
@@ -88,6 +108,15 @@ class DegradeOptions:
         if any(g < 0 for row in gains for g in row):
             raise ValueError("DegradeOptions.gain must not be negative")
         object.__setattr__(self, "gain", gains)
+        scales = tuple(row[0] for row in _per_sensor([[v] for v in _as_sequence(self.scale, "scale")], "scale", 1))
+        if any(v <= 0 for v in scales) or self.random_scale >= 0.5 or self.random_colour >= 0.25:
+            raise ValueError("DegradeOptions.scale must be positive, random_scale below 0.5 and random_colour "
+                             "below 0.25")
+        object.__setattr__(self, "scale", scales)
+        mirrors = tuple(_as_sequence(self.mirror, "mirror"))
+        if len(mirrors) != _SENSOR_COUNT or any(m not in _MIRRORS for m in mirrors):
+            raise ValueError(f"DegradeOptions.mirror needs one of {_MIRRORS} per sensor, got {self.mirror!r}")
+        object.__setattr__(self, "mirror", mirrors)
 
 
 def _as_sequence(value, name):
@@ -118,6 +147,11 @@ def _streams(seed):
     return misalign, gain, noise
 
 
+def _optics_stream(seed):
+    """The generator of scale and colour cross-talk (a stream of its own: the older draws stay as they were)."""
+    return np.random.default_rng(np.random.SeedSequence(seed).spawn(4)[3])
+
+
 def sensor_transforms(options, shape, seed=0):
     """The 2×3 affine matrix (``cv2.warpAffine`` convention) each sensor's image is moved by.
 
@@ -139,14 +173,51 @@ def sensor_transforms(options, shape, seed=0):
     random_rotation = rng.uniform(-1.0, 1.0, size=_SENSOR_COUNT) * options.random_rotation_deg
     random_shift[0] = 0.0
     random_rotation[0] = 0.0
+    random_scale = 1.0 + _optics_stream(seed).uniform(-1.0, 1.0, size=_SENSOR_COUNT) * options.random_scale
+    random_scale[0] = 1.0
     centre = ((width - 1) / 2.0, (height - 1) / 2.0)
     matrices = []
     for index in range(_SENSOR_COUNT):
         angle = options.rotation_deg[index] + random_rotation[index]
-        matrix = cv2.getRotationMatrix2D(centre, angle, 1.0)
+        matrix = cv2.getRotationMatrix2D(centre, angle, options.scale[index] * random_scale[index])
         matrix[:, 2] += np.asarray(options.shift_px[index]) + random_shift[index]
-        matrices.append(matrix)
+        flip = mirror_matrix(options.mirror[index], width, height)
+        matrices.append((flip @ np.vstack([matrix, [0.0, 0.0, 1.0]]))[:2])
     return matrices
+
+
+def sensor_colour_matrices(options, seed=0):
+    """Each sensor's 3x3 channel cross-talk (applied before its gain; identity for the pinhole).
+
+    Returns
+    -------
+    ndarray, float64, 3 x 3 x 3
+    """
+    rng = _optics_stream(seed)
+    rng.uniform(size=_SENSOR_COUNT)  # the scale's draws come first in this stream
+    out = np.repeat(np.eye(3)[None], _SENSOR_COUNT, axis=0)
+    for index in range(1, _SENSOR_COUNT):
+        cross = rng.uniform(-1.0, 1.0, size=(3, 3)) * options.random_colour
+        np.fill_diagonal(cross, 0.0)
+        out[index] = cross + np.diag(1.0 - cross.sum(axis=1))
+    return out
+
+
+def sensor_registration(options, shape, seed=0):
+    """The truth a calibration should find (CAMERA.json's ``align`` and ``colour``, NOTES §4): per focused
+    sensor, the homography taking its pixel coordinates onto the pinhole's and the affine map of its linear
+    colours onto the pinhole's (noise and clipping aside)."""
+    transforms = [np.vstack([m, [0.0, 0.0, 1.0]]) for m in sensor_transforms(options, shape, seed)]
+    gains = sensor_gains(options, seed)
+    colours = sensor_colour_matrices(options, seed)
+    to_sensor_colour = [np.diag(gains[i]) @ colours[i] for i in range(_SENSOR_COUNT)]
+    align, colour = {}, {}
+    for index, name in ((1, "foreground"), (2, "background")):
+        h = transforms[0] @ np.linalg.inv(transforms[index])
+        align[name] = (h / h[2, 2]).tolist()
+        a = to_sensor_colour[0] @ np.linalg.inv(to_sensor_colour[index])
+        colour[name] = np.hstack([a, np.zeros((3, 1))]).tolist()
+    return {"align": align, "colour": colour}
 
 
 def sensor_gains(options, seed=0):
@@ -210,6 +281,7 @@ def degrade(sensors, options=None, seed=0):
     height, width = shape[:2]
     transforms = sensor_transforms(options, (height, width), seed)
     gains = sensor_gains(options, seed)
+    colours = sensor_colour_matrices(options, seed)
     _, _, noise_rng = _streams(seed)
     result = []
     for index, image in enumerate(images):
@@ -217,7 +289,10 @@ def degrade(sensors, options=None, seed=0):
         if not np.array_equal(transforms[index], _IDENTITY):
             image = cv2.warpAffine(image, transforms[index], (width, height), flags=cv2.INTER_LINEAR,
                                    borderMode=cv2.BORDER_REPLICATE)
-        image = image.astype(np.float64) * gains[index][None, None, :]
+        image = image.astype(np.float64)
+        if not np.array_equal(colours[index], np.eye(3)):
+            image = image @ colours[index].T
+        image = image * gains[index][None, None, :]
         factor = options.pinhole_noise_factor if index == 0 else 1.0
         image = _add_noise(image, noise_rng, options.shot_noise * factor, options.read_noise * factor)
         if options.clip:
