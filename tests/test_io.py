@@ -103,3 +103,25 @@ def test_the_core_stub_names_everything_the_extension_exports():
     stubbed_fields = {node.name for node in stubbed.body if isinstance(node, ast.FunctionDef)}
     stubbed_fields |= {node.target.id for node in stubbed.body if isinstance(node, ast.AnnAssign)}
     assert solve_options_fields <= stubbed_fields, sorted(solve_options_fields - stubbed_fields)
+
+
+def test_every_option_field_is_documented_with_its_default_from_the_header():
+    # the docstrings come from cpp/solver/options.h's comments through scripts/gen_option_docs.py; a field
+    # added without a comment, or the header edited without regenerating cpp/bindings/option_docs.h, fails
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    from defocusmatte import _core
+    root = Path(__file__).resolve().parents[1]
+    check = subprocess.run([sys.executable, str(root / "scripts" / "gen_option_docs.py"), "--check"],
+                           capture_output=True, text=True)
+    assert check.returncode == 0, check.stdout
+    for cls in (_core.SolveOptions, _core.RegularizationWeights):
+        fields = {name: value for name, value in vars(cls).items() if isinstance(value, property)}
+        assert len(fields) >= 9
+        for name, prop in fields.items():
+            doc = (prop.__doc__ or "").strip()
+            assert doc and doc != name, f"{cls.__name__}.{name} has no docstring"
+            assert name in ("log", "regularization") or "(default: " in doc, f"{cls.__name__}.{name}: {doc}"
+    assert "(default: 0.001)" in _core.RegularizationWeights.alpha_coherence.__doc__

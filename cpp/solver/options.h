@@ -44,11 +44,11 @@ struct SolveOptions {
   std::string ceres_linear_solver = "cgnr";  // "cgnr" (block-Jacobi CG) or "sparse_normal_cholesky"
   bool ceres_dogleg = false;           // dogleg instead of LM (needs sparse_normal_cholesky)
   double ceres_max_radius = 0.0;       // kAuto uses Ceres only up to this blur (0: never, measured slower)
-  double ceres_memory_limit_mb = 1500; // and only while its Jacobian fits in this
+  double ceres_memory_limit_mb = 1500; // ... and only while its Jacobian fits in this many MB
   double alpha_step_weight = 3.0;      // beta_alpha: alpha's share of a projected-gradient step (paper: 3)
   double pinhole_weight = 1.0;         // beta_P: residual weight of the pinhole rows (paper: 1/4)
   double pinhole_bg_radius = 0.0;      // blur of the background in the pinhole image (a real f/12 lens)
-  RegularizationWeights regularization;
+  RegularizationWeights regularization;  // weights of the regularisation rows (RegularizationWeights)
   InitialEstimate initial = InitialEstimate::kDefocus;  // measured best: BENCHMARKS.md
   bool paint_untextured = false;       // kDefocus: alpha where B shows no texture painted in from its
                                        // surroundings (known and textured pixels) instead of 1/2

@@ -51,55 +51,73 @@ class RegularizationWeights:
         ...
     @property
     def alpha_coherence(self) -> float:
-        ...
+        """
+        d alpha / dx, dy (relaxed at pinhole edges) (default: 0.001)
+        """
     @alpha_coherence.setter
     def alpha_coherence(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def alpha_edge(self) -> float:
-        ...
+        """
+        |grad alpha| above which F coherence is x10 (default: 0.1)
+        """
     @alpha_edge.setter
     def alpha_edge(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def background_coherence(self) -> float:
-        ...
+        """
+        d B / dx, dy (default: 0.001)
+        """
     @background_coherence.setter
     def background_coherence(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def background_frequency(self) -> float:
-        ...
+        """
+        d B - d G, G = I_B - I_F (x) disk(r_F) (default: 0.0)
+        """
     @background_frequency.setter
     def background_frequency(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def discrimination(self) -> float:
-        ...
+        """
+        alpha - alpha^2 (default: 0.001)
+        """
     @discrimination.setter
     def discrimination(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def edge_scale(self) -> float:
-        ...
+        """
+        |grad I_P| at which alpha coherence is halved (default: 0.05)
+        """
     @edge_scale.setter
     def edge_scale(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def foreground_coherence(self) -> float:
-        ...
+        """
+        d F / dx, dy (x10 where |grad alpha| is large) (default: 0.001)
+        """
     @foreground_coherence.setter
     def foreground_coherence(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def laplacian_epsilon(self) -> float:
-        ...
+        """
+        window covariance regulariser of that L (default: 1e-7)
+        """
     @laplacian_epsilon.setter
     def laplacian_epsilon(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def matting_laplacian(self) -> float:
-        ...
+        """
+        1/2 w^2 alpha^T L alpha, L of Levin et al. 2008 on I_P (default: 0.0)
+        """
     @matting_laplacian.setter
     def matting_laplacian(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
@@ -206,16 +224,6 @@ class SolverPath:
     def value(self) -> int:
         ...
 class SolveOptions:
-    adaptive_cg: bool
-    block_preconditioner: bool
-    ceres_dogleg: bool
-    ceres_linear_solver: str
-    initial: InitialEstimate
-    log_iterations: bool
-    paint_untextured: bool
-    path: SolverPath
-    regularization: RegularizationWeights
-    start_at_every_level: bool
     @typing.overload
     def __init__(self) -> None:
         ...
@@ -227,74 +235,138 @@ class SolveOptions:
     def check(self) -> None:
         ...
     @property
-    def alpha_step_weight(self) -> float:
+    def adaptive_cg(self) -> bool:
+        """
+        loosen it while far from the minimum (inexact Newton) (default: false)
+        """
+    @adaptive_cg.setter
+    def adaptive_cg(self, arg0: bool) -> None:
         ...
+    @property
+    def alpha_step_weight(self) -> float:
+        """
+        beta_alpha: alpha's share of a projected-gradient step (paper: 3) (default: 3.0)
+        """
     @alpha_step_weight.setter
     def alpha_step_weight(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def alpha_tolerance(self) -> float:
-        ...
+        """
+        stop when a step moves alpha by less on average over the free pixels (default: 3e-4)
+        """
     @alpha_tolerance.setter
     def alpha_tolerance(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def backtracking_steps(self) -> int:
-        ...
+        """
+        a failed step is halved up to this often before the damping grows (default: 0)
+        """
     @backtracking_steps.setter
     def backtracking_steps(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
-    def bound_margin(self) -> float:
+    def block_preconditioner(self) -> bool:
+        """
+        CG preconditioner: each pixel's (1 + 2C) block; false: scalar Jacobi (default: true)
+        """
+    @block_preconditioner.setter
+    def block_preconditioner(self, arg0: bool) -> None:
         ...
+    @property
+    def bound_margin(self) -> float:
+        """
+        a variable this close to a bound, pushed towards it, is held for the step (default: 0.0)
+        """
     @bound_margin.setter
     def bound_margin(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
-    def ceres_max_radius(self) -> float:
+    def ceres_dogleg(self) -> bool:
+        """
+        dogleg instead of LM (needs sparse_normal_cholesky) (default: false)
+        """
+    @ceres_dogleg.setter
+    def ceres_dogleg(self, arg0: bool) -> None:
         ...
+    @property
+    def ceres_linear_solver(self) -> str:
+        """
+        "cgnr" (block-Jacobi CG) or "sparse_normal_cholesky" (default: "cgnr")
+        """
+    @ceres_linear_solver.setter
+    def ceres_linear_solver(self, arg0: str) -> None:
+        ...
+    @property
+    def ceres_max_radius(self) -> float:
+        """
+        kAuto uses Ceres only up to this blur (0: never, measured slower) (default: 0.0)
+        """
     @ceres_max_radius.setter
     def ceres_max_radius(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def ceres_memory_limit_mb(self) -> float:
-        ...
+        """
+        ... and only while its Jacobian fits in this many MB (default: 1500)
+        """
     @ceres_memory_limit_mb.setter
     def ceres_memory_limit_mb(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def cg_tolerance(self) -> float:
-        ...
+        """
+        relative residual at which CG stops (default: 1e-3)
+        """
     @cg_tolerance.setter
     def cg_tolerance(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def coarse_tolerance_scale(self) -> float:
-        ...
+        """
+        alpha_tolerance grows by this factor per coarser level (default: 4.0)
+        """
     @coarse_tolerance_scale.setter
     def coarse_tolerance_scale(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def damping_floor(self) -> float:
-        ...
+        """
+        D >= this share of the mean diagonal of alpha / F / B (default: 0.0)
+        """
     @damping_floor.setter
     def damping_floor(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def function_tolerance(self) -> float:
-        ...
+        """
+        stop when 3 accepted steps in a row lower the cost by less (0.1%) (default: 1e-3)
+        """
     @function_tolerance.setter
     def function_tolerance(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
-    def initial_damping(self) -> float:
+    def initial(self) -> InitialEstimate:
+        """
+        measured best: BENCHMARKS.md (default: InitialEstimate::kDefocus)
+        """
+    @initial.setter
+    def initial(self, arg0: InitialEstimate) -> None:
         ...
+    @property
+    def initial_damping(self) -> float:
+        """
+        LM damping, relative to the block diagonal (default: 1e-3)
+        """
     @initial_damping.setter
     def initial_damping(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def levels(self) -> int:
-        ...
+        """
+        coarse-to-fine levels (1 = the full size only) (default: 3)
+        """
     @levels.setter
     def levels(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
@@ -307,56 +379,114 @@ class SolveOptions:
     def log(self, arg0: collections.abc.Callable[[str], None]) -> None:
         ...
     @property
-    def max_cg_iterations(self) -> int:
+    def log_iterations(self) -> bool:
+        """
+        one line per LM step (cost, damping, CG, step), to `log` (default: false)
+        """
+    @log_iterations.setter
+    def log_iterations(self, arg0: bool) -> None:
         ...
+    @property
+    def max_cg_iterations(self) -> int:
+        """
+        inner preconditioned CG iterations (default: 100)
+        """
     @max_cg_iterations.setter
     def max_cg_iterations(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
     def max_iterations(self) -> int:
-        ...
+        """
+        outer Levenberg-Marquardt iterations per level (default: 60)
+        """
     @max_iterations.setter
     def max_iterations(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
     def memory_limit_bytes(self) -> float:
-        ...
+        """
+        refuse a solve estimated to need more (0: what the process may still allocate; see solver/memory.h) (default: 0)
+        """
     @memory_limit_bytes.setter
     def memory_limit_bytes(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def min_level_size(self) -> int:
-        ...
+        """
+        no level smaller than this (pixels, shorter side) (default: 48)
+        """
     @min_level_size.setter
     def min_level_size(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
     def num_threads(self) -> int:
-        ...
+        """
+        <= 0: all cores; more than the cores: the cores (default: 0)
+        """
     @num_threads.setter
     def num_threads(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
-    def pinhole_bg_radius(self) -> float:
+    def paint_untextured(self) -> bool:
+        """
+        kDefocus: alpha where B shows no texture painted in from its surroundings (known and textured pixels) instead of 1/2 (default: false)
+        """
+    @paint_untextured.setter
+    def paint_untextured(self, arg0: bool) -> None:
         ...
+    @property
+    def path(self) -> SolverPath:
+        """
+        which minimiser runs each level (default: SolverPath::kAuto)
+        """
+    @path.setter
+    def path(self, arg0: SolverPath) -> None:
+        ...
+    @property
+    def pinhole_bg_radius(self) -> float:
+        """
+        blur of the background in the pinhole image (a real f/12 lens) (default: 0.0)
+        """
     @pinhole_bg_radius.setter
     def pinhole_bg_radius(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def pinhole_weight(self) -> float:
-        ...
+        """
+        beta_P: residual weight of the pinhole rows (paper: 1/4) (default: 1.0)
+        """
     @pinhole_weight.setter
     def pinhole_weight(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
-    def seed(self) -> int:
+    def regularization(self) -> RegularizationWeights:
+        """
+        weights of the regularisation rows (RegularizationWeights)
+        """
+    @regularization.setter
+    def regularization(self, arg0: RegularizationWeights) -> None:
         ...
+    @property
+    def seed(self) -> int:
+        """
+        for InitialEstimate::kNoise (default: 0)
+        """
     @seed.setter
     def seed(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
-    def step_tolerance(self) -> float:
+    def start_at_every_level(self) -> bool:
+        """
+        a given start seeds every level (averaged down), not only the full size (default: false)
+        """
+    @start_at_every_level.setter
+    def start_at_every_level(self, arg0: bool) -> None:
         ...
+    @property
+    def step_tolerance(self) -> float:
+        """
+        stop when the largest change of a variable is below (default: 1e-6)
+        """
     @step_tolerance.setter
     def step_tolerance(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
