@@ -94,20 +94,30 @@ def moved(image, dx, dy, degrees, scale, gain):
     return (out * np.float32(gain)).astype(np.float32), matrix
 
 
-def test_registration_of_shifted_rotated_scaled_sensors_within_0_2_px_and_colour_within_2_percent():
-    # issue 15's bar: alignment within 0.2 px RMS over the frame for shifts <= 8 px, rotations <= 3 deg,
-    # scale <= 2 %; colour maps within 2 %.  Measured here: 0.045 / 0.018 px.
+@pytest.fixture(scope="module")
+def ideal_rig():
+    """(camera, scene, the three ray-traced images) of a small noise scene at r = 4."""
     camera = synth.camera_for_radius(4.0)
     scene = synth.noise_scene(H, W, seed=2)
-    ideal = synth.render_thin_lens(scene, camera, seed=1)
-    f, mf = moved(ideal[1], 5.0, -3.0, 2.0, 1.015, (1.04, 0.98, 1.01))
-    b, mb = moved(ideal[2], -7.5, 4.0, -3.0, 0.985, (0.96, 1.02, 0.99))
+    return camera, scene, synth.render_thin_lens(scene, camera, seed=1)
+
+
+FOREGROUND_FAULT = (5.0, -3.0, 2.0, 1.015, (1.04, 0.98, 1.01))  # shift x, y (px), degrees, scale, gains
+BACKGROUND_FAULT = (-7.5, 4.0, -3.0, 0.985, (0.96, 1.02, 0.99))
+
+
+def test_registration_of_shifted_rotated_scaled_sensors_within_0_2_px_and_colour_within_2_percent(ideal_rig):
+    # issue 15's bar: alignment within 0.2 px RMS over the frame for shifts <= 8 px, rotations <= 3 deg,
+    # scale <= 2 %; colour maps within 2 %.  Measured here: 0.045 / 0.018 px.
+    _, _, ideal = ideal_rig
+    f, mf = moved(ideal[1], *FOREGROUND_FAULT)
+    b, mb = moved(ideal[2], *BACKGROUND_FAULT)
     reg = calibrate.register(ideal[0], f, b, radius=4.0)
     ys, xs = np.mgrid[0:H:4, 0:W:4]
     points = np.stack([xs.ravel(), ys.ravel(), np.ones(xs.size)])
     rng = np.random.default_rng(0)
     colours = rng.uniform(0.2, 0.9, (500, 3))
-    for name, matrix, gain in (("foreground", mf, (1.04, 0.98, 1.01)), ("background", mb, (0.96, 1.02, 0.99))):
+    for name, matrix, gain in (("foreground", mf, FOREGROUND_FAULT[4]), ("background", mb, BACKGROUND_FAULT[4])):
         back = np.array(reg["align"][name]) @ (np.vstack([matrix, [0, 0, 1]]) @ points)  # pinhole -> sensor -> back
         rms = np.sqrt(((back[:2] / back[2] - points[:2]) ** 2).sum(axis=0).mean())
         assert rms < 0.2, (name, rms)
@@ -123,13 +133,12 @@ def test_registration_of_shifted_rotated_scaled_sensors_within_0_2_px_and_colour
         assert np.abs(after - truth)[valid].mean() < 0.4 * np.abs(before - truth)[valid].mean()
 
 
-def test_pull_align_recovers_a_misaligned_rig():
-    # frame SAD /1000 measured: ideal rig 0.60, misaligned 9.0, misaligned with align 1.16
-    camera = synth.camera_for_radius(4.0)
-    scene = synth.noise_scene(H, W, seed=2)
-    ideal = synth.render_thin_lens(scene, camera, seed=1)
-    f, _ = moved(ideal[1], 5.0, -3.0, 2.0, 1.015, (1.04, 0.98, 1.01))
-    b, _ = moved(ideal[2], -7.0, 4.0, -3.0, 0.985, (0.96, 1.02, 0.99))
+def test_pull_align_recovers_a_misaligned_rig(ideal_rig):
+    # frame SAD /1000 measured (benchmarks/adhoc/align_interpolation.py, its background shifted 7 px, not
+    # 7.5): ideal rig 0.60, misaligned 9.0, misaligned with align 1.16
+    camera, scene, ideal = ideal_rig
+    f, _ = moved(ideal[1], *FOREGROUND_FAULT)
+    b, _ = moved(ideal[2], *BACKGROUND_FAULT)
     from defocusmatte import metrics
     plain = pipeline.pull(ideal[0], f, b, camera=camera.to_dict())
     aligned = pipeline.pull(ideal[0], f, b, camera=camera.to_dict(), options=pipeline.PullOptions(align=True))
@@ -217,12 +226,10 @@ def test_cli_calibrate_bad_input_is_one_line_and_exit_2(scene_folder, tmp_path, 
 
 
 @pytest.mark.parametrize("mirror", ["", "h"])
-def test_synth_faults_write_the_registration_that_register_finds(mirror):
+def test_synth_faults_write_the_registration_that_register_finds(ideal_rig, mirror):
     # synth's misregistered rig (shift, rotation, scale, gain, cross-talk, a mirrored sensor) and its truth
     # (synth.sensor_registration, the CAMERA.json keys): register finds it within issue 15's bars
-    camera = synth.camera_for_radius(4.0)
-    scene = synth.noise_scene(H, W, seed=2)
-    ideal = synth.render_thin_lens(scene, camera, seed=1)
+    _, _, ideal = ideal_rig
     options = synth.DegradeOptions(random_shift_px=6.0, random_rotation_deg=2.5, random_scale=0.015,
                                    random_gain=0.05, random_colour=0.03, mirror=("", "", mirror))
     sensors = synth.degrade(ideal, options, seed=4)
