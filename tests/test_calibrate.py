@@ -64,7 +64,7 @@ def test_images_without_texture_are_refused():
         calibrate.estimate_radii(flat, flat, flat)
     with pytest.raises(ValueError, match="too small"):
         calibrate.estimate_radii(flat[:40], flat[:40], flat[:40], max_radius=20.0)
-    with pytest.raises(ValueError, match="one size"):
+    with pytest.raises(ValueError, match="differ in size"):
         calibrate.estimate_radii(flat, flat, flat[:, :-1])
 
 

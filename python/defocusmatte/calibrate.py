@@ -99,18 +99,9 @@ class Calibration:
 
 
 def _check_images(images):
-    out = []
-    for name, image in zip(("pinhole", "foreground", "background"), images):
-        a = np.asarray(image, np.float32)
-        if a.ndim != 3 or a.shape[2] < 1:
-            raise ValueError(f"the {name} image must be H x W x C, got shape {a.shape}")
-        if not np.all(np.isfinite(a)):
-            raise ValueError(f"the {name} image holds NaN or infinite values")
-        out.append(np.ascontiguousarray(a))
-    if len({a.shape for a in out}) != 1:
-        raise ValueError("the three images must have one size and channel count, got "
-                         + ", ".join(f"{a.shape[1]}x{a.shape[0]}x{a.shape[2]}" for a in out))
-    return out
+    """float32 (H, W, 3) copies of the three images, checked as `pull` checks them."""
+    from .pipeline import check_sensor_images
+    return check_sensor_images(*images)
 
 
 def _window_errors(sharp, blurred, radius):
@@ -216,7 +207,7 @@ def estimate_radii(pinhole, foreground, background, *, max_radius=None, fnumber_
 
     Parameters
     ----------
-    pinhole, foreground, background : (H, W, C) arrays
+    pinhole, foreground, background : (H, W, 3) float arrays
         The pinhole, foreground-focused and background-focused images
         (linear, pixel-aligned).
     max_radius : float, optional
@@ -379,8 +370,6 @@ def register(pinhole, foreground, background, *, radius=None, mirror=None):
     if set(mirror) - set(SENSORS):
         raise ValueError(f"mirror names sensors foreground / background, got {sorted(mirror)}")
     p, f, b = _check_images((pinhole, foreground, background))
-    if p.shape[2] != 3:
-        raise ValueError("the registration needs RGB images")
     if radius is None:
         c = estimate_radii(p, f, b)
         radius = max(c.rf.value, c.rb.value)

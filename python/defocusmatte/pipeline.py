@@ -200,6 +200,11 @@ def radii_from_camera(camera):
     return camera_radii(values)
 
 
+def camera_dict(camera):
+    """A CAMERA.json mapping as a new dict (from a mapping or an object with ``to_dict``)."""
+    return dict(camera.to_dict() if hasattr(camera, "to_dict") else camera)
+
+
 def resolve_radii(rf, rb, camera, images=None):
     """(rf, rb, camera as a dict or None) from either the radii or a camera
     (a CAMERA.json mapping or an object with ``to_dict``); ValueError when
@@ -212,7 +217,7 @@ def resolve_radii(rf, rb, camera, images=None):
     if camera is not None:
         if rf is not None or rb is not None:
             raise ValueError("give either rf/rb or camera, not both")
-        camera = dict(camera.to_dict() if hasattr(camera, "to_dict") else camera)
+        camera = camera_dict(camera)
         return (*radii_from_camera(camera), camera)
     if rf is None or rb is None:
         raise ValueError("the blur radii are needed: give rf and rb, or a camera")
@@ -303,7 +308,7 @@ def registered_images(images, rf, rb, camera, align, mirror=None):
     first); with `mirror` alone they are only flipped; else the camera's own ``align`` / ``colour`` are
     applied where it has them."""
     from . import calibrate
-    camera = dict(camera.to_dict() if hasattr(camera, "to_dict") else camera) if camera is not None else {}
+    camera = camera_dict(camera) if camera is not None else {}
     if align:
         radius = max(rf, rb) if rf is not None and rb is not None else None
         registration = calibrate.register(*images, radius=radius, mirror=mirror)
