@@ -22,9 +22,13 @@ InitialEstimate = _core.InitialEstimate
 SolverPath = _core.SolverPath
 SolvePreset = _core.SolvePreset
 
-_REGULARIZATION_FIELDS = ("alpha_coherence", "foreground_coherence", "background_coherence",
-                          "discrimination", "background_frequency", "matting_laplacian",
-                          "laplacian_epsilon", "edge_scale", "alpha_edge")
+
+def _fields(cls):
+    """The option fields a bound options class has (its properties), in binding order."""
+    return [name for name, value in vars(cls).items() if isinstance(value, property)]
+
+
+_REGULARIZATION_FIELDS = tuple(_fields(RegularizationWeights))  # read from the binding: never stale
 
 
 @dataclass
@@ -55,10 +59,6 @@ class SolveResult:
                 "termination": self.termination, "initial_costs": self.initial_costs,
                 "final_costs": self.final_costs, "seconds": self.seconds,
                 "level_paths": self.level_paths}
-
-
-def _fields(cls):
-    return [name for name, value in vars(cls).items() if isinstance(value, property)]
 
 
 def options_dict(options=None):
