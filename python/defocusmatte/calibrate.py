@@ -11,15 +11,20 @@
   one blurred by r_F: ``I_B ~ I_F (x) disk(r_F)``.
 
 Nobody says which pixels are foreground or background, so each relation is
-fitted robustly: for a radius r, each pixel's window (Gaussian, sigma 2 px)
-scores E_r, the mean squared difference ``blurred - sharp (x) disk(r)``, and
-the relation's cost is the sum over the frame of min(E_r, E_0): a window of the
-other plane is explained no better by any blur than by none, so it adds about
-the same at every r and the minimum falls at the radius of the plane that the
-relation holds on.  The cost is scanned on a 0.5 px grid up to `max_radius`,
-then on a 0.05 px grid around its minimum, and a parabola through the three
-lowest points gives the radius.  The four quadrants of the frame are fitted on
-their own too; their spread gives the uncertainty (a standard error).
+fitted robustly (`_fit`): for a radius r, each pixel's window (Gaussian,
+sigma 2 px) scores E_r, the mean squared difference
+``blurred - sharp (x) disk(r)``, on a 0.25 px scan up to `max_radius`.  A
+window votes for its own best radius (a parabola through the scan's lowest
+points) when that blur explains at least 90 % of its E_0, weighted by what
+it explains: a window of the other plane is explained best by no blur and
+has no say, one that mixes the planes stays mostly unexplained.  The mode of
+the votes picks the plane; the windows near it fit the radius jointly.  The
+pinhole's blur (scanned from 0 in 0.05 px steps) is fitted on the windows
+that voted for r_B.  The four quadrants of the frame are fitted on their own
+too; their spread gives the uncertainty (a standard error).  When r_F and
+r_B disagree by more than 10 %, both take the value that both planes'
+windows accept best (a periodic texture aliases one plane's fit); a plane
+that shows nothing borrows the other's radius, and `fit` says so.
 
 `register` aligns the foreground- and background-focused images onto the
 pinhole's: a homography each (OpenCV's ECC, coarse to fine over an image
@@ -146,23 +151,24 @@ def _refined_argmin(grid, costs):
     return np.where(at_end, grid[k], refined)
 
 
-def _fit(relation, max_radius, step, share):
+def _fit(relation, max_radius):
     """The radius at which the relation holds, from the windows that show it.
 
     Each window's own best radius r*(x) (a parabola through the scan's lowest
     points) votes with weight E_0 - E_r*, what the blur explains there; a
     window of the other plane is explained best by no blur and has no say, a
     window that mixes the planes votes for a scattered radius.  The mode of
-    the votes (a histogram of `step` bins, smoothed) picks the plane's radius;
+    the votes (a histogram of COARSE_STEP bins, smoothed) picks the plane's radius;
     the windows within one bin of it then fit it jointly (`_joint_fit`).
     Returns (RadiusFit, those windows), or (None, None) when no window votes."""
+    step = COARSE_STEP
     grid = np.arange(0.0, max_radius + 1e-9, step)
     costs = np.stack([relation.errors(r) for r in grid])
     best = _refined_argmin(grid, costs)
     weight = np.maximum(relation.none - costs.min(axis=0), 0.0)
     explained = weight / np.maximum(relation.none, 1e-30)
     voting = (best > 0.5 * step) & (best < grid[-1] - 0.5 * step)  # an end of the scan is no estimate
-    voting &= explained >= share
+    voting &= explained >= EXPLAINED_SHARE
     if not (weight[voting] > 0).any():
         return None, None
     bins = np.arange(0.0, max_radius + step, step)
@@ -241,7 +247,7 @@ def estimate_radii(pinhole, foreground, background, *, max_radius=None, fnumber_
     fits, windows, relations = {}, {}, {}
     for name, sharp, blurred in (("rb", b, f), ("rf", f, b)):
         relations[name] = _Relation(sharp, blurred, margin)
-        fits[name], windows[name] = _fit(relations[name], max_radius, COARSE_STEP, EXPLAINED_SHARE)
+        fits[name], windows[name] = _fit(relations[name], max_radius)
     rf, rb = fits["rf"], fits["rb"]
     if rf is None and rb is None:
         raise ValueError("no part of the frame shows the blur of either plane (images without texture?); "
@@ -280,7 +286,7 @@ def estimate_radii(pinhole, foreground, background, *, max_radius=None, fnumber_
 
 SENSORS = ("foreground", "background")  # the sensors registered onto the pinhole, in CAMERA.json's order
 ECC_COARSEST = 40  # px: the smallest side of the coarsest pyramid level of the registration
-ECC_CRITERIA = (3, 200, 1e-6)  # cv2.TERM_CRITERIA_EPS | COUNT: 200 iterations or a step below 1e-6
+ECC_CRITERIA = (cv2.TERM_CRITERIA_EPS | cv2.TERM_CRITERIA_COUNT, 200, 1e-6)  # 200 iterations or a step below 1e-6
 COLOUR_SMOOTHING = 2.0  # the colour fit's Gaussian, in units of the larger blur radius
 
 
