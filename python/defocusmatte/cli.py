@@ -93,15 +93,49 @@ def _encoding(args):
     return "linear" if args.linear else "srgb" if args.srgb else "auto"
 
 
-def _read_images(args):
-    from . import io
+SENSOR_NAMES = ("pinhole", "foreground", "background")
+
+
+def _bayer_patterns(args, camera=None):
+    """{sensor: pattern} of the raw sensors: --bayer (a bare pattern is all three's), else the camera
+    file's ``bayer`` key ({sensor: pattern})."""
+    given = getattr(args, "bayer", None) or []
+    if not given and camera and "bayer" in camera:
+        patterns = camera["bayer"]
+        try:
+            if not isinstance(patterns, dict) or not set(patterns) <= set(SENSOR_NAMES):
+                raise argparse.ArgumentTypeError("")
+            given = [bayer_argument(f"{k}:{v}") for k, v in patterns.items()]
+        except argparse.ArgumentTypeError:
+            raise UsageError(f"the camera file's bayer must map pinhole / foreground / background to a "
+                             f"pattern, got {patterns!r}") from None
+    out = {}
+    for sensor, pattern in given:
+        for name in SENSOR_NAMES if sensor is None else (sensor,):
+            out[name] = pattern
+    return out
+
+
+def _read_images(args, camera=None):
+    """The three sensor images as linear float32 H x W x 3; a raw sensor's mosaic demosaiced."""
+    from . import bayer, io
     enc = _encoding(args)
+    patterns = _bayer_patterns(args, camera)
     images = []
-    for name in ("pinhole", "foreground", "background"):
+    for name in SENSOR_NAMES:
         path = _input_file(getattr(args, name), f"{name} image")
         image = io.read_image(path, encoding=enc)
-        if image.shape[2] not in (3, 4):
-            raise UsageError(f"{name} image must be RGB, got {image.shape[2]} channel(s): {path}")
+        if name in patterns:
+            if image.shape[2] != 1:
+                raise UsageError(f"{name} image must be a single-channel Bayer mosaic for --bayer "
+                                 f"{patterns[name]}, got {image.shape[2]} channels: {path}")
+            try:
+                image = bayer.demosaic(image, patterns[name], what=f"{name} image")
+            except ValueError as e:
+                raise UsageError(str(e)) from None
+        elif image.shape[2] not in (3, 4):
+            hint = " (a raw mosaic? give --bayer PATTERN)" if image.shape[2] == 1 else ""
+            raise UsageError(f"{name} image must be RGB, got {image.shape[2]} channel(s){hint}: {path}")
         images.append(np.ascontiguousarray(image[..., :3]))
     return images
 
@@ -144,8 +178,8 @@ def run_pull(args):
         raise UsageError("give either --rf/--rb or --camera, not both")
     inputs = _pull_inputs(args)
     outputs.check_output_folder(args.out, inputs=inputs.values(), overwrite=args.overwrite)  # before the work
-    images = _read_images(args)
     camera = _read_camera(args.camera) if args.camera else None
+    images = _read_images(args, camera)
     trimap = _read_trimap(args.trimap) if args.trimap else None
     if trimap is not None and trimap.shape != images[0].shape[:2]:
         raise UsageError(f"trimap is {trimap.shape[1]}x{trimap.shape[0]} but the images are "
@@ -161,7 +195,7 @@ def run_pull(args):
         report = {"version": _version(),
                   "command": {"encoding": _encoding(args), "post_process": not args.no_post,
                               "second_pass": args.second_pass, "align": args.align, "rf": args.rf,
-                              "rb": args.rb},
+                              "rb": args.rb, "bayer": _bayer_patterns(args, camera) or None},
                   "inputs": {k: _file_record(p) for k, p in inputs.items()}}
         outputs.write_matte_folder(args.out, result, images[0], extra_report=report,
                                    inputs=inputs.values(), overwrite=args.overwrite)
@@ -180,12 +214,15 @@ def run_calibrate(args):
               (("pinhole", "pinhole image"), ("foreground", "foreground image"),
                ("background", "background image"), ("camera", "camera file")) if getattr(args, k) is not None}
     outputs.check_output_file(args.out, inputs=inputs.values(), overwrite=args.overwrite)  # before the work
-    images = _read_images(args)
     partial = _read_camera(args.camera) if args.camera else None
+    images = _read_images(args, partial)
     if args.no_align and args.mirror:
         raise UsageError("--mirror needs the registration (drop --no-align)")
     camera = calibrate.calibrate(*images, partial, max_radius=args.max_radius, align=not args.no_align,
                                  mirror=dict(args.mirror))
+    patterns = _bayer_patterns(args, partial)
+    if patterns:
+        camera["bayer"] = patterns  # so that pull --camera demosaics the same sensors
     outputs.write_json_atomic(args.out, camera)
     if not args.quiet:
         print(f"{args.out}: rf {camera['rf_px']:.2f} px, rb {camera['rb_px']:.2f} px, pinhole background blur "
@@ -438,7 +475,8 @@ def _add_encoding(parser, linear_help, srgb_help):
     group.add_argument("--srgb", action="store_true", help=srgb_help)
 
 
-def _mirror(text):
+def mirror_argument(text):
+    """``--mirror SENSOR:h|v`` (pull, calibrate, synth): (sensor, "h" or "v")."""
     sensor, _, how = str(text).partition(":")
     if sensor not in ("foreground", "background") or how not in ("h", "v"):
         raise argparse.ArgumentTypeError(f"expected foreground:h, foreground:v, background:h or background:v, "
@@ -446,10 +484,30 @@ def _mirror(text):
     return sensor, how
 
 
+def bayer_argument(text):
+    """``--bayer [SENSOR:]PATTERN`` (pull, calibrate; synth takes the bare pattern): (sensor or None for
+    all three, pattern)."""
+    from .bayer import PATTERNS
+    sensor, _, pattern = str(text).rpartition(":")
+    if sensor not in ("", *SENSOR_NAMES) or pattern.upper() not in PATTERNS:
+        raise argparse.ArgumentTypeError(f"expected a Bayer pattern ({', '.join(PATTERNS)}), optionally after "
+                                         f"pinhole:, foreground: or background:, got {text!r}")
+    return sensor or None, pattern.upper()
+
+
 def _add_mirror(parser):
-    parser.add_argument("--mirror", type=_mirror, action="append", default=[], metavar="SENSOR:h|v",
+    parser.add_argument("--mirror", type=mirror_argument, action="append", default=[], metavar="SENSOR:h|v",
                         help="that sensor's image is mirrored left-right (h) or up-down (v), as a beam "
                              "splitter does: flipped before anything else (repeat for both)")
+
+
+def _add_bayer(parser):
+    parser.add_argument("--bayer", type=bayer_argument, action="append", default=[],
+                        metavar="[SENSOR:]PATTERN",
+                        help="raw sensors: the images are single-channel Bayer mosaics (RGGB, BGGR, GRBG or "
+                             "GBRG), demosaiced (Malvar-He-Cutler) before anything else; a bare pattern is "
+                             "every sensor's, SENSOR:PATTERN one sensor's (repeatable; default: the "
+                             "camera file's bayer key)")
 
 
 def _add_filters(parser):
@@ -498,6 +556,7 @@ def _parser():
     q.add_argument("--align", action="store_true",
                    help="register the focused images (geometry and colour) onto the pinhole image first")
     _add_mirror(q)
+    _add_bayer(q)
     _add_memory(q)
     _add_out(q, "output folder: alpha.png, foreground.png, background.png, trimap.png, rgba.png, "
                 "preview.png, report.json")
@@ -514,6 +573,7 @@ def _parser():
     k.add_argument("--background", required=True, metavar="IMAGE", help="background-focused image")
     k.add_argument("--camera", metavar="PARTIAL.json", help="a CAMERA.json to complete (its keys are kept)")
     _add_mirror(k)
+    _add_bayer(k)
     k.add_argument("--no-align", action="store_true",
                    help="the sensors are registered already: measure the radii only (no align / colour keys)")
     k.add_argument("--max-radius", type=_number(1, above=False), metavar="PX",

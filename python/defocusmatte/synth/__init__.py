@@ -145,6 +145,19 @@ def _seed(text):
     return value
 
 
+def _mirror(text):
+    from ..cli import mirror_argument  # the one parser of --mirror
+    return mirror_argument(text)
+
+
+def _bayer(text):
+    from ..cli import bayer_argument  # the one parser of --bayer
+    sensor, pattern = bayer_argument(text)
+    if sensor is not None:
+        raise argparse.ArgumentTypeError(f"synth --bayer takes a bare pattern (every sensor's), got {text!r}")
+    return pattern
+
+
 def build_parser():
     """The ``defocusmatte synth`` argument parser (errors raise instead of exiting)."""
     parser = _Parser(prog=_PROG, description=DESCRIPTION)
@@ -174,6 +187,13 @@ def add_arguments(parser):
                         help="a misregistered rig: each focused sensor shifted up to 6 px, rotated up to 2.5 deg, "
                              "scaled up to 1.5 %%, gained up to 5 %% per channel, with 3 %% channel cross-talk; "
                              "camera.json holds the true align and colour")
+    parser.add_argument("--mirror", type=_mirror, action="append", default=[], metavar="SENSOR:h|v",
+                        help="a beam-splitter rig: that focused sensor's image is mirrored left-right (h) or "
+                             "up-down (v); camera.json's align holds the flip (repeat for both)")
+    parser.add_argument("--bayer", type=_bayer, default=None, metavar="PATTERN",
+                        help="raw sensors: write each image as a single-channel Bayer mosaic "
+                             "(RGGB, BGGR, GRBG or GBRG) in the sensor's own pixel grid; camera.json's bayer "
+                             "holds the pattern")
     parser.add_argument("--samples", type=_positive_int, default=None, metavar="N",
                         help="thin-lens aperture samples per sub-pixel position (default: at least 64, "
                              "more for large radii so blur disks are filled)")
@@ -217,12 +237,17 @@ def _run(args):
     if args.faults:
         misregistration = dict(random_shift_px=6.0, random_rotation_deg=2.5, random_scale=0.015,
                                random_gain=0.05, random_colour=0.03)
-    options = DegradeOptions(shot_noise=args.noise, read_noise=args.noise / 4.0, **misregistration)
+    mirror = dict(args.mirror)
+    options = DegradeOptions(shot_noise=args.noise, read_noise=args.noise / 4.0,
+                             mirror=("", mirror.get("foreground", ""), mirror.get("background", "")),
+                             mosaic=(args.bayer or "",) * 3, **misregistration)
     sensors = degrade(sensors, options, seed=args.seed)
     metadata = {"renderer": args.renderer, "background": args.background, "noise": args.noise,
                 "misalign": bool(args.misalign), "faults": bool(args.faults)}
-    if args.faults:  # the truth, in the keys pull --camera applies (NOTES §4)
+    if args.faults or mirror:  # the truth, in the keys pull --camera applies (NOTES §4)
         metadata.update(sensor_registration(options, (height, width), seed=args.seed))
+    if args.bayer:
+        metadata["bayer"] = {name: args.bayer for name in ("pinhole", "foreground", "background")}
     if args.scene == "square":
         metadata["background"] = "flat"
     out = write_scene(args.out, sensors, scene, camera, radii=radii, metadata=metadata,

@@ -3,9 +3,10 @@
 The paper (§8.3, Fig. 12) names these as the main sources of error in real data.
 Each is optional and off by default; :func:`degrade` applies them in the order
 light meets them: the optics' misalignment (a sub-pixel shift and small rotation
-per sensor), the sensor's gain (per channel), the sensor's noise (photon shot
-noise plus read noise; the pinhole, with its small aperture and high gain, is
-the noisiest), and finally clipping to the sensor's range [0, 1].
+per sensor), the sensor's gain (per channel), its colour filter array (a Bayer
+mosaic, where asked for), the sensor's noise (photon shot noise plus read
+noise; the pinhole, with its small aperture and high gain, is the noisiest),
+and finally clipping to the sensor's range [0, 1].
 
 Random misalignment and random gain leave the pinhole (sensor 0) alone: the
 ground-truth matte is defined in its frame and colours, and the paper's
@@ -21,6 +22,7 @@ from typing import Sequence, Tuple
 import cv2
 import numpy as np
 
+from ..bayer import PATTERNS, mosaic as bayer_mosaic
 from ..calibrate import mirror_matrix
 
 __all__ = ["DegradeOptions", "sensor_transforms", "sensor_gains", "sensor_colour_matrices", "sensor_registration",
@@ -71,6 +73,9 @@ class DegradeOptions:
     mirror : sequence of three str
         "" (none), "h" (left-right) or "v" (up-down): a beam-splitter rig's mirrored sensor, applied last
         to the geometry (``pull --mirror`` undoes it).
+    mosaic : sequence of three str
+        "" (none) or a Bayer pattern (`defocusmatte.bayer.PATTERNS`): that sensor records a single-channel
+        mosaic in its own pixel grid (after the mirror), which :func:`degrade` returns as H x W.
     clip : bool
         Clip the results to [0, 1] (a sensor cannot record below 0 or above saturation).
     """
@@ -88,6 +93,7 @@ class DegradeOptions:
     random_scale: float = 0.0
     random_colour: float = 0.0
     mirror: Sequence[str] = _NO_MIRROR
+    mosaic: Sequence[str] = _NO_MIRROR
     clip: bool = True
 
     def __post_init__(self):
@@ -117,6 +123,11 @@ class DegradeOptions:
         if len(mirrors) != _SENSOR_COUNT or any(m not in _MIRRORS for m in mirrors):
             raise ValueError(f"DegradeOptions.mirror needs one of {_MIRRORS} per sensor, got {self.mirror!r}")
         object.__setattr__(self, "mirror", mirrors)
+        patterns = tuple(str(p).upper() for p in _as_sequence(self.mosaic, "mosaic"))
+        if len(patterns) != _SENSOR_COUNT or any(p and p not in PATTERNS for p in patterns):
+            raise ValueError(f"DegradeOptions.mosaic needs '' or one of {PATTERNS} per sensor, "
+                             f"got {self.mosaic!r}")
+        object.__setattr__(self, "mosaic", patterns)
 
 
 def _as_sequence(value, name):
@@ -267,7 +278,7 @@ def degrade(sensors, options=None, seed=0):
 
     Returns
     -------
-    tuple of three ndarray, float32, H×W×3
+    tuple of three ndarray, float32, H×W×3 (H×W for a sensor with ``options.mosaic``)
     """
     options = DegradeOptions() if options is None else options
     if not isinstance(options, DegradeOptions):
@@ -293,6 +304,8 @@ def degrade(sensors, options=None, seed=0):
         if not np.array_equal(colours[index], np.eye(3)):
             image = image @ colours[index].T
         image = image * gains[index][None, None, :]
+        if options.mosaic[index]:
+            image = bayer_mosaic(image, options.mosaic[index])
         factor = options.pinhole_noise_factor if index == 0 else 1.0
         image = _add_noise(image, noise_rng, options.shot_noise * factor, options.read_noise * factor)
         if options.clip:

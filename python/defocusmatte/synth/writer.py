@@ -91,7 +91,7 @@ def write_scene(out_dir, sensors, scene, camera, *, radii=None, metadata=None, o
         or, with ``overwrite``, if it is a previous output of this tool
         (`defocusmatte.outputs.atomic_folder`); files the tool did not write
         are never removed.
-    sensors : sequence of three ndarray, H×W×3
+    sensors : sequence of three ndarray, H×W×3 (or H×W: a raw sensor's Bayer mosaic)
         ``(pinhole, foreground_focused, background_focused)``, linear [0, 1].
     scene : Scene
         The ground truth.
@@ -118,8 +118,9 @@ def write_scene(out_dir, sensors, scene, camera, *, radii=None, metadata=None, o
     out_dir = Path(out_dir).absolute()
     images = [np.asarray(image) for image in sensors]
     height, width = scene.shape
-    if len(images) != 3 or any(image.shape != (height, width, 3) for image in images):
-        raise ValueError(f"need three {height}×{width}×3 sensor images, got {[i.shape for i in images]}")
+    if len(images) != 3 or any(image.shape not in ((height, width, 3), (height, width)) for image in images):
+        raise ValueError(f"need three {height}×{width}×3 (or {height}×{width} mosaic) sensor images, got "
+                         f"{[i.shape for i in images]}")
     rf, rb = camera.radii() if radii is None else radii
     info = camera.to_dict()
     info.update({"rf_px": _json_number(rf, "rf_px"), "rb_px": _json_number(rb, "rb_px"),

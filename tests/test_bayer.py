@@ -1,0 +1,161 @@
+"""Raw Bayer input (issue 15): the mosaic, the demosaic, the paper's checkerboard artefact, the CLI."""
+import json
+
+import numpy as np
+import pytest
+
+from defocusmatte import bayer, metrics, pipeline, synth
+from defocusmatte.cli import main
+
+pytest.importorskip("colour_demosaicing")
+
+
+def test_mosaic_keeps_each_sites_own_channel():
+    rng = np.random.default_rng(0)
+    image = rng.random((6, 8, 3))
+    cell = {"R": 0, "G": 1, "B": 2}
+    for pattern in bayer.PATTERNS:
+        m = bayer.mosaic(image, pattern)
+        for y in range(6):
+            for x in range(8):
+                assert m[y, x] == image[y, x, cell[pattern[2 * (y % 2) + x % 2]]], (pattern, y, x)
+
+
+@pytest.mark.parametrize("pattern", bayer.PATTERNS)
+def test_demosaic_keeps_the_recorded_values_and_recovers_a_smooth_image(pattern):
+    ys, xs = np.mgrid[0:40, 0:48] / 48.0
+    image = np.stack([0.2 + 0.5 * xs, 0.6 - 0.3 * ys, 0.3 + 0.2 * np.sin(3 * xs + 2 * ys)], axis=-1)
+    m = bayer.mosaic(image, pattern).astype(np.float32)
+    rgb = bayer.demosaic(m, pattern)
+    assert rgb.shape == (40, 48, 3) and rgb.dtype == np.float32
+    np.testing.assert_allclose(bayer.mosaic(rgb, pattern), m, atol=1e-6)  # recorded samples untouched
+    inner = (slice(3, -3), slice(3, -3))
+    assert np.abs(rgb[inner] - image[inner]).max() < 2e-3  # the 5x5 filters are exact on smooth ramps
+
+
+def test_demosaic_refuses_bad_input():
+    with pytest.raises(ValueError, match="RGGB"):
+        bayer.demosaic(np.zeros((8, 8), np.float32), "RGBG")
+    with pytest.raises(ValueError, match="single-channel"):
+        bayer.demosaic(np.zeros((8, 8, 3), np.float32), "RGGB")
+    with pytest.raises(ValueError, match="finite"):
+        bayer.demosaic(np.full((8, 8), np.nan, np.float32), "RGGB")
+    with pytest.raises(ValueError, match="mosaic"):
+        synth.DegradeOptions(mosaic=("RGGB", "", "XYZW"))
+
+
+def _superpixel_demosaic(mosaic, pattern):
+    """A fast demosaic that shifts red and blue by half a pixel: each 2x2 cell's own R, mean G and B
+    fill the whole cell (the paper's first, faulty interpolation)."""
+    h, w = mosaic.shape
+    out = np.zeros((h, w, 3), np.float32)
+    for channel, colour in enumerate("RGB"):
+        mask = np.zeros((h, w), bool)
+        for k, c in enumerate(pattern):
+            if c == colour:
+                mask[k // 2::2, k % 2::2] = True
+        cells = (np.where(mask, mosaic, 0).reshape(h // 2, 2, w // 2, 2).sum(axis=(1, 3))
+                 / mask.reshape(h // 2, 2, w // 2, 2).sum(axis=(1, 3)))
+        out[..., channel] = np.repeat(np.repeat(cells, 2, 0), 2, 1)
+    return out
+
+
+def _checkerboard(alpha):
+    """Mean |alpha (x) [[1, -1], [-1, 1]]|: the energy of a pixel-scale checkerboard."""
+    return np.abs(alpha[:-1, :-1] - alpha[1:, :-1] - alpha[:-1, 1:] + alpha[1:, 1:]).mean()
+
+
+def test_the_papers_checkerboard_artefact_comes_from_a_half_pixel_demosaic_and_malvar_avoids_it():
+    # Paper §8.3: a demosaic that shifts red and blue by half a pixel, with the beam splitter mirroring
+    # one sensor, shifts them oppositely in the two images and gives a checkerboard alpha.  Here the
+    # background-focused sensor is mirrored left-right; each sensor records an RGGB mosaic in its own
+    # grid; the images are demosaiced there and un-mirrored.  Measured (frame SAD /1000, raw
+    # checkerboard energy): RGB 0.63 / 0.074, Malvar 0.65 / 0.068, superpixel 2.51 / 0.120 (truth 0.070).
+    scene = synth.make_scene("hair", 72, 96, seed=1, background="texture")
+    camera = synth.camera_for_radius(4.0)
+    sensors = synth.render_thin_lens(scene, camera, seed=1)
+
+    def raw_rig(demosaic):
+        out = []
+        for index, image in enumerate(sensors):
+            flip = index == 2
+            recorded = bayer.mosaic(np.ascontiguousarray(image[:, ::-1] if flip else image), "RGGB")
+            rgb = demosaic(recorded.astype(np.float32), "RGGB")
+            out.append(np.ascontiguousarray(rgb[:, ::-1] if flip else rgb))
+        return out
+
+    def solved(images):
+        return pipeline.pull(*images, camera=camera.to_dict(),
+                             options=pipeline.PullOptions(post_process=False)).alpha
+
+    rgb, malvar, shifted = (solved(images) for images in
+                            (sensors, raw_rig(bayer.demosaic), raw_rig(_superpixel_demosaic)))
+    sad = {name: metrics.sad(a, scene.alpha) for name, a in (("rgb", rgb), ("malvar", malvar),
+                                                             ("shifted", shifted))}
+    assert sad["shifted"] > 2.5 * sad["malvar"], sad
+    assert sad["malvar"] < 1.3 * sad["rgb"], sad
+    assert _checkerboard(shifted) > 1.4 * _checkerboard(malvar)
+    assert _checkerboard(malvar) < 1.2 * _checkerboard(scene.alpha)
+
+
+def _scene_args(folder):
+    return ["--pinhole", str(folder / "pinhole.png"), "--foreground", str(folder / "foreground.png"),
+            "--background", str(folder / "background.png")]
+
+
+def test_cli_raw_mirrored_rig_synth_calibrate_pull(tmp_path):
+    # synth writes single-channel mosaics of a rig whose background sensor is mirrored, camera.json
+    # holding the pattern and the flip; pull --camera demosaics each sensor in its own grid before the
+    # flip (the same matte as pulling the demosaiced images in Python); calibrate --bayer records the
+    # pattern and finds the flip and the radii.
+    from defocusmatte import calibrate, io
+    assert main(["synth", "--scene", "hair", "--size", "96x72", "--rf", "4", "--mirror", "background:h",
+                 "--bayer", "GRBG", "--quiet", "--out", str(tmp_path / "raw")]) == 0
+    truth = json.loads((tmp_path / "raw" / "camera.json").read_text())
+    assert truth["bayer"] == {"pinhole": "GRBG", "foreground": "GRBG", "background": "GRBG"}
+    mosaics = [io.read_image(tmp_path / "raw" / f"{n}.png") for n in ("pinhole", "foreground", "background")]
+    assert all(m.shape == (72, 96, 1) for m in mosaics)
+    np.testing.assert_allclose(truth["align"]["background"], calibrate.mirror_matrix("h", 96, 72))
+
+    assert main(["pull", *_scene_args(tmp_path / "raw"), "--camera", str(tmp_path / "raw" / "camera.json"),
+                 "--out", str(tmp_path / "m"), "--quiet"]) == 0
+    expected = pipeline.pull(*(bayer.demosaic(m, "GRBG") for m in mosaics), camera=truth).alpha
+    np.testing.assert_allclose(io.read_image(tmp_path / "m" / "alpha.png")[..., 0], expected, atol=2e-5)
+    assert json.loads((tmp_path / "m" / "report.json").read_text())["command"]["bayer"]["pinhole"] == "GRBG"
+
+    camera = tmp_path / "CAMERA.json"
+    assert main(["calibrate", *_scene_args(tmp_path / "raw"), "--bayer", "GRBG", "--mirror", "background:h",
+                 "--out", str(camera), "--quiet"]) == 0
+    found = json.loads(camera.read_text())
+    assert found["bayer"] == truth["bayer"]
+    assert abs(found["rf_px"] / truth["rf_px"] - 1) < 0.06 and abs(found["rb_px"] / truth["rb_px"] - 1) < 0.06
+    ys, xs = np.mgrid[0:72:4, 0:96:4]
+    points = np.stack([xs.ravel(), ys.ravel(), np.ones(xs.size)])
+    a, b = (np.array(m) @ points for m in (truth["align"]["background"], found["align"]["background"]))
+    assert np.sqrt(((a[:2] / a[2] - b[:2] / b[2]) ** 2).sum(axis=0).mean()) < 0.2
+
+
+def test_cli_bayer_bad_input_is_one_line_and_exit_2(tmp_path, capsys):
+    assert main(["synth", "--scene", "noise", "--size", "32x24", "--rf", "2", "--quiet",
+                 "--bayer", "RGGB", "--out", str(tmp_path / "raw")]) == 0
+    assert main(["synth", "--scene", "noise", "--size", "32x24", "--rf", "2", "--quiet",
+                 "--out", str(tmp_path / "rgb")]) == 0
+    capsys.readouterr()
+    cases = [
+        (["pull", *_scene_args(tmp_path / "raw"), "--rf", "2", "--rb", "2"], "--bayer PATTERN"),
+        (["pull", *_scene_args(tmp_path / "rgb"), "--rf", "2", "--rb", "2", "--bayer", "RGGB"], "single-channel"),
+        (["pull", *_scene_args(tmp_path / "raw"), "--rf", "2", "--rb", "2", "--bayer", "RGBG"], "Bayer pattern"),
+        (["pull", *_scene_args(tmp_path / "raw"), "--rf", "2", "--rb", "2", "--bayer", "sky:RGGB"],
+         "Bayer pattern"),
+        (["synth", "--scene", "noise", "--bayer", "pinhole:RGGB", "--out", str(tmp_path / "x")], "bare pattern"),
+    ]
+    for argv, words in cases:
+        assert main([*argv, "--out", str(tmp_path / "out")] if argv[0] == "pull" else argv) == 2, argv
+        err = capsys.readouterr().err.strip()
+        assert words in err and "\n" not in err, (argv, err)
+        assert not (tmp_path / "out").exists()
+    bad_camera = tmp_path / "bad.json"
+    bad_camera.write_text(json.dumps({"rf_px": 2, "rb_px": 2, "bayer": {"pinhole": "XYZW"}}))
+    assert main(["pull", *_scene_args(tmp_path / "raw"), "--camera", str(bad_camera), "--out",
+                 str(tmp_path / "out")]) == 2
+    assert "bayer" in capsys.readouterr().err
