@@ -17,7 +17,6 @@ Needs ``../shared/data/alphamatting``; without it, says so and exits 0.
 """
 from __future__ import annotations
 
-import argparse
 import sys
 from pathlib import Path
 
@@ -106,19 +105,10 @@ def run(quick=False):
 
 
 def main(argv=None):
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--split", default="validation", choices=("tuning", "validation"))
-    parser.add_argument("--no-pull", action="store_true", help="the radii only (no pulls)")
-    parser.add_argument("--out", help="write the table (markdown) here too")
-    args = parser.parse_args(argv)
-    if not alphamatting.available(names=alphamatting.ALL_SCENES):
-        print("bench_calibrate: ../shared/data/alphamatting is absent; nothing to measure")
-        return 0
-    text = measure(args.split, pull=not args.no_pull)
-    print(text)
-    if args.out:
-        Path(args.out).write_text(text + "\n")
-    return 0
+    def no_pull(parser):
+        parser.add_argument("--no-pull", action="store_true", help="the radii only (no pulls)")
+    return common.split_table_main(argv, "bench_calibrate", __doc__.splitlines()[0],
+                                   lambda args: measure(args.split, pull=not args.no_pull), no_pull)
 
 
 if __name__ == "__main__":

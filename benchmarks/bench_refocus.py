@@ -21,7 +21,6 @@ A measurement, not a tuning: no default is chosen on it.  Needs
 """
 from __future__ import annotations
 
-import argparse
 import dataclasses
 import math
 import sys
@@ -90,18 +89,8 @@ def run(quick=False):
 
 
 def main(argv=None):
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--split", default="validation", choices=("tuning", "validation"))
-    parser.add_argument("--out", help="write the table (markdown) here too")
-    args = parser.parse_args(argv)
-    if not alphamatting.available(names=alphamatting.ALL_SCENES):
-        print("bench_refocus: ../shared/data/alphamatting is absent; nothing to measure")
-        return 0
-    text, _ = measure(args.split)
-    print(text)
-    if args.out:
-        Path(args.out).write_text(text + "\n")
-    return 0
+    return common.split_table_main(argv, "bench_refocus", __doc__.splitlines()[0],
+                                   lambda args: measure(args.split)[0])
 
 
 if __name__ == "__main__":

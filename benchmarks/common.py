@@ -152,6 +152,30 @@ def guarded(what, function, *args, **kwargs):
         return error_block(what)
 
 
+def split_table_main(argv, name, description, measure, add_arguments=None):
+    """The command line of a benchmark that prints one markdown table per split of real mattes
+    (bench_calibrate, bench_refocus): --split, --out FILE (the table there too) and whatever
+    `add_arguments(parser)` adds; `measure(args)` returns the table's text.  Prints a line and
+    returns 0 without measuring when ../shared/data/alphamatting is absent."""
+    import argparse
+
+    import alphamatting
+    parser = argparse.ArgumentParser(description=description)
+    parser.add_argument("--split", default="validation", choices=("tuning", "validation"))
+    parser.add_argument("--out", help="write the table (markdown) here too")
+    if add_arguments is not None:
+        add_arguments(parser)
+    args = parser.parse_args(argv)
+    if not alphamatting.available(names=alphamatting.ALL_SCENES):
+        print(f"{name}: ../shared/data/alphamatting is absent; nothing to measure")
+        return 0
+    text = measure(args)
+    print(text)
+    if args.out:
+        Path(args.out).write_text(text + "\n")
+    return 0
+
+
 def median(values):
     return float(statistics.median(values)) if values else float("nan")
 

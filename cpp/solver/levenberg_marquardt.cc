@@ -279,6 +279,97 @@ double MeanAlphaChange(const std::vector<float>& x, size_t pixels, size_t free_a
   return sum / static_cast<double>(std::max<size_t>(free_alpha, 1));
 }
 
+// Nielsen's damping update: mu shrinks by how well the model predicted an
+// accepted step, and grows ever faster over rejected ones.
+struct Damping {
+  double mu;
+  double nu = 2.0;
+
+  void Accepted(double rho) {
+    mu *= std::max(1.0 / 3.0, 1.0 - std::pow(2.0 * rho - 1.0, 3));
+    nu = 2.0;
+  }
+  // false once the damping is hopeless (the level makes no progress)
+  bool Rejected() {
+    mu *= nu;
+    nu *= 2.0;
+    return mu <= 1e10;
+  }
+};
+
+// A trial point values + t x with its cost, the model's predicted decrease
+// and the mean alpha change it makes.
+struct Trial {
+  double cost;
+  double predicted;
+  double alpha_change;
+};
+
+// The projected step x (already in `trial`) shortened along itself, halving t
+// at most `steps` times, until it lowers `cost`: a cost evaluation is far
+// cheaper than the CG solve a rejection repeats.  It stays inside the bounds.
+Trial Backtrack(LevelObjective& objective, const std::vector<float>& values, const std::vector<float>& x,
+                double slope, double curvature, double cost, double alpha_change, int steps,
+                std::vector<float>* trial) {
+  Trial out{objective.Evaluate(*trial, nullptr), -(slope + 0.5 * curvature), alpha_change};
+  float t = 1.0f;
+  for (int back = 0; back < steps && !(out.cost < cost && std::isfinite(out.cost)); ++back) {
+    t *= 0.5f;
+    for (size_t k = 0; k < values.size(); ++k) (*trial)[k] = values[k] + t * x[k];
+    out.predicted = -(t * slope + 0.5 * t * t * curvature);
+    out.alpha_change *= 0.5;
+    out.cost = objective.Evaluate(*trial, nullptr);
+  }
+  return out;
+}
+
+void LogStep(const SolveOptions& options, const UnknownLayout& L, int iteration, double seconds, double cost,
+             const Trial& trial, double mu, int cg_iterations, const std::vector<float>& x,
+             double largest_change) {
+  double alpha_step = 0.0;
+  for (size_t i = 0; i < L.pixels(); ++i) alpha_step = std::max(alpha_step, double(std::abs(x[i])));
+  LogLine(options, "[%dx%d] step %d  %.2f s  cost %.5e -> %.5e (predicted decrease %.3e)  mu %.2e  cg %d  "
+          "mean / max |d alpha| %.5f / %.4f  max |d u| %.4f", L.width, L.height, iteration, seconds, cost,
+          trial.cost, trial.predicted, mu, cg_iterations, trial.alpha_change, alpha_step, largest_change);
+}
+
+// The workspace of one level's steps.
+struct StepWork {
+  std::vector<float> g, blocks, x, trial, diag;
+  std::vector<uint8_t> active;
+  CgWork cg;
+  BlockPreconditioner preconditioner;
+  double first_gradient_norm = -1.0;
+
+  explicit StepWork(size_t size) : trial(size), diag(size), active(size) {}
+};
+
+// The damped Gauss-Newton step at the current point into work->x (projected
+// onto the bounds; the trial point in work->trial), with its slope g.x and
+// curvature |J x|^2.  Returns false when the projected gradient vanishes.
+bool ComputeStep(LevelObjective& objective, const SolveOptions& options, const Unknowns& u, double mu,
+                 SolveSummary* summary, StepWork* w, double* largest_change, double* slope, double* curvature) {
+  const int threads = objective.threads();
+  objective.Gradient(u.values, &w->g);
+  if (ActiveSet(u, static_cast<float>(options.bound_margin), &w->g, &w->active) < 1e-10) return false;
+  objective.BlockDiagonal(u.values, &w->blocks);
+  FlooredDiagonal(u.layout, w->active, w->blocks, options.damping_floor, &w->diag);
+  w->preconditioner.Build(u.layout, w->active, mu, w->diag, w->blocks, !options.block_preconditioner, threads);
+  const double g_norm = std::sqrt(Dot(w->g, w->g, threads));
+  // Inexact Newton (Eisenstat-Walker style): loose inner solves while the
+  // gradient is large, down to cg_tolerance as it vanishes.
+  if (w->first_gradient_norm < 0) w->first_gradient_norm = g_norm;
+  const double forcing = options.adaptive_cg
+      ? std::clamp(std::sqrt(g_norm / std::max(w->first_gradient_norm, 1e-300)), options.cg_tolerance, 0.1)
+      : options.cg_tolerance;
+  SolveDampedNormalEquations(objective, u.values, w->g, w->active, w->diag, mu, w->preconditioner,
+                             forcing * g_norm, options.max_cg_iterations, summary, &w->cg, &w->x);
+  *largest_change = ProjectStep(u.values, w->active, &w->x, &w->trial);
+  *slope = Dot(w->g, w->x, threads);
+  *curvature = objective.JacobianNormSquared(u.values, w->x);
+  return true;
+}
+
 }  // namespace
 
 void MinimizeLevel(const MattingInput& input, const SolveOptions& options, int level, Unknowns* u,
@@ -286,103 +377,58 @@ void MinimizeLevel(const MattingInput& input, const SolveOptions& options, int l
   using Clock = std::chrono::steady_clock;
   const auto level_start = Clock::now();
   LevelObjective objective(input, options, *u);
-  const int threads = objective.threads();
   const UnknownLayout& L = u->layout;
-  const size_t size = L.size();
   objective.RebuildRegularization(*u);
   double cost = objective.Evaluate(u->values, nullptr);
   summary->cost_history.push_back(cost);
-  double mu = options.initial_damping, nu = 2.0;
-  std::vector<float> g, blocks, x, trial(size), diag(size);
-  CgWork cg;
-  BlockPreconditioner preconditioner;
-  std::vector<uint8_t> active(size);
+  Damping damping{options.initial_damping};
+  StepWork work(L.size());
   summary->termination = "max_iterations";
   int small_steps = 0;
   const size_t free_alpha = std::count(u->free.begin(), u->free.begin() + L.pixels(), uint8_t{1});
   const double alpha_tolerance = options.alpha_tolerance * std::pow(options.coarse_tolerance_scale, level);
-  double first_gradient_norm = -1.0;
-  const float bound_margin = static_cast<float>(options.bound_margin);
   for (int iteration = 0; iteration < options.max_iterations; ++iteration) {
     ThrowIfInterrupted();
     ++summary->iterations;
-    objective.Gradient(u->values, &g);
-    if (ActiveSet(*u, bound_margin, &g, &active) < 1e-10) {
+    double largest_change, slope, curvature;
+    if (!ComputeStep(objective, options, *u, damping.mu, summary, &work, &largest_change, &slope, &curvature)) {
       summary->termination = "gradient_tolerance";
       break;
     }
-    objective.BlockDiagonal(u->values, &blocks);
-    FlooredDiagonal(L, active, blocks, options.damping_floor, &diag);
-    preconditioner.Build(L, active, mu, diag, blocks, !options.block_preconditioner, threads);
-
-    const double g_norm = std::sqrt(Dot(g, g, threads));
-    // Inexact Newton (Eisenstat-Walker style): loose inner solves while the
-    // gradient is large, down to cg_tolerance as it vanishes.
-    if (first_gradient_norm < 0) first_gradient_norm = g_norm;
-    const double forcing = options.adaptive_cg
-        ? std::clamp(std::sqrt(g_norm / std::max(first_gradient_norm, 1e-300)), options.cg_tolerance, 0.1)
-        : options.cg_tolerance;
-    SolveDampedNormalEquations(objective, u->values, g, active, diag, mu, preconditioner, forcing * g_norm,
-                               options.max_cg_iterations, summary, &cg, &x);
-
-    // Projected trial point and the model's predicted decrease.
-    const double largest_change = ProjectStep(u->values, active, &x, &trial);
-    const double slope = Dot(g, x, threads), curvature = objective.JacobianNormSquared(u->values, x);
-    double predicted = -(slope + 0.5 * curvature);
     if (largest_change < options.step_tolerance) {
       summary->termination = "step_tolerance";
       break;
     }
-    double alpha_change = MeanAlphaChange(x, L.pixels(), free_alpha);
-    double trial_cost = objective.Evaluate(trial, nullptr);
-    // A failed projected step is shortened along itself (it stays inside the
-    // bounds) before the damping grows: a cost evaluation is far cheaper than
-    // the CG solve a rejection repeats.
-    float t = 1.0f;
-    for (int back = 0; back < options.backtracking_steps && !(trial_cost < cost && std::isfinite(trial_cost));
-         ++back) {
-      t *= 0.5f;
-      for (size_t k = 0; k < size; ++k) trial[k] = u->values[k] + t * x[k];
-      predicted = -(t * slope + 0.5 * t * t * curvature);
-      alpha_change *= 0.5;
-      trial_cost = objective.Evaluate(trial, nullptr);
-    }
-    const double actual = cost - trial_cost;
-    if (options.log_iterations) {
-      double alpha_step = 0.0;
-      for (size_t i = 0; i < L.pixels(); ++i) alpha_step = std::max(alpha_step, double(std::abs(x[i])));
-      LogLine(options, "[%dx%d] step %d  %.2f s  cost %.5e -> %.5e (predicted decrease %.3e)  mu %.2e  cg %d  "
-              "mean / max |d alpha| %.5f / %.4f  max |d u| %.4f", L.width, L.height, iteration,
-              std::chrono::duration<double>(Clock::now() - level_start).count(), cost, trial_cost, predicted, mu,
-              summary->cg_iterations, alpha_change, alpha_step, largest_change);
-    }
-    if (actual > 0 && std::isfinite(trial_cost)) {
-      const double rho = predicted > 0 ? actual / predicted : 1.0;
-      u->values.swap(trial);
-      const double relative = actual / std::max(cost, 1e-300);
-      cost = trial_cost;
-      summary->cost_history.push_back(cost);
-      mu *= std::max(1.0 / 3.0, 1.0 - std::pow(2.0 * rho - 1.0, 3));
-      nu = 2.0;
-      if (objective.RebuildAfterAcceptedStep(*u)) cost = objective.Evaluate(u->values, nullptr);
-      // Converged when three accepted steps in a row each lower the cost by less than the tolerance.
-      small_steps = relative < options.function_tolerance ? small_steps + 1 : 0;
-      if (small_steps >= 3) {
-        summary->termination = "function_tolerance";
-        break;
-      }
-      if (alpha_change < alpha_tolerance) {
-        summary->termination = "alpha_tolerance";
-        break;
-      }
-    } else {
+    const Trial trial = Backtrack(objective, u->values, work.x, slope, curvature, cost,
+                                  MeanAlphaChange(work.x, L.pixels(), free_alpha), options.backtracking_steps,
+                                  &work.trial);
+    if (options.log_iterations)
+      LogStep(options, L, iteration, std::chrono::duration<double>(Clock::now() - level_start).count(), cost,
+              trial, damping.mu, summary->cg_iterations, work.x, largest_change);
+    const double actual = cost - trial.cost;
+    if (!(actual > 0 && std::isfinite(trial.cost))) {
       objective.Evaluate(u->values, nullptr);  // back to the current point
-      mu *= nu;
-      nu *= 2.0;
-      if (mu > 1e10) {
+      if (!damping.Rejected()) {
         summary->termination = "no_progress";
         break;
       }
+      continue;
+    }
+    damping.Accepted(trial.predicted > 0 ? actual / trial.predicted : 1.0);
+    u->values.swap(work.trial);
+    const double relative = actual / std::max(cost, 1e-300);
+    cost = trial.cost;
+    summary->cost_history.push_back(cost);
+    if (objective.RebuildAfterAcceptedStep(*u)) cost = objective.Evaluate(u->values, nullptr);
+    // Converged when three accepted steps in a row each lower the cost by less than the tolerance.
+    small_steps = relative < options.function_tolerance ? small_steps + 1 : 0;
+    if (small_steps >= 3) {
+      summary->termination = "function_tolerance";
+      break;
+    }
+    if (trial.alpha_change < alpha_tolerance) {
+      summary->termination = "alpha_tolerance";
+      break;
     }
   }
 }
