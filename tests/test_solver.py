@@ -27,13 +27,13 @@ def test_recovers_alpha_on_own_data(kind, r):
     scene, images, trimap, band = own_data(kind, r)
     result = solver.solve(*images, trimap, r, r)
     error = np.abs(result.alpha - scene.alpha)[band].mean()
-    assert error <= 0.02, f"mean |alpha - gt| over the unknown region = {error:.4f}"
+    assert error <= 0.02, f"mean |alpha - gt| over the unknown region = {error:.4f}"  # measured at most 0.0079
     # known pixels stay fixed, every unknown stays in [0, 1]
     assert np.all(result.alpha[trimap == 255] == 1) and np.all(result.alpha[trimap == 0] == 0)
     for a in (result.alpha, result.foreground, result.background):
         assert a.dtype == np.float32 and a.min() >= 0 and a.max() <= 1
     total = lambda costs: sum(costs.values())  # noqa: E731
-    assert total(result.final_costs) < 1e-2 * total(result.initial_costs)
+    assert total(result.final_costs) < 4e-5 * total(result.initial_costs)  # measured at most 1.3e-5
     assert result.termination in ("function_tolerance", "alpha_tolerance", "step_tolerance",
                                   "gradient_tolerance", "max_iterations")
     assert result.iterations > 0 and result.seconds["total"] > 0
@@ -43,7 +43,7 @@ def test_converges_from_noise(rng):
     """Paper Fig. 11: F and B (and alpha) in the unknown region seeded with noise."""
     scene, images, trimap, band = own_data("noise", 6.7)
     result = solver.solve(*images, trimap, 6.7, 6.7, dict(initial="noise", seed=3))
-    assert np.abs(result.alpha - scene.alpha)[band].mean() <= 0.02
+    assert np.abs(result.alpha - scene.alpha)[band].mean() <= 0.0075  # measured 0.0024
 
 
 def test_start_point_is_used():
@@ -110,7 +110,7 @@ def test_matting_laplacian_prior_helps_over_a_smooth_background():
     prior = solver.solve(*images, trimap, 6.7, 6.7, dict(matting_laplacian=0.01))
     error = lambda r: np.abs(r.alpha - scene.alpha)[band].mean()  # noqa: E731
     assert prior.final_costs["matting_laplacian"] > 0 and plain.final_costs["matting_laplacian"] == 0
-    assert error(prior) < 0.5 * error(plain)
+    assert error(prior) < 0.2 * error(plain)  # measured 0.0057 against 0.085 (0.067)
     with pytest.raises(ValueError, match="matrix-free"):
         solver.solve(*images, trimap, 6.7, 6.7, dict(matting_laplacian=0.01, path="ceres"))
 
@@ -200,7 +200,7 @@ def test_projected_gradient_path_descends():
     assert result.level_paths == ["projected_gradient"]
     costs = np.array(result.cost_history)
     assert len(costs) > 10 and np.all(np.diff(costs) < 0)
-    assert sum(result.final_costs.values()) < 0.5 * sum(result.initial_costs.values())
+    assert sum(result.final_costs.values()) < 0.06 * sum(result.initial_costs.values())  # measured 0.021
     # (40 plain gradient steps lower the cost mostly through F and B: alpha itself
     # gets no better yet; BENCHMARKS.md compares the paths' SAD against time)
     assert not np.array_equal(result.alpha, start.alpha)
@@ -216,7 +216,7 @@ def test_block_preconditioner_needs_fewer_cg_iterations_than_scalar_jacobi():
     block = solver.solve(*images, trimap, 3.0, 3.0, options)
     scalar = solver.solve(*images, trimap, 3.0, 3.0, dict(options, block_preconditioner=False))
     assert block.iterations == scalar.iterations == 4
-    assert block.cg_iterations < scalar.cg_iterations
+    assert block.cg_iterations < scalar.cg_iterations  # measured 143 against 319
 
 
 def _flat_patch_scene(r=6.7):
@@ -242,11 +242,11 @@ def test_paint_untextured_starts_a_flat_unknown_patch_from_its_surroundings():
     alpha, images, trimap, patch = _flat_patch_scene()
     start = {k: solver.solve(*images, trimap, 6.7, 6.7, dict(max_iterations=0, levels=1, paint_untextured=k))
              for k in (False, True)}
-    np.testing.assert_allclose(start[False].alpha[patch], 0.5, atol=0.05)
-    assert np.abs(start[True].alpha[patch] - 1.0).mean() < 0.05
+    np.testing.assert_allclose(start[False].alpha[patch], 0.5, atol=0.003)  # measured 0.00097
+    assert np.abs(start[True].alpha[patch] - 1.0).mean() < 0.03  # measured 0.0094
     # the textured band at the disc's edge starts from the defocus estimate either way
     band = (trimap == 128) & ~patch & (np.abs(alpha - 0.5) < 0.5)
-    np.testing.assert_allclose(start[True].alpha[band], start[False].alpha[band], atol=0.2)
+    np.testing.assert_allclose(start[True].alpha[band], start[False].alpha[band], atol=0.2)  # measured 0.096
 
 
 @pytest.mark.parametrize("options", [dict(backtracking_steps=3), dict(bound_margin=0.01),
@@ -254,9 +254,9 @@ def test_paint_untextured_starts_a_flat_unknown_patch_from_its_surroundings():
 def test_backtracking_and_bound_margin_keep_the_solution(options):
     scene, images, trimap, band = own_data("hair", 6.7)
     result = solver.solve(*images, trimap, 6.7, 6.7, options)
-    assert np.abs(result.alpha - scene.alpha)[band].mean() <= 0.02
+    assert np.abs(result.alpha - scene.alpha)[band].mean() <= 0.013  # measured at most 0.0043
     total = lambda costs: sum(costs.values())  # noqa: E731
-    assert total(result.final_costs) < 1e-2 * total(result.initial_costs)
+    assert total(result.final_costs) < 5e-5 * total(result.initial_costs)  # measured at most 1.5e-5
 
 
 
@@ -385,11 +385,12 @@ def test_untextured_alpha_is_the_start_where_the_background_has_no_texture():
     painted = solver.solve(*images, trimap, 4.0, 4.0, start)
     given = solver.solve(*images, trimap, 4.0, 4.0, start, untextured_alpha=np.zeros(SIZE, np.float32))
     clear = band & (scene.alpha < 0.004)
+    # measured 0.11 against 0.89 painted
     assert given.alpha[clear].mean() < 0.2 and given.alpha[clear].mean() < 0.5 * painted.alpha[clear].mean()
     assert np.all(given.alpha[trimap == 255] == 1)  # known pixels keep their values
     without_paint = solver.solve(*images, trimap, 4.0, 4.0, dict(start, paint_untextured=False),
                                  untextured_alpha=np.zeros(SIZE, np.float32))
-    assert np.abs(without_paint.alpha[clear] - 0.5).max() < 0.5  # only paint_untextured reads it
+    assert np.abs(without_paint.alpha[clear] - 0.5).max() < 0.5  # only paint_untextured reads it (measured 0.39)
     with pytest.raises(ValueError, match="untextured alpha"):
         solver.solve(*images, trimap, 4.0, 4.0, start, untextured_alpha=np.full(SIZE, 1.5, np.float32))
     with pytest.raises(ValueError, match="untextured alpha"):
@@ -408,4 +409,4 @@ def test_the_colour_start_lowers_the_error_over_texture_less_background():
     painted = solver.solve(*images, trimap, 4.0, 4.0, options)
     coloured = solver.solve(*images, trimap, 4.0, 4.0, options, untextured_alpha=prob)
     error = lambda r: np.abs(r.alpha - scene.alpha)[band].mean()  # noqa: E731
-    assert error(coloured) < 0.75 * error(painted), (error(coloured), error(painted))
+    assert error(coloured) < 0.75 * error(painted), (error(coloured), error(painted))  # measured 0.24 against 0.52
