@@ -68,8 +68,8 @@ def test_ceres_solve_halves_the_start_band_error_and_cuts_the_cost_tenfold(linea
                                                           ceres_dogleg=dogleg, max_iterations=30, levels=1))
     assert result.level_paths == ["ceres"] and result.termination.startswith("ceres_")
     error = np.abs(result.alpha - scene.alpha)[band].mean()
-    assert error < 0.5 * np.abs(start.alpha - scene.alpha)[band].mean()
-    assert sum(result.final_costs.values()) < 0.1 * sum(result.initial_costs.values())
+    assert error < 0.5 * np.abs(start.alpha - scene.alpha)[band].mean()  # measured at most 0.082 against 0.26
+    assert sum(result.final_costs.values()) < 0.004 * sum(result.initial_costs.values())  # measured at most 0.0014
 
 
 def test_invalid_ceres_options_raise_before_solving():
