@@ -24,13 +24,14 @@ def filter_model_images(scene, rf, rb, p):
 # (r_F and r_B of one lens focused at two distant planes agree within a few per cent; calibrate.RADII_AGREE)
 @pytest.mark.parametrize("rf, rb, p", [(3.0, 3.2, 0.6), (6.7, 6.6, 0.9), (6.7, 6.6, 0.0), (11.0, 11.8, 1.5)])
 def test_radii_of_the_filter_model(rf, rb, p):
-    # measured error on these scenes: at most 1.3 % for the radii and 0.02 px for p
+    # measured error on these scenes: at most 0.33 % for r_F, 0.98 % for r_B, 0.024 px for p and an
+    # uncertainty of r_B of 0.28 % of it
     scene = synth.noise_scene(H, W, seed=5)
     c = calibrate.estimate_radii(*filter_model_images(scene, rf, rb, p))
-    assert c.rf.value == pytest.approx(rf, rel=0.03) and c.rb.value == pytest.approx(rb, rel=0.03)
-    assert c.pinhole_bg.value == pytest.approx(p, abs=0.1)
+    assert c.rf.value == pytest.approx(rf, rel=0.01) and c.rb.value == pytest.approx(rb, rel=0.03)
+    assert c.pinhole_bg.value == pytest.approx(p, abs=0.07)
     assert c.rf.source == c.rb.source == c.pinhole_bg.source == "fit"
-    assert 0 < c.rb.support <= 1 and np.isfinite(c.rb.uncertainty) and c.rb.uncertainty < 0.1 * rb
+    assert 0 < c.rb.support <= 1 and np.isfinite(c.rb.uncertainty) and c.rb.uncertainty < 0.01 * rb
 
 
 @pytest.mark.parametrize("radius", [3.0, 7.0, 13.0])
@@ -50,7 +51,7 @@ def test_a_textureless_background_takes_the_foreground_radius():
     scene = synth.noise_scene(H, W, seed=5)
     scene.background[:] = 0.4
     c = calibrate.estimate_radii(*filter_model_images(scene, 5.0, 5.0, 0.0))
-    assert c.rf.source == "fit" and c.rf.value == pytest.approx(5.0, rel=0.03)
+    assert c.rf.source == "fit" and c.rf.value == pytest.approx(5.0, rel=0.006)  # measured 0.2 %
     assert c.rb.source.startswith("rf_px") and c.rb.value == c.rf.value and c.rb.support == 0
     assert c.pinhole_bg.source.startswith("rb_px x")
     keys = c.camera_keys()
@@ -143,6 +144,7 @@ def test_pull_align_recovers_a_misaligned_rig(ideal_rig):
     plain = pipeline.pull(ideal[0], f, b, camera=camera.to_dict())
     aligned = pipeline.pull(ideal[0], f, b, camera=camera.to_dict(), options=pipeline.PullOptions(align=True))
     reference = pipeline.pull(*ideal, camera=camera.to_dict())
+    # (measured here: aligned 1.13, ideal rig 0.60, misaligned 9.6)
     assert metrics.sad(aligned.alpha, scene.alpha) < 3.0 * metrics.sad(reference.alpha, scene.alpha)
     assert metrics.sad(aligned.alpha, scene.alpha) < 0.25 * metrics.sad(plain.alpha, scene.alpha)
     assert aligned.registration is not None and plain.registration is None
@@ -184,11 +186,12 @@ def test_cli_calibrate_then_pull_with_its_camera_is_pull_align_with_no_lens_info
     assert main(["calibrate", *images_args(folder), "--camera", str(partial), "--out", str(out), "--quiet"]) == 0
     measured = json.loads(out.read_text())
     assert measured["note"] == "kept" and measured["focal_mm"] == 50.0
-    assert measured["rf_px"] == pytest.approx(camera.radii()[0], rel=0.03)
+    assert measured["rf_px"] == pytest.approx(camera.radii()[0], rel=0.03)  # measured 0.9 %
     assert set(measured["fit"]) == {"rf_px", "rb_px", "pinhole_bg_radius_px"}
     for name in ("foreground", "background"):  # the scene's sensors are aligned: near-identity maps
         matrix = np.array(measured["align"][name])
-        assert np.abs(matrix[:, :2] - np.eye(3)[:, :2]).max() < 0.01 and np.abs(matrix[:2, 2]).max() < 0.1
+        # measured at most 0.0007, 0.056 px and 0.011
+        assert np.abs(matrix[:, :2] - np.eye(3)[:, :2]).max() < 0.002 and np.abs(matrix[:2, 2]).max() < 0.1
         assert np.abs(np.array(measured["colour"][name]) - np.eye(3, 4)).max() < 0.03
     solve = ["--no-post", "--quiet"]
     assert main(["pull", *images_args(folder), "--camera", str(out), "--out", str(tmp_path / "a"), *solve]) == 0
@@ -247,7 +250,7 @@ def test_synth_faults_write_the_registration_that_register_finds(ideal_rig, mirr
     # the truth, applied, puts the sensors back where the ideal rig had them (conventions agree)
     _, f, b, valid = calibrate.apply_camera(*sensors, truth)
     for before, after, want in ((sensors[1], f, ideal[1]), (sensors[2], b, ideal[2])):
-        assert np.abs(after - want)[valid].mean() < 0.3 * np.abs(before - want)[valid].mean()
+        assert np.abs(after - want)[valid].mean() < 0.3 * np.abs(before - want)[valid].mean()  # measured at most 0.24
 
 
 def test_cli_synth_faults_then_calibrate_with_a_mirrored_sensor(tmp_path):
