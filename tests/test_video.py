@@ -221,7 +221,7 @@ def test_run_writes_every_frame_report_and_preview(baseline, clip):
     cap.release()
     # the matte is close to the truth: well under a quarter of the error of an empty matte
     empty = float(np.mean([metrics.sad(np.zeros((HEIGHT, WIDTH)), f.scene.alpha) for f in clip]))
-    assert mean_sad(baseline, clip) < 0.25 * empty
+    assert mean_sad(baseline, clip) < 0.25 * empty  # measured 0.21 against 1.10 (0.19)
 
 
 def test_a_frame_is_exactly_a_single_pull(baseline, sequences, radii):
@@ -285,7 +285,7 @@ def test_a_clip_without_lens_information_is_calibrated_on_its_first_frame(sequen
     assert result.report["camera"]["rf_px"] == pytest.approx(measured["rf_px"], rel=1e-3)
     assert "fit" in result.report["camera"] and result.report["rf_px"] == result.report["camera"]["rf_px"]
     assert result.report["rb_px"] == pytest.approx(measured["rb_px"], rel=1e-3)
-    assert measured["rf_px"] == pytest.approx(RADIUS, rel=0.05)
+    assert measured["rf_px"] == pytest.approx(RADIUS, rel=0.05)  # measured 1.7 %
 
 
 def test_resume_skips_frames_that_are_done(sequences, tmp_path, radii):
@@ -415,8 +415,8 @@ def test_background_from_adjacent_frames_improves_b0(clip, radii):
     assert all(a <= b + 1e-6 for a, b in zip(after, before))
     # Where the neighbours saw the background, it is much closer to the truth
     # (over the whole unknown region the gain depends on how much of it they see).
-    assert np.mean(filled_after) < 0.5 * np.mean(filled_before)
-    assert np.mean(after) < np.mean(before)
+    assert np.mean(filled_after) < 0.5 * np.mean(filled_before)  # measured 0.0037 against 0.023 (0.16)
+    assert np.mean(after) < np.mean(before)  # measured 0.156 against 0.158
 
 
 def test_background_from_adjacent_frames_runs_and_is_compared(sequences, baseline, clip, tmp_path, radii):
@@ -425,7 +425,7 @@ def test_background_from_adjacent_frames_runs_and_is_compared(sequences, baselin
     info = [f["temporal"] for f in result.frames]
     assert all(i["start"] == "default+background from neighbours" for i in info)
     assert any(i["background_filled_share"] > 0 for i in info)
-    assert mean_sad(result, clip) < 1.5 * mean_sad(baseline, clip) + 0.02
+    assert mean_sad(result, clip) < 1.5 * mean_sad(baseline, clip) + 0.02  # measured 0.197 against 0.210
 
 
 def test_start_from_previous_runs_and_is_compared(sequences, baseline, clip, tmp_path, radii):
@@ -435,7 +435,7 @@ def test_start_from_previous_runs_and_is_compared(sequences, baseline, clip, tmp
     assert starts == ["default"] + ["previous"] * (N_FRAMES - 1)
     assert result.report["options"]["execution"]["sequential"] is True
     assert result.report["options"]["execution"]["mode"] == "inline"  # one frame at a time
-    assert mean_sad(result, clip) < 1.5 * mean_sad(baseline, clip) + 0.02
+    assert mean_sad(result, clip) < 1.5 * mean_sad(baseline, clip) + 0.02  # measured 0.162 against 0.210
 
 
 @pytest.mark.parametrize("merge", ["both", "paper"])
@@ -451,7 +451,8 @@ def test_trimap_propagation_runs_and_is_compared(sequences, baseline, clip, tmp_
             mine = cv2.imread(str(video.frame_paths(result.out, n)["trimap"]), cv2.IMREAD_UNCHANGED)
             known = mine != 128
             assert np.array_equal(mine[known], own[known])
-    assert mean_sad(result, clip) < 2.5 * mean_sad(baseline, clip) + 0.05
+    # measured at most 0.214 against 0.210 (1.02)
+    assert mean_sad(result, clip) < 1.5 * mean_sad(baseline, clip) + 0.02
 
 
 def test_propagated_trimap_keeps_pixels_well_inside(radii):
@@ -493,7 +494,8 @@ def test_solve_from_seeds_every_level_of_the_core_pyramid(camera, radii):
     pyramid = video.solve_from(frame.sensors, tri, rf, rb, opts, start)
     flat = video.solve_from(frame.sensors, tri, rf, rb, opts, start, coarse_to_fine=False)
     assert pyramid.iterations == 8 and flat.iterations == 4  # the coarse level (48 x 64) ran too
-    assert metrics.sad(pyramid.alpha, frame.scene.alpha) < metrics.sad(start[0], frame.scene.alpha)
+    # measured 0.012 against 0.45 (0.026)
+    assert metrics.sad(pyramid.alpha, frame.scene.alpha) < 0.08 * metrics.sad(start[0], frame.scene.alpha)
     # the caller's options are not changed
     given = solver.make_options(opts)
     video.solve_from(frame.sensors, tri, rf, rb, given, start)
