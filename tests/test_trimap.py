@@ -777,3 +777,45 @@ def test_colour_foreground_probability_follows_each_layer_s_colours():
     tri[:, -10:] = 128
     tri[:2, -2:] = 0  # too few background pixels to fit a mixture
     assert colour_foreground_probability(image, tri) is None
+
+
+# ----------------------------------------------------------------------------
+# each robust stage earns its place: a scene where switching it off breaks the trimap
+# (found by benchmarks/adhoc/trimap_ablation.py on the tuning scenes and a search over the
+# synthetic scenes below; known wrong share and unknown share, default -> stage off)
+
+
+@functools.lru_cache(maxsize=None)
+def _thin_lens_scene(name, background, r, noise):
+    from defocusmatte import synth
+    scene = synth.make_scene(name, 120, 160, seed=3, background=background)
+    camera = synth.camera_for_radius(r)
+    sensors = synth.render_thin_lens(scene, camera, seed=3)
+    if noise:
+        sensors = synth.degrade(sensors, synth.DegradeOptions(shot_noise=noise, read_noise=noise / 4), seed=3)
+    return scene.alpha, sensors, camera.radii()
+
+
+STAGES = [
+    # (the stage off, scene, what is measured, bound; measured default / off)
+    # fg seeds with faint background over a wide window dropped: hair over a smooth background
+    ({"translucency_sigma": 0.0}, ("hair", "smooth", 3.0, 0.0), "known_wrong", 0.01),  # 0.0000 / 0.130
+    # definite fg eroded: the noise disc's edge over a smooth background
+    ({"fg_erosion": 0.0}, ("noise", "smooth", 3.0, 0.0), "known_wrong", 0.005),  # 0.0027 / 0.0083
+    # farther still from pixels with no bg cue: strands over a smooth background
+    ({"smooth_erosion": 0.0}, ("hair", "smooth", 10.0, 0.003), "known_wrong", 0.10),  # 0.080 / 0.127
+    # the segmentation's background label also where no cue sees foreground structure
+    ({"segment_visible_bg": False}, ("noise", "smooth", 10.0, 0.003), "unknown_share", 0.42),  # 0.315 / 0.533
+]
+
+
+@pytest.mark.parametrize("off, scene, measure, bound", STAGES, ids=[next(iter(s[0])) for s in STAGES])
+def test_each_robust_stage_is_needed_on_some_scene(off, scene, measure, bound):
+    from defocusmatte import metrics
+    import dataclasses
+    alpha, sensors, (rf, rb) = _thin_lens_scene(*scene)
+    options = TrimapOptions(pinhole_bg_radius=rb * 1.6 / 12)  # the rig's pinhole f/12 blur, as pull passes it
+    on = metrics.trimap_errors(trimap_from_defocus(*sensors, rf, rb, options), alpha)[measure]
+    without = metrics.trimap_errors(trimap_from_defocus(*sensors, rf, rb, dataclasses.replace(options, **off)),
+                                    alpha)[measure]
+    assert on < bound < without, (on, without)

@@ -21,7 +21,9 @@ from defocusmatte import trimap as T  # noqa: E402
 SIZE = (320, 240)
 SPACE = dict(grow_fg=[0, 0.75, 1.5], grow_bg=[2, 3.5, 5, 8], grow_reach=[None, 10, 15, 20, 30, 40],
              fill_radius=[0, 3, 5, 7, 9], fg_erosion=[2, 3, 4, 5], smooth_erosion=[5, 7, 9, 11],
-             bg_margin=[1, 2, 3, 4], bg_snr=[2, 3, 4], fg_snr=[1.7, 2.5], strand_snr=[2.5, 3.5])
+             bg_margin=[1, 2, 3, 4], bg_snr=[2, 3, 4], fg_snr=[1.7, 2.5])
+# (strand_snr=[2.5, 3.5] was searched too; the stray-strand band it set was removed in session 12:
+# it changed no tuning trimap, benchmarks/adhoc/trimap_ablation.py)
 
 
 def scene_set(backdrop_shift, matte_seed, procedural_seed):

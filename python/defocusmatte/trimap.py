@@ -49,7 +49,7 @@ Two automatic methods (`trimap_from_defocus`):
     The seeds are then shrunk: definite foreground is eroded (more strongly
     against regions that show neither cue), so thin structures - strands,
     fur, twigs - stay unknown, and definite background keeps a margin from
-    any foreground structure and a wider band around stray strands.  How each
+    any foreground structure.  How each
     default was chosen, and what it measured: ``docs/tuning_history.md``.
 
 Last (``segment``), the pixels the cues leave undecided because neither is
@@ -150,8 +150,6 @@ class TrimapOptions:
     fg_erosion: float = 7.0  # definite fg lies farther than this from any non-seed pixel
     smooth_erosion: float = 11.0  # ... and farther than this from non-seed pixels with no bg cue
     bg_margin: float = 4.0  # definite bg lies farther than this from any fg structure
-    strand_band: float | None = None  # ... and this from stray fg structure; None: max(rf, rb) + 3
-    strand_snr: float = 3.5  # stray: fg-ish components off the fg seeds that reach this
     min_region: int = 64  # known components smaller than this (pixels) become unknown
     segment: bool = True  # label the pixels the cues leave undecided by a colour segmentation of I_P (GrabCut)
     segment_band: float = 6.0  # ... except within this distance (px) of the segmentation's boundary
@@ -192,14 +190,14 @@ class TrimapOptions:
                      "grow_sigma", "grow_ratio_sigma", "absent_snr", "min_noise_sigma"):
             if not getattr(self, name) > 0:
                 raise ValueError(f"{name} must be positive")
-        for name in ("fg_snr", "hf_snr", "bg_snr", "strand_snr"):
+        for name in ("fg_snr", "hf_snr", "bg_snr"):
             if getattr(self, name) < self.absent_snr:
                 raise ValueError(f"{name} must be >= absent_snr")
         for name in ("border", "pinhole_bg_radius", "sharp_share", "translucency_sigma",
                      "translucency_excess", "cross_snr", "cross_margin", "fill_radius",
                      "grow_fg", "grow_bg", "grow_reach", "grow_bg_ratio", "bg_colour_snr", "bg_colour_reach",
                      "bg_colour_hf", "bg_colour_window", "fg_erosion", "smooth_erosion", "bg_margin",
-                     "strand_band", "refine_margin", "segment_band"):
+                     "refine_margin", "segment_band"):
             value = getattr(self, name)
             if value is not None and not value >= 0:
                 raise ValueError(f"{name} must be non-negative")
@@ -670,23 +668,10 @@ def _robust_trimap(pinhole, foreground_focused, background_focused, rf, rb, opts
         # Against a smooth background nothing marks where the foreground
         # ends: the windowed cues run on a few pixels past the edge.
         fg &= distance_to(~fg_seed & ~bg_ish) > opts.smooth_erosion
-    # Definite background: away from any foreground structure, and farther
-    # still from stray structure (strands that leave the main body: their
-    # faint continuations are below the noise).
+    # Definite background: away from any foreground structure.
     clear = distance_to(fg_ish) > opts.bg_margin  # no foreground structure near
     if faint_fg is not None and faint_fg.any():
         clear &= distance_to(faint_fg) > opts.cross_margin
-    strand_band = r + 3.0 if opts.strand_band is None else opts.strand_band
-    if strand_band > 0 and fg_ish.any():
-        n, labels = cv2.connectedComponents(fg_ish.astype(np.uint8), connectivity=8)
-        # Stray: not attached to a fg seed, and clearly above the noise somewhere
-        # (single noise pixels just above absent_snr must not punch holes).
-        strong = np.zeros(n, bool)
-        strong[np.unique(labels[hf > opts.strand_snr])] = True
-        strong[np.unique(labels[fg_seed])] = False
-        strong[0] = False
-        stray = strong[labels]
-        clear &= distance_to(stray) > strand_band
     bg = bg_seed & clear
     fg = _drop_small(fg, opts.min_region)
     bg = _drop_small(bg, opts.min_region)
