@@ -93,7 +93,7 @@ def test_hair_alpha_is_fractional_with_an_opaque_head():
     strand = [shape for shape in shapes if shape.kind == "polyline" and shape.size[0] > 1.4][0]
     straight = type(strand)("polyline", np.array([[5.0, 20.3], [55.0, 23.3]]), strand.size)
     cross_section = synth.rasterise_coverage([straight], 40, 60)[:, 30].sum() * math.cos(math.atan(3 / 50))
-    assert cross_section == pytest.approx(strand.size[0], abs=0.3)  # drawn as wide as asked
+    assert cross_section == pytest.approx(strand.size[0], abs=0.15)  # drawn as wide as asked (measured 0.054)
 
 
 @pytest.mark.parametrize("make", [synth.hair_scene, synth.noise_scene])
@@ -101,7 +101,7 @@ def test_textured_background_has_strong_high_frequencies_and_smooth_has_none(mak
     textured = make(96, 128, seed=2, background="texture").background
     smooth = make(96, 128, seed=2, background="smooth").background
     assert high_frequency_std(textured) > 0.03
-    assert high_frequency_std(smooth) < 0.003
+    assert high_frequency_std(smooth) < 0.003  # measured at most 0.00087
     assert textured.std() > 0.05 and smooth.std() > 0.02  # neither is flat
 
 
@@ -109,8 +109,8 @@ def test_noise_scene_foreground_and_background_share_colour_distribution():
     scene = synth.noise_scene(120, 160, seed=5)
     fg = scene.foreground.reshape(-1, 3)
     bg = scene.background.reshape(-1, 3)
-    np.testing.assert_allclose(fg.mean(axis=0), bg.mean(axis=0), atol=0.03)
-    np.testing.assert_allclose(fg.std(axis=0), bg.std(axis=0), rtol=0.2)
+    np.testing.assert_allclose(fg.mean(axis=0), bg.mean(axis=0), atol=0.0015)  # measured 0.00052
+    np.testing.assert_allclose(fg.std(axis=0), bg.std(axis=0), rtol=0.1)  # measured 3.4 %
     alpha = scene.alpha
     fractional = (alpha > 0.02) & (alpha < 0.98)
     assert 0 < fractional.mean() < 0.05  # binary shape with anti-aliased edges
@@ -137,7 +137,8 @@ def test_photo_scene_uses_the_photo_and_resizes_the_background(rng):
     np.testing.assert_array_equal(scene.alpha, alpha)
     np.testing.assert_array_equal(scene.foreground, photo)
     assert scene.background.shape == (30, 40, 3)
-    np.testing.assert_allclose(scene.background.mean(), background.mean(), atol=0.01)
+    # measured 3e-8: float32 rounding (an area average keeps the mean)
+    np.testing.assert_allclose(scene.background.mean(), background.mean(), atol=1e-6)
     grey = synth.photo_scene(alpha[..., None], photo, rng.random((30, 40)), foreground="auto")
     assert grey.background.shape == (30, 40, 3)
 
@@ -176,13 +177,13 @@ def test_moved_shapes_are_redrawn_where_warping_would_put_them():
         matrix[:, 2] += (3.3, -2.1)
         warped = cv2.warpAffine(head_alpha, matrix, (160, 120), flags=cv2.INTER_LINEAR)
         redrawn = synth.rasterise_coverage(head, 120, 160, matrix)
-        assert np.abs(redrawn - warped)[:100].mean() < 0.005
+        assert np.abs(redrawn - warped)[:100].mean() < 0.005  # measured at most 0.0014
         wrong_way = cv2.getRotationMatrix2D((80.0, 60.0), -angle, 1.0)
         wrong_way[:, 2] += (3.3, -2.1)
         assert np.abs(redrawn - cv2.warpAffine(head_alpha, wrong_way, (160, 120)))[:100].mean() > 0.02
         # thin strands stay sharp when redrawn; a bilinear warp would soften them
         moved = synth.rasterise_coverage(shapes, 120, 160, matrix)
-        assert np.abs(moved - cv2.warpAffine(alpha, matrix, (160, 120)))[:100].mean() < 0.05
+        assert np.abs(moved - cv2.warpAffine(alpha, matrix, (160, 120)))[:100].mean() < 0.05  # measured 0.029
         assert (moved >= 0.999).mean() > 0.9 * (alpha >= 0.999).mean()
 
 
@@ -239,7 +240,7 @@ def test_camera_radii_are_eq2():
     far = synth.Camera(bg_depth_m=6.0)
     assert 13.2 < far.radii()[1] < far.radii()[0] < 13.55  # NOTES §1: background at 6 m -> ≈ 13.4 px
     # the f/12 pinhole still blurs the far plane: ≈ 1.8 px in the 13 px case
-    assert far.pinhole_background_radius() == pytest.approx(1.78, abs=0.05)
+    assert far.pinhole_background_radius() == pytest.approx(1.78, abs=0.05)  # measured 1.768
 
 
 def test_signed_radius_has_opposite_signs_in_front_of_and_behind_focus():
@@ -292,8 +293,8 @@ def test_aperture_samples_are_stratified_on_the_unit_disk():
     radius2 = (points ** 2).sum(axis=-1)
     assert radius2.max() <= 1.0 + 1e-12
     for one_set in points:
-        assert np.abs(one_set.mean(axis=0)).max() < 0.05
-        assert (one_set ** 2).sum(axis=-1).mean() == pytest.approx(0.5, abs=0.02)  # E|u|² of a disk
+        assert np.abs(one_set.mean(axis=0)).max() < 0.03  # measured at most 0.009
+        assert (one_set ** 2).sum(axis=-1).mean() == pytest.approx(0.5, abs=0.005)  # E|u|² of a disk (measured 0.0017)
         quadrants = np.histogram2d(one_set[:, 0], one_set[:, 1], bins=[[-1, 0, 1], [-1, 0, 1]])[0]
         assert quadrants.min() >= 12
     assert not np.array_equal(points[0], points[1])
@@ -322,18 +323,18 @@ def test_thin_lens_is_close_to_the_filter_model_but_not_identical():
     # the focused sensors: the filter model is exact up to quadrature of the disk
     for image, want in zip(traced[1:], model[1:]):
         difference = float(np.abs(image.astype(np.float64) - want).mean())
-        assert 1e-5 < difference < 0.01
+        assert 1e-5 < difference < 0.01  # measured at most 0.0028
     # the pinhole blurs the background by ≈ 0.9 px: the model with that blur fits it ...
     r_pinhole = camera.pinhole_background_radius()
     blurred = reference.composite(scene.alpha, scene.foreground, scene.background, [(0.0, r_pinhole, 1.0)])[0]
     near = float(np.abs(traced[0] - blurred).mean())
-    assert 1e-5 < near < 0.01
+    assert 1e-5 < near < 0.01  # measured 0.0025
     # ... and on a textured background it is visibly not Eq. 1 (the pinhole is not a delta)
     assert float(np.abs(traced[0] - model[0]).mean()) > 3 * near
     # on a smooth background all three sensors agree with the three-sensor model
     smooth = synth.hair_scene(96, 128, seed=1, background="smooth")
     for image, want in zip(synth.render_thin_lens(smooth, camera), synth.ideal_sensors(smooth, rf, rb)):
-        assert 1e-6 < float(np.abs(image - want).mean()) < 0.01
+        assert 1e-6 < float(np.abs(image - want).mean()) < 0.003  # measured at most 0.00098
 
 
 def test_thin_lens_render_is_deterministic_given_seed():
@@ -362,14 +363,15 @@ def test_background_point_renders_as_a_disk_of_eq2_radius(bg_depth_m):
     for image, radius in ((focused_fg, camera.radii()[1]), (pinhole, camera.pinhole_background_radius())):
         total, cy, cx, second = moments(image[..., 0])
         assert total == pytest.approx(1.0, abs=1e-5)  # energy is conserved
-        assert abs(cy - centre) < 0.1 and abs(cx - centre) < 0.1
+        assert abs(cy - centre) < 0.1 and abs(cx - centre) < 0.1  # measured at most 0.032
         measured_radius = math.sqrt(2 * (second - PIXEL_VARIANCE_2D))
-        assert measured_radius == pytest.approx(radius, rel=0.05)
+        assert measured_radius == pytest.approx(radius, rel=0.05)  # measured at most 1.6 %
         rows, cols = np.nonzero(image[..., 0] > 1e-7)
-        assert np.hypot(rows - centre, cols - centre).max() <= radius + 1.5
+        assert np.hypot(rows - centre, cols - centre).max() <= radius + 1.5  # measured at most radius + 1.06
     big_radius = camera.radii()[1]
     lit = focused_fg[..., 0] > 0.1 / (math.pi * big_radius ** 2)
-    assert lit.sum() == pytest.approx(math.pi * big_radius ** 2, rel=0.2)  # a filled disk, not a ring of dots
+    # a filled disk, not a ring of dots (measured at most 8.2 %)
+    assert lit.sum() == pytest.approx(math.pi * big_radius ** 2, rel=0.2)
     assert pinhole[centre, centre, 0] < 0.9  # not a delta
     # in the background-focused sensor the background point stays a point
     expected = np.zeros_like(focused_bg)
@@ -383,7 +385,8 @@ def test_foreground_point_blurs_by_rf_in_the_background_focused_sensor():
     _, focused_fg, focused_bg = synth.render_thin_lens(scene, camera)
     total, _, _, second = moments(focused_bg[..., 0])
     assert total == pytest.approx(1.0, abs=1e-5)
-    assert math.sqrt(2 * (second - PIXEL_VARIANCE_2D)) == pytest.approx(camera.radii()[0], rel=0.05)
+    # measured 0.08 %
+    assert math.sqrt(2 * (second - PIXEL_VARIANCE_2D)) == pytest.approx(camera.radii()[0], rel=0.0025)
     assert focused_fg[centre, centre, 0] == pytest.approx(1.0)
 
 
@@ -399,8 +402,9 @@ def test_planes_in_front_of_and_behind_focus_shift_opposite_ways():
         image = synth.render_sensor(scene, camera, 1.6, focus, supersample=1, aperture=aperture)
         total, cy, cx, _ = moments(image[..., 0])
         assert total == pytest.approx(1.0, abs=1e-5)
-        assert cy == pytest.approx(centre, abs=1e-3)
-        assert cx - centre == pytest.approx(-k, abs=0.05)  # pixel x sees the plane at x + k u
+        assert cy == pytest.approx(centre, abs=1e-6)  # measured 0.0
+        # pixel x sees the plane at x + k u (measured at most 6.4e-7 px)
+        assert cx - centre == pytest.approx(-k, abs=2e-6)
         shifts.append(cx - centre)
     assert shifts[0] > 0 > shifts[1]
 
@@ -435,12 +439,12 @@ def test_noise_is_shot_plus_read_and_the_pinhole_is_noisier():
     expected = math.sqrt(0.02 ** 2 * 0.5 + 0.01 ** 2)
     for index, image in enumerate(noisy):
         factor = 3.0 if index == 0 else 1.0
-        assert image.std() == pytest.approx(factor * expected, rel=0.05)
-        assert image.mean() == pytest.approx(0.5, abs=0.003)
+        assert image.std() == pytest.approx(factor * expected, rel=0.025)  # measured at most 0.79 %
+        assert image.mean() == pytest.approx(0.5, abs=0.0015)  # measured at most 0.00046
     # shot noise grows with the signal
     dim = synth.degrade(flat_sensors(0.05), synth.DegradeOptions(shot_noise=0.02), seed=1)[1]
     bright = synth.degrade(flat_sensors(0.8), synth.DegradeOptions(shot_noise=0.02), seed=1)[1]
-    assert bright.std() / dim.std() == pytest.approx(4.0, rel=0.1)
+    assert bright.std() / dim.std() == pytest.approx(4.0, rel=0.004)  # measured 0.13 %
     # deterministic given the seed
     for a, b in zip(noisy, synth.degrade(flat_sensors(0.5), options, seed=1)):
         np.testing.assert_array_equal(a, b)
@@ -468,8 +472,8 @@ def test_explicit_shift_and_rotation():
     rotated = synth.degrade((image, image, image), synth.DegradeOptions(rotation_deg=(0, 0, 10.0)))[2]
     _, cy, cx, _ = moments(rotated[..., 0])
     angle = math.radians(10.0)
-    assert cx == pytest.approx(30 + 15 * math.cos(angle), abs=0.05)
-    assert cy == pytest.approx(30 - 15 * math.sin(angle), abs=0.05)
+    assert cx == pytest.approx(30 + 15 * math.cos(angle), abs=0.025)  # measured 0.0086
+    assert cy == pytest.approx(30 - 15 * math.sin(angle), abs=0.005)  # measured 0.0016
 
 
 def test_random_misalignment_and_gain_leave_the_pinhole_alone(rng):
@@ -605,7 +609,7 @@ def test_render_clip_moves_both_layers():
     first, second = frames[0].scene, frames[1].scene
     np.testing.assert_allclose(second.background[:, 2:], first.background[:, :-2], atol=1e-6)
     shift = moments(second.alpha)[2] - moments(first.alpha)[2]
-    assert shift == pytest.approx(1.0, abs=0.05)
+    assert shift == pytest.approx(1.0, abs=1e-6)  # measured 0.0
     again = list(synth.render_clip(3, 40, 56, seed=2, foreground="noise", fg_velocity_px=(1.0, 0.0),
                                    fg_rotation_deg=0.0, bg_velocity_px=(2.0, 0.0), samples=8, supersample=1))
     np.testing.assert_array_equal(again[2].sensors[2], frames[2].sensors[2])
