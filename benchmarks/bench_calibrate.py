@@ -30,7 +30,42 @@ from common import fmt, table  # noqa: E402
 import validation_split as split_module  # noqa: E402
 from bench_validation import _render  # noqa: E402
 
-BARS = {"radius": 0.03, "pinhole": 0.3, "sad_ratio": 1.2}
+BARS = {"radius": 0.03, "pinhole": 0.3, "sad_ratio": 1.2, "align_rms": 0.2, "colour": 0.02}
+
+
+def rig_faults(spec):
+    """The misregistered rig of a scene, at the edges of issue 15's ranges: the background-focused sensor
+    shifted 8 px in a random direction, rotated 3 deg and scaled 2 % (random signs), the foreground-focused
+    one 5 px, 2 deg and 1.5 %; gains up to 5 % per channel and 3 % channel cross-talk on both."""
+    rng = np.random.default_rng(spec.seed)
+    shifts, rotations, scales = [(0.0, 0.0)], [0.0], [1.0]
+    for length, degrees, scale in ((5.0, 2.0, 0.015), (8.0, 3.0, 0.02)):
+        angle = rng.uniform(0, 2 * np.pi)
+        shifts.append((length * np.cos(angle), length * np.sin(angle)))
+        rotations.append(degrees * rng.choice([-1.0, 1.0]))
+        scales.append(1.0 + scale * rng.choice([-1.0, 1.0]))
+    return dict(shift_px=shifts, rotation_deg=rotations, scale=scales, random_gain=0.05, random_colour=0.03)
+
+
+def registration_errors(found, truth, pinhole):
+    """(RMS px over a 4-px grid of the frame, colour error) per sensor of a registration `found` against the
+    `truth` (synth.sensor_registration).  The colour error is over the scene's own colours (2000 pinhole
+    pixels): the mean |found map - true map| of the sensor's colours, over their mean value."""
+    h, w = pinhole.shape[:2]
+    ys, xs = np.mgrid[0:h:4, 0:w:4]
+    points = np.stack([xs.ravel(), ys.ravel(), np.ones(xs.size)])
+    pixels = pinhole.reshape(-1, 3).astype(np.float64)
+    colours = pixels[np.random.default_rng(0).choice(len(pixels), 2000, replace=False)]
+    out = {}
+    for name in ("foreground", "background"):
+        a, b = (np.array(m[name]) @ points for m in (found["align"], truth["align"]))
+        rms = float(np.sqrt(((a[:2] / a[2] - b[:2] / b[2]) ** 2).sum(axis=0).mean()))
+        # the sensor's colours of those pinhole colours, mapped back by the found map
+        ct, cf = np.array(truth["colour"][name]), np.array(found["colour"][name])
+        sensor = (colours - ct[:, 3]) @ np.linalg.inv(ct[:, :3]).T
+        back = sensor @ cf[:, :3].T + cf[:, 3]
+        out[name] = (rms, float(np.abs(back - colours).mean() / colours.mean()))
+    return out
 
 
 def measure_scene(spec, pull=True):
@@ -43,12 +78,24 @@ def measure_scene(spec, pull=True):
     c = calibrate.estimate_radii(*sensors)
     row = {"scene": spec.label, "rf": rf, "rb": rb, "p": p, "fit": c,
            "rf_err": c.rf.value / rf - 1, "rb_err": c.rb.value / rb - 1, "p_err": c.pinhole_bg.value - p}
+    # the same scene through a misregistered rig (faults before the sensors' noise), registered
+    import dataclasses
+    from defocusmatte import synth
+    faults = dataclasses.replace(spec.degrade_options(), **rig_faults(spec))
+    ideal = common.render_thin_lens(scene, camera, seed=spec.seed)
+    faulty = tuple(np.ascontiguousarray(s, np.float32) for s in synth.degrade(tuple(ideal), faults, seed=spec.seed))
+    truth = synth.sensor_registration(faults, scene.alpha.shape, seed=spec.seed)
+    found = calibrate.register(*faulty)
+    row["registration"] = registration_errors(found, truth, sensors[0])
     if pull:
         estimated = pipeline.pull(*sensors)
         given = pipeline.pull(*sensors, camera=camera.to_dict())
+        aligned = pipeline.pull(*faulty, camera=camera.to_dict(), options=pipeline.PullOptions(align=True))
         row["sad_estimated"] = metrics.sad(estimated.alpha, scene.alpha)
         row["sad_given"] = metrics.sad(given.alpha, scene.alpha)
+        row["sad_aligned"] = metrics.sad(aligned.alpha, scene.alpha)
         row["sad_ratio"] = row["sad_estimated"] / max(row["sad_given"], 1e-12)
+        row["aligned_ratio"] = row["sad_aligned"] / max(row["sad_given"], 1e-12)
     return row
 
 
@@ -91,6 +138,33 @@ def measure(split, quick=False, pull=True):
             lines.append(f"- `pull` with no lens information over `pull` with the true camera: mean "
                          f"{ratios.mean():.2f}, worst {ratios.max():.2f} (bar <= 1.2 on every scene) -> "
                          f"**{'met' if ratios.max() <= BARS['sad_ratio'] else 'not met'}**")
+    if rows:
+        lines += ["", "Registration (`calibrate.register`, no lens information) of the same scene through a "
+                  "misregistered rig (`rig_faults`: background-focused sensor 8 px / 3 deg / 2 %, "
+                  "foreground-focused 5 px / 2 deg / 1.5 %, gains up to 5 %, 3 % cross-talk; applied before "
+                  "the sensors' noise), against the truth (`synth.sensor_registration`): RMS px over the "
+                  "frame and colour error (over the scene's own colours, relative to their mean)" + ("; then `pull --align --camera` on it, frame SAD "
+                  "over the ideal rig's (`pull --camera`)" if pull else "") + ". Bars: 0.2 px RMS, 2 %.", ""]
+        headers = ["scene", "fg RMS px", "fg colour", "bg RMS px", "bg colour"] + \
+            (["SAD, --align", "SAD, ideal rig", "ratio"] if pull else [])
+        body = []
+        for r in rows:
+            reg = r["registration"]
+            line = [r["scene"]] + [v for name in ("foreground", "background")
+                                   for v in (f"{reg[name][0]:.3f}", f"{100 * reg[name][1]:.2f} %")]
+            if pull:
+                line += [fmt(r["sad_aligned"]), fmt(r["sad_given"]), fmt(r["aligned_ratio"])]
+            body.append(line)
+        lines += [table(headers, body), ""]
+        rms = max(v[0] for r in rows for v in r["registration"].values())
+        colour = max(v[1] for r in rows for v in r["registration"].values())
+        lines.append(f"- Alignment: worst {rms:.3f} px RMS (bar 0.2) -> **{'met' if rms <= BARS['align_rms'] else 'not met'}**; "
+                     f"colour maps: worst {100 * colour:.2f} % (bar 2 %) -> "
+                     f"**{'met' if colour <= BARS['colour'] else 'not met'}**")
+        if pull:
+            ratios = np.array([r["aligned_ratio"] for r in rows])
+            lines.append(f"- `pull --align` on the misregistered rig over `pull` on the ideal one: mean "
+                         f"{ratios.mean():.2f}, median {np.median(ratios):.2f}, worst {ratios.max():.2f} (no bar)")
     if len(rows) < (4 if quick else len(specs)):
         lines.append(f"- {len(rows)} of {len(specs)} scenes (time budget).")
     return "\n".join(lines)
