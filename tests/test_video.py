@@ -288,6 +288,35 @@ def test_a_clip_without_lens_information_is_calibrated_on_its_first_frame(sequen
     assert measured["rf_px"] == pytest.approx(RADIUS, rel=0.05)  # measured 1.7 %
 
 
+def test_recalibrate_every_n_frames_follows_a_change_of_focus(tmp_path):
+    # frames 0-3 at one depth of background, 4-5 at another (a refocus mid-clip): re-checked every 2 frames,
+    # the radii change from frame 4 on, and the checks at frame 2 keep the first calibration
+    import dataclasses
+    # (96 x 128: the estimates scatter by about 3 % from frame to frame at r = 3, measured)
+    near, far = synth.camera_for_radius(3.0), synth.camera_for_radius(6.0)
+    frames = list(synth.render_clip(4, 96, 128, near, seed=4, renderer="filter"))
+    frames += [dataclasses.replace(f, index=f.index + 4) for f in
+               synth.render_clip(2, 96, 128, far, seed=5, renderer="filter")]
+    streams = write_sequences(tmp_path / "seq", frames)
+    result = video.pull_video(*streams, tmp_path / "out", options=options(recalibrate_every=2))
+    calibrations = result.report["calibrations"]
+    assert [c["frame"] for c in calibrations] == [0, 4] and calibrations[0]["checked"] == [2]
+    assert calibrations[0]["rb_px"] == pytest.approx(near.radii()[1], rel=0.05)
+    assert calibrations[1]["rb_px"] == pytest.approx(far.radii()[1], rel=0.15)  # measured 8 % (a small frame)
+    assert result.report["rb_px"] == calibrations[0]["rb_px"]  # the clip's first calibration, as before
+    once = video.pull_video(*streams, tmp_path / "once", options=options())
+    assert "calibrations" not in once.report
+    # each frame is pulled with its stretch's radii (its own report says which)
+    for report in result.frames:
+        used = calibrations[1] if report["frame"] >= 4 else calibrations[0]
+        assert report["rb_px"] == pytest.approx(used["rb_px"], abs=1e-4), report["frame"]
+    assert all(r["rb_px"] == pytest.approx(calibrations[0]["rb_px"], abs=1e-4) for r in once.frames)
+    with pytest.raises(ValueError, match="recalibrate_every"):
+        video.pull_video(*streams, tmp_path / "x", rf=3, rb=3, options=options(recalibrate_every=2))
+    with pytest.raises(ValueError, match="recalibrate_every"):
+        options(recalibrate_every=0).check()
+
+
 def test_resume_skips_frames_that_are_done(sequences, tmp_path, radii):
     out = tmp_path / "out"
     first = video.pull_video(*sequences, out, rf=radii[0], rb=radii[1], frames="0:3", options=options())

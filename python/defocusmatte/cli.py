@@ -405,7 +405,8 @@ def run_video(args):
                                  format=args.format, preview=args.preview, encoding=_encoding(args),
                                  jobs=args.jobs or 1, threads=args.threads, scheduler=args.scheduler,
                                  resume=args.resume, overwrite=args.overwrite, quiet=args.quiet,
-                                 fg_filters=tuple(args.fg_filter), bg_filters=tuple(args.bg_filter))
+                                 fg_filters=tuple(args.fg_filter), bg_filters=tuple(args.bg_filter),
+                                 recalibrate_every=args.recalibrate_every)
     result = video.pull_video(args.pinhole, args.foreground, args.background, args.out, rf=args.rf, rb=args.rb,
                               camera=camera, frames=args.frames, options=options)
     if not args.quiet:
@@ -638,6 +639,9 @@ def _parser():
     v.add_argument("--background", required=True, metavar="STREAM", help="background-focused stream")
     _add_lens(v)
     v.add_argument("--frames", metavar="A:B", help="frames numbered A to B-1 (either end may be left out)")
+    v.add_argument("--recalibrate-every", type=_count(1), metavar="N",
+                   help="with no lens information: measure the radii again on every N-th frame and use the "
+                        "new ones from there when they moved by more than 3 %% (report.json: calibrations)")
     v.add_argument("--jobs", type=_count(1), help="local worker processes (default 1)")
     v.add_argument("--threads", type=_count(1), help="solver threads per frame (default: cores / jobs)")
     v.add_argument("--scheduler", metavar="tcp://HOST:PORT", help="a Dask cluster to run the frames on")

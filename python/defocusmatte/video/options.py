@@ -90,6 +90,7 @@ class VideoOptions:
     quiet: bool = False  # no progress bar or messages
     fg_filters: tuple = ()  # filters of the foreground layer (layers.LayerFilter or text such as "blur:2")
     bg_filters: tuple = ()  # ... of the background layer; either set: OUT/filtered/ holds each frame's composite
+    recalibrate_every: int | None = None  # with no lens information: measure the radii again every N frames
 
     @property
     def filtered(self) -> bool:
@@ -117,6 +118,8 @@ class VideoOptions:
             raise ValueError(f"scheduler must be an address such as tcp://host:8786, got {self.scheduler!r}")
         if self.scheduler is not None and self.jobs != 1:
             raise ValueError("give jobs (local processes) or a scheduler (a Dask cluster), not both")
+        if self.recalibrate_every is not None and not _is_count(self.recalibrate_every, 1):
+            raise ValueError(f"recalibrate_every must be an integer >= 1, got {self.recalibrate_every!r}")
         if self.resume and self.overwrite:
             raise ValueError("give resume (go on with a previous run) or overwrite (replace it), not both")
         if not isinstance(self.pull, pipeline.PullOptions):

@@ -100,6 +100,8 @@ def pull_video(pinhole, foreground, background, out, *, rf=None, rb=None, camera
     # throughput: VIDEO_SOLVE beneath the user's own solver options
     opts.pull = dataclasses.replace(opts.pull, solve={**VIDEO_SOLVE, **(opts.pull.solve or {})})
     estimate = rf is None and rb is None and camera is None
+    if opts.recalibrate_every is not None and not estimate:
+        raise ValueError("recalibrate_every re-measures the radii: give no rf / rb / camera with it")
     if not estimate:
         rf, rb, camera = pipeline.resolve_radii(rf, rb, camera)
     sources = (pinhole, foreground, background)
@@ -111,21 +113,73 @@ def pull_video(pinhole, foreground, background, out, *, rf=None, rb=None, camera
         width, height = clip.size
         if min(width, height) < 8:
             raise ValueError(f"the frames are too small ({width}x{height})")
-        if estimate:  # the paper calibrates once per rig set-up: here once per clip, on its first frame
-            from ..calibrate import calibrate
-            rf, rb, camera = pipeline.resolve_radii(None, None, calibrate(*clip.read(clip.positions[0]), align=False))
-        pipeline.check_radii(rf, rb, (height, width))  # the same limits as a single pull
+        if estimate:  # the paper calibrates once per rig set-up: here once per clip (or every N frames)
+            schedule = _calibrations(clip, opts.recalibrate_every)
+        else:
+            schedule = [ClipCalibration(clip.positions[0], rf, rb, camera)]
+        for c in schedule:
+            pipeline.check_radii(c.rf, c.rb, (height, width))  # the same limits as a single pull
         if state == "previous" and not opts.resume:  # replace a previous run whole, at the end
             with outputs_module.atomic_folder(out, kind="video", owned=VIDEO_FILES, inputs=inputs,
                                               overwrite=True) as staging:
-                result = _run(clip, rf, rb, camera, staging, opts, on_frame, sources)
+                result = _run(clip, schedule, staging, opts, on_frame, sources)
             result.out = Path(out)
             return result
         folder = outputs_module.open_folder_in_place(out, kind="video", owned=VIDEO_FILES, inputs=inputs,
                                                      resume=opts.resume)
-        return _run(clip, rf, rb, camera, folder, opts, on_frame, sources)
+        return _run(clip, schedule, folder, opts, on_frame, sources)
     finally:
         clip.close()
+
+
+#: A re-check replaces the clip's radii only when one moves by more than this share, or by more than three
+#: times the two estimates' combined uncertainty where `calibrate` gives one: within that the estimates' own
+#: scatter (a few % on small frames) would only make the frames flicker.
+RECALIBRATE_TOLERANCE = 0.05
+
+
+@dataclass
+class ClipCalibration:
+    """The radii (and CAMERA.json) the frames from clip position `start` on are pulled with; `checked`:
+    the positions whose re-check kept them."""
+
+    start: int
+    rf: float
+    rb: float
+    camera: dict | None
+    checked: list = field(default_factory=list)
+
+
+def _calibrations(clip, every):
+    """The radii measured on the clip's first frame and, with `every`, re-checked on every `every`-th
+    frame to be pulled: a check that moves r_F or r_B by more than RECALIBRATE_TOLERANCE starts a new
+    Calibration from its frame on."""
+    from ..calibrate import calibrate
+
+    def measure(position):
+        return ClipCalibration(position, *pipeline.resolve_radii(None, None, calibrate(*clip.read(position),
+                                                                                   align=False)))
+
+    def moved(found, current, key):
+        a, b = found.camera[key], current.camera[key]
+        spread = [f.get("uncertainty") for f in (found.camera["fit"][key], current.camera["fit"][key])]
+        tolerance = RECALIBRATE_TOLERANCE * b
+        if None not in spread:
+            tolerance = max(tolerance, 3.0 * float(np.hypot(*spread)))
+        return abs(a - b) > tolerance
+
+    schedule = [measure(clip.positions[0])]
+    for position in (clip.positions[every::every] if every else []):
+        found, current = measure(position), schedule[-1]
+        if moved(found, current, "rf_px") or moved(found, current, "rb_px"):
+            schedule.append(found)
+        else:
+            current.checked.append(position)
+    return schedule
+
+
+def _calibration_at(schedule, position):
+    return [c for c in schedule if c.start <= position][-1]
 
 
 def _make_executor(opts, sequential):
@@ -212,7 +266,7 @@ def _dispatch(clip, todo, make_task, executor, progress, in_flight, out, opts, b
             break
 
 
-def _run(clip, rf, rb, camera, out, opts, on_frame, sources):
+def _run(clip, schedule, out, opts, on_frame, sources):
     fmt = opts.format
     sequential = opts.temporal.sequential
     shutil.rmtree(out / STAGING, ignore_errors=True)  # left by a killed run
@@ -228,9 +282,10 @@ def _run(clip, rf, rb, camera, out, opts, on_frame, sources):
             [str(out)] + [p for p in clip.refs(clip.positions[0]) if isinstance(p, str)])
         pull_opts = dataclasses.replace(opts.pull, progress=None,
                                         solve={**(opts.pull.solve or {}), "num_threads": threads})
-        make_task = lambda position: _task(  # noqa: E731
-            clip, position, rf, rb, camera, pull_opts, opts, out, shared, shared, sequential, progress.recent,
-            executor.mode)
+        def make_task(position):
+            c = _calibration_at(schedule, position)
+            return _task(clip, position, c.rf, c.rb, c.camera, pull_opts, opts, out, shared, shared, sequential,
+                         progress.recent, executor.mode)
         bar = _Bar(len(todo), len(progress.skipped), opts.quiet)
         in_flight = {}
         with _StopOnInterrupt(bar.write if not opts.quiet else (lambda m: None)) as stop:
@@ -260,10 +315,10 @@ def _run(clip, rf, rb, camera, out, opts, on_frame, sources):
                 pass
     wall = time.perf_counter() - started
     shutil.rmtree(out / STAGING, ignore_errors=True)
-    return _finish(clip, rf, rb, camera, out, opts, progress, wall, status, threads, executor, sources, say)
+    return _finish(clip, schedule, out, opts, progress, wall, status, threads, executor, sources, say)
 
 
-def _finish(clip, rf, rb, camera, out, opts, progress, wall, status, threads, executor, sources, say):
+def _finish(clip, schedule, out, opts, progress, wall, status, threads, executor, sources, say):
     """The run's closing outputs (filtered frames, the preview, report.json) and its result or exception."""
     fmt = opts.format
     if status == "complete" and opts.filtered:
@@ -271,9 +326,14 @@ def _finish(clip, rf, rb, camera, out, opts, progress, wall, status, threads, ex
     preview = None
     if status == "complete" and opts.preview != "none":
         preview = _write_preview(out, clip, fmt, opts)
-    report = _run_report(clip, rf, rb, progress.reports, progress.computed, progress.skipped, wall, status,
-                         progress.error, opts, threads, executor, sources, preview)
-    report["camera"] = camera  # CAMERA.json as given, or what calibrate measured on the first frame
+    first = schedule[0]
+    report = _run_report(clip, first.rf, first.rb, progress.reports, progress.computed, progress.skipped, wall,
+                         status, progress.error, opts, threads, executor, sources, preview)
+    report["camera"] = first.camera  # CAMERA.json as given, or what calibrate measured on the first frame
+    if opts.recalibrate_every is not None:  # each re-measured stretch of the clip, from its first frame on
+        report["calibrations"] = [{"frame": clip.all_numbers[c.start], "rf_px": c.rf, "rb_px": c.rb,
+                                   "camera": c.camera, "checked": [clip.all_numbers[p] for p in c.checked]}
+                                  for c in schedule]
     _write_json_atomic(out / "report.json", report)
     result = VideoResult(out=out, numbers=list(clip.numbers), computed=sorted(progress.computed),
                          skipped=progress.skipped,
