@@ -477,3 +477,37 @@ def test_demo_of_an_absurd_size_is_refused_at_once(tmp_path):
     assert len(result.stderr.strip().splitlines()) == 1
     assert time.perf_counter() - started < 60  # the scene alone would need 10^10 pixels
     assert not (tmp_path / "d").exists()
+
+
+def test_the_one_matte_image_writer_against_numpy(tmp_path):
+    # cpp/io/matte_images.h writes the matte folders of pull and defocusmatte-cli solve alike
+    from defocusmatte import _core, io
+    rng = np.random.default_rng(3)
+    h, w = 20, 24
+    alpha = rng.random((h, w)).astype(np.float32)
+    fg, bg, pinhole = (rng.random((h, w, 3)).astype(np.float32) for _ in range(3))
+    sigma = (0.3 * rng.random((h, w))).astype(np.float32)
+    trimap = rng.choice(np.array([0, 128, 255], np.uint8), (h, w))
+    _core.write_matte_images(str(tmp_path).encode(), alpha, fg, bg, sigma, pinhole, trimap)
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(set(outputs.MATTE_FILES) - {"report.json"})
+    step = 1 / 65535
+    np.testing.assert_allclose(io.read_image(tmp_path / "alpha.png")[..., 0], alpha, atol=step)
+    np.testing.assert_allclose(io.read_image(tmp_path / "alpha_sigma.png", encoding="linear")[..., 0], sigma,
+                               atol=step)
+    np.testing.assert_allclose(io.read_image(tmp_path / "rgba.png"), np.dstack([fg, alpha]), atol=step)
+    np.testing.assert_array_equal(np.round(io.read_image(tmp_path / "trimap.png", encoding="linear")[..., 0] * 255),
+                                  trimap)
+    # the preview: pinhole | trimap | alpha | F over a 16-px checkerboard | F over a new background
+    yy, xx = np.mgrid[:h, :w]
+    checker = np.repeat((0.25 + 0.5 * ((yy // 16 + xx // 16) % 2))[..., None], 3, axis=2)
+    grey = lambda x: np.repeat(np.asarray(x, np.float32)[..., None], 3, axis=2)  # noqa: E731
+    panels = [pinhole, io.srgb_to_linear(grey(trimap / 255.0)), io.srgb_to_linear(grey(alpha)),
+              outputs.composite_over(alpha, fg, checker), outputs.composite_over(alpha, fg, outputs.new_background(h, w))]
+    preview = io.read_image(tmp_path / "preview.png")
+    assert preview.shape == (h, 5 * w + 16, 3)
+    for k, panel in enumerate(panels):
+        got = preview[:, k * (w + 4):k * (w + 4) + w]
+        # (8-bit sRGB: at most half a code value in sRGB, which is up to ~2e-3 linear near 1)
+        np.testing.assert_allclose(io.linear_to_srgb(got), io.linear_to_srgb(np.clip(panel, 0, 1)), atol=0.6 / 255)
+    with pytest.raises(ValueError, match="foreground"):
+        _core.write_matte_images(str(tmp_path).encode(), alpha, fg[:, :3], bg, sigma, pinhole, trimap)

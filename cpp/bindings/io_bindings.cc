@@ -9,6 +9,7 @@
 
 #include "bindings/arrays.h"
 #include "io/image_io.h"
+#include "io/matte_images.h"
 #include "io/output_folder.h"
 
 namespace dm::py_bind {
@@ -73,6 +74,35 @@ void RegisterIo(py::module_& m) {
     WriteImage(path, image, bits, enc);
   }, py::arg("path"), py::arg("image"), py::arg("bits") = 16, py::arg("encoding") = "auto",
      "Writes linear float32 H x W (x C) values; atomically (temporary file, then rename).");
+
+  // The images of a matte folder (io/matte_images.h): the one writer, shared with defocusmatte-cli.
+  m.attr("MATTE_FILES") = py::cast(MatteFiles());
+  m.def("write_matte_images", [](const std::string& dir, const py::handle& alpha, const py::handle& foreground,
+                                 const py::handle& background, const py::handle& alpha_sigma,
+                                 const py::handle& pinhole, const py::handle& trimap) {
+    FloatArray a = CheckedArray(alpha, "alpha", 2, {});
+    const py::ssize_t H = a.shape(0), W = a.shape(1);
+    FloatArray f = CheckedArray(foreground, "foreground", 3, {H, W, 3});
+    FloatArray b = CheckedArray(background, "background", 3, {H, W, 3});
+    FloatArray s = CheckedArray(alpha_sigma, "alpha_sigma", 2, {H, W});
+    FloatArray p = CheckedArray(pinhole, "pinhole", 3, {H, W, 3});
+    auto t = py::array_t<uint8_t, py::array::c_style | py::array::forcecast>::ensure(trimap);
+    if (!t || t.ndim() != 2 || t.shape(0) != H || t.shape(1) != W)
+      throw py::value_error("trimap must be a uint8 array of the alpha's shape");
+    MatteLayers layers;
+    layers.height = static_cast<int>(H);
+    layers.width = static_cast<int>(W);
+    layers.alpha = a.data();
+    layers.foreground = f.data();
+    layers.background = b.data();
+    layers.alpha_sigma = s.data();
+    layers.pinhole = p.data();
+    layers.trimap = t.data();
+    py::gil_scoped_release release;
+    WriteMatteImages(dir, layers);
+  }, py::arg("dir"), py::arg("alpha"), py::arg("foreground"), py::arg("background"), py::arg("alpha_sigma"),
+     py::arg("pinhole"), py::arg("trimap"),
+     "Writes a matte folder's images (all but report.json) into the existing folder `dir`.");
 
   // Output folders (io/output_folder.h).  Paths go in and come out as bytes
   // (os.fsencode / os.fsdecode), so any file name the OS accepts works.

@@ -9,6 +9,7 @@
 #include "cli/interrupt.h"
 #include "cli/json.h"
 #include "core/check.h"
+#include "io/matte_images.h"
 
 namespace dm::cli {
 namespace {
@@ -36,36 +37,7 @@ std::string Json(const TermCosts& costs) {
   return s + "}";
 }
 
-Image Preview(const MattingResult& r, const Image& pinhole, const std::vector<uint8_t>& trimap) {
-  // pinhole | trimap | alpha | F over a checkerboard | F over a new background
-  const int H = pinhole.height, W = pinhole.width;
-  const int gap = 4, panels = 5, PW = panels * W + (panels - 1) * gap;
-  Image preview{H, PW, 3, std::vector<float>(static_cast<size_t>(H) * PW * 3, 1.0f)};
-  for (int y = 0; y < H; ++y)
-    for (int x = 0; x < W; ++x) {
-      const size_t i = static_cast<size_t>(y) * W + x;
-      const float a = r.alpha[i];
-      const float checker = ((y / 16 + x / 16) % 2) ? 0.75f : 0.25f;
-      const float fresh[3] = {0.15f + 0.6f * x / std::max(W - 1, 1), 0.3f + 0.3f * float(std::sin(M_PI * y / H)),
-                              0.7f - 0.5f * y / std::max(H - 1, 1)};
-      for (int c = 0; c < 3; ++c) {
-        const float values[panels] = {pinhole.pixels[i * 3 + c], SrgbToLinear(trimap[i] / 255.0f),
-                                      SrgbToLinear(a), a * r.fg[i * 3 + c] + (1 - a) * checker,
-                                      a * r.fg[i * 3 + c] + (1 - a) * fresh[c]};
-        for (int p = 0; p < panels; ++p)
-          preview.pixels[(static_cast<size_t>(y) * PW + p * (W + gap) + x) * 3 + c] = values[p];
-      }
-    }
-  return preview;
-}
-
 }  // namespace
-
-const std::vector<std::string>& MatteFiles() {
-  static const std::vector<std::string> files = {"alpha.png", "foreground.png", "background.png", "trimap.png",
-                                                 "rgba.png",  "preview.png",    "alpha_sigma.png", "report.json"};
-  return files;
-}
 
 SolveInputs ReadSolveInputs(const std::string& pinhole, const std::string& foreground,
                             const std::string& background, const std::string& trimap, Encoding encoding) {
@@ -107,28 +79,16 @@ void WriteMatteFolder(const std::string& dir_name, const MattingResult& r, const
   const fs::path dir(dir_name);
   const int H = in.pinhole.height, W = in.pinhole.width;
   const size_t n = static_cast<size_t>(H) * W;
-  WriteImage((dir / "alpha.png").string(), Image{H, W, 1, r.alpha}, 16);
-  ThrowIfInterrupted();
-  WriteImage((dir / "foreground.png").string(), Image{H, W, 3, r.fg}, 16);
-  ThrowIfInterrupted();
-  WriteImage((dir / "background.png").string(), Image{H, W, 3, r.bg}, 16);
-  ThrowIfInterrupted();
-  Image tri{H, W, 1, std::vector<float>(n)};
-  for (size_t i = 0; i < n; ++i) tri.pixels[i] = in.trimap[i] / 255.0f;
-  WriteImage((dir / "trimap.png").string(), tri, 8, Encoding::kLinear);
-  ThrowIfInterrupted();
-  Image rgba{H, W, 4, std::vector<float>(n * 4)};
-  for (size_t i = 0; i < n; ++i) {
-    for (int c = 0; c < 3; ++c) rgba.pixels[i * 4 + c] = r.fg[i * 3 + c];
-    rgba.pixels[i * 4 + 3] = r.alpha[i];
-  }
-  WriteImage((dir / "rgba.png").string(), rgba, 16);
-  ThrowIfInterrupted();
-  WriteImage((dir / "preview.png").string(), Preview(r, in.pinhole, in.trimap), 8);
-  ThrowIfInterrupted();
-  // 16-bit grey, linear, 65535 = 1.0; 0 in the known regions (NOTES §4)
-  WriteImage((dir / "alpha_sigma.png").string(), Image{H, W, 1, r.alpha_sigma}, 16, Encoding::kLinear);
-  ThrowIfInterrupted();
+  MatteLayers layers;
+  layers.height = H;
+  layers.width = W;
+  layers.alpha = r.alpha.data();
+  layers.foreground = r.fg.data();
+  layers.background = r.bg.data();
+  layers.alpha_sigma = r.alpha_sigma.data();
+  layers.pinhole = in.pinhole.pixels.data();
+  layers.trimap = in.trimap.data();
+  WriteMatteImages(dir.string(), layers, [] { ThrowIfInterrupted(); });
 
   const SolveSummary& s = r.summary;
   size_t unknown = 0;

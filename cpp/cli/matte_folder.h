@@ -10,13 +10,10 @@
 #include <vector>
 
 #include "io/image_io.h"
+#include "io/matte_images.h"
 #include "solver/problem.h"
 
 namespace dm::cli {
-
-// The files WriteMatteFolder writes: the owned patterns of the folder's
-// output manifest (io/output_folder.h, kind "matte").
-const std::vector<std::string>& MatteFiles();
 
 struct SolveInputs {
   Image pinhole, foreground, background;  // RGB (an alpha channel is dropped), linear
@@ -34,8 +31,8 @@ SolveInputs ReadSolveInputs(const std::string& pinhole, const std::string& foreg
 // Members that a command adds to report.json: (key, JSON value) pairs, in order.
 using ReportFields = std::vector<std::pair<std::string, std::string>>;
 
-// Writes every file of MatteFiles() into the existing folder `dir` (a staged
-// output folder): the images of `result` and report.json, which holds `extra`
+// Writes every file of MatteFiles() (io/matte_images.h) into the existing folder `dir` (a staged
+// output folder): the images of `result` (WriteMatteImages) and report.json, which holds `extra`
 // and then the radii, the size, the trimap's unknown share and the solve
 // summary.  Throws Interrupted between files after Ctrl-C.
 void WriteMatteFolder(const std::string& dir, const MattingResult& result, const SolveInputs& inputs,

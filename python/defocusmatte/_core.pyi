@@ -10,7 +10,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['InitialEstimate', 'Interrupted', 'Model', 'OUTPUT_MANIFEST', 'RegularizationWeights', 'SolveOptions', 'SolvePreset', 'SolverPath', 'StagedOutputFolder', 'available_memory_bytes', 'camera_radii', 'check_blur_radius', 'check_output_file', 'check_output_folder', 'check_solve_memory', 'default_file_mode', 'disk_filter', 'disk_kernel', 'estimate_solve_bytes', 'open_output_folder', 'preset_options', 'psf_radius', 'read_image', 'simulate_sensors', 'solve', 'write_image']
+__all__: list[str] = ['InitialEstimate', 'Interrupted', 'MATTE_FILES', 'Model', 'OUTPUT_MANIFEST', 'RegularizationWeights', 'SolveOptions', 'SolvePreset', 'SolverPath', 'StagedOutputFolder', 'available_memory_bytes', 'camera_radii', 'check_blur_radius', 'check_output_file', 'check_output_folder', 'check_solve_memory', 'default_file_mode', 'disk_filter', 'disk_kernel', 'estimate_solve_bytes', 'open_output_folder', 'preset_options', 'psf_radius', 'read_image', 'simulate_sensors', 'solve', 'write_image', 'write_matte_images']
 class Model:
     def __init__(self, sensors: collections.abc.Sequence[tuple[typing.SupportsFloat | typing.SupportsIndex, typing.SupportsFloat | typing.SupportsIndex, typing.SupportsFloat | typing.SupportsIndex]], height: typing.SupportsInt | typing.SupportsIndex, width: typing.SupportsInt | typing.SupportsIndex, channels: typing.SupportsInt | typing.SupportsIndex = 3, num_threads: typing.SupportsInt | typing.SupportsIndex = 0) -> None:
         ...
@@ -595,4 +595,9 @@ def write_image(path: str, image: typing.Any, bits: typing.SupportsInt | typing.
     """
     Writes linear float32 H x W (x C) values; atomically (temporary file, then rename).
     """
+def write_matte_images(dir: str, alpha: typing.Any, foreground: typing.Any, background: typing.Any, alpha_sigma: typing.Any, pinhole: typing.Any, trimap: typing.Any) -> None:
+    """
+    Writes a matte folder's images (all but report.json) into the existing folder `dir`.
+    """
+MATTE_FILES: list = ['alpha.png', 'foreground.png', 'background.png', 'trimap.png', 'rgba.png', 'preview.png', 'alpha_sigma.png', 'report.json']
 OUTPUT_MANIFEST: str = '.defocusmatte-output'

@@ -18,22 +18,14 @@ from pathlib import Path
 import numpy as np
 
 from . import _core, io
-from .io import srgb_to_linear
 
-__all__ = ["write_matte_folder", "read_matte_folder", "composite_over", "preview_montage",
-           "checkerboard", "atomic_folder", "check_output_folder", "check_output_file",
+__all__ = ["write_matte_folder", "read_matte_folder", "composite_over",
+           "new_background", "atomic_folder", "check_output_folder", "check_output_file",
            "open_folder_in_place", "MATTE_FILES", "write_json_atomic", "json_default"]
 
 
-def checkerboard(height, width, cell=16):
-    """A grey checkerboard (H, W, 3) for showing transparency."""
-    yy, xx = np.mgrid[:height, :width]
-    board = ((yy // cell + xx // cell) % 2).astype(np.float32)
-    return np.repeat((0.25 + 0.5 * board)[..., None], 3, axis=2)
-
-
 def new_background(height, width):
-    """A smooth procedural background (H, W, 3) for the preview composite."""
+    """A smooth procedural background (H, W, 3) for the video preview's composite (as preview.png's)."""
     yy, xx = np.mgrid[:height, :width].astype(np.float32)
     r = 0.15 + 0.6 * xx / max(width - 1, 1)
     g = 0.3 + 0.3 * np.sin(yy / max(height, 1) * np.pi)
@@ -47,25 +39,7 @@ def composite_over(alpha, foreground, background):
     return (a * foreground + (1.0 - a) * background).astype(np.float32)
 
 
-def preview_montage(pinhole, trimap, alpha, foreground):
-    """pinhole | trimap | alpha | F over a checkerboard | F over a new background."""
-    h, w = alpha.shape
-    grey = lambda x: np.repeat(np.asarray(x, np.float32)[..., None], 3, axis=2)  # noqa: E731
-    # trimap and alpha are display values: store them linear so that they read as drawn
-    panels = [pinhole, srgb_to_linear(grey(trimap / 255.0)), srgb_to_linear(grey(alpha)),
-              composite_over(alpha, foreground, checkerboard(h, w)),
-              composite_over(alpha, foreground, new_background(h, w))]
-    gap = np.ones((h, 4, 3), np.float32)
-    row = []
-    for k, p in enumerate(panels):
-        row.append(np.clip(p, 0, 1))
-        if k < len(panels) - 1:
-            row.append(gap)
-    return np.concatenate(row, axis=1)
-
-
-MATTE_FILES = ("alpha.png", "foreground.png", "background.png", "trimap.png", "rgba.png", "preview.png",
-               "alpha_sigma.png", "report.json")
+MATTE_FILES = tuple(_core.MATTE_FILES)  # io/matte_images.h: the C++ writer's own list
 
 
 def _fs(path):
@@ -125,18 +99,13 @@ def write_matte_folder(dest, result, pinhole, *, extra_report=None, inputs=(), o
     report = result.report()
     if extra_report:
         report.update(extra_report)
+    trimap = np.asarray(result.trimap)
     with atomic_folder(dest, inputs=inputs, overwrite=overwrite) as tmp:
-        io.write_image(tmp / "alpha.png", result.alpha, bits=16)
-        io.write_image(tmp / "foreground.png", result.foreground, bits=16)
-        io.write_image(tmp / "background.png", result.background, bits=16)
-        io.write_trimap(tmp / "trimap.png", result.trimap)
-        # 16-bit grey, linear, 65535 = 1.0; 0 in the known regions (NOTES §4)
-        io.write_image(tmp / "alpha_sigma.png", np.asarray(result.alpha_sigma, np.float32), bits=16,
-                       encoding="linear")
-        rgba = np.concatenate([result.foreground, result.alpha[..., None]], axis=2)
-        io.write_image(tmp / "rgba.png", rgba, bits=16)
-        io.write_image(tmp / "preview.png",
-                       preview_montage(pinhole, result.trimap, result.alpha, result.foreground), bits=8)
+        # the images by the one writer `defocusmatte-cli solve` uses too (cpp/io/matte_images.h)
+        _core.write_matte_images(_fs(tmp), np.asarray(result.alpha, np.float32),
+                                 np.asarray(result.foreground, np.float32), np.asarray(result.background, np.float32),
+                                 np.asarray(result.alpha_sigma, np.float32), np.asarray(pinhole, np.float32),
+                                 trimap.astype(np.uint8))
         (tmp / "report.json").write_text(json.dumps(report, indent=2, default=float) + "\n")
     return Path(dest)
 
