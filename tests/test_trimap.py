@@ -179,8 +179,8 @@ def test_robust_noise_disc_has_few_wrong_known_pixels(r):
     tri = trimap_from_defocus(*images, r, r)
     assert tri.dtype == np.uint8 and tri.shape == alpha.shape
     assert set(np.unique(tri)) <= {BACKGROUND, UNKNOWN, FOREGROUND}
-    assert known_wrong(tri, alpha) < 0.02
-    unknown = np.mean(tri == UNKNOWN)
+    assert known_wrong(tri, alpha) < 0.005  # measured 0 at both radii
+    unknown = np.mean(tri == UNKNOWN)  # measured 0.30 / 0.34
     mixed = np.mean((alpha > 0.05) & (alpha < 0.95))
     assert mixed < unknown < 0.4
     # A good part of each pure region is known.
@@ -196,8 +196,8 @@ def test_robust_thin_strands_are_unknown(r):
     assert strands.sum() > 200
     assert not np.any(tri[strands] == FOREGROUND)
     assert not np.any(tri[strands] == BACKGROUND)
-    assert known_wrong(tri, alpha) < 0.02
-    assert np.mean(tri == UNKNOWN) < 0.45
+    assert known_wrong(tri, alpha) < 0.005  # measured 0 at both radii
+    assert np.mean(tri == UNKNOWN) < 0.45  # measured 0.36 / 0.42
 
 
 @pytest.mark.parametrize("r", [3.0, 6.7])
@@ -207,7 +207,7 @@ def test_robust_strands_over_smooth_background_are_not_foreground(r):
     alpha, images = smooth_background_scene(r)
     tri = trimap_from_defocus(*images, r, r)
     assert not np.any(tri[strand_pixels(alpha, min_distance=8.0)] == FOREGROUND)
-    assert known_wrong(tri, alpha) < 0.03
+    assert known_wrong(tri, alpha) < 0.005  # measured 0 at both radii
     assert np.count_nonzero(tri == FOREGROUND) > 0.5 * np.count_nonzero(alpha >= 0.95)
 
 
