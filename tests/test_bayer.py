@@ -159,3 +159,21 @@ def test_cli_bayer_bad_input_is_one_line_and_exit_2(tmp_path, capsys):
     assert main(["pull", *_scene_args(tmp_path / "raw"), "--camera", str(bad_camera), "--out",
                  str(tmp_path / "out")]) == 2
     assert "bayer" in capsys.readouterr().err
+
+
+def test_cli_video_reads_raw_sequences_with_bayer(tmp_path, capsys):
+    from defocusmatte import io
+    clip = list(synth.render_clip(2, 48, 64, synth.camera_for_radius(3.0), seed=2, renderer="filter"))
+    for k, name in enumerate(("pinhole", "foreground", "background")):
+        for frame in clip:
+            io.write_image(tmp_path / f"{name}_{frame.index:04d}.png", bayer.mosaic(frame.sensors[k], "BGGR"))
+    streams = [a for name in ("pinhole", "foreground", "background")
+               for a in (f"--{name}", str(tmp_path / f"{name}_%04d.png"))]
+    common = ["video", *streams, "--rf", "3", "--rb", "3", "--preview", "none", "--quiet"]
+    assert main([*common, "--bayer", "BGGR", "--out", str(tmp_path / "v")]) == 0
+    report = json.loads((tmp_path / "v" / "report.json").read_text())
+    assert report["frames"]["done"] == 2
+    capsys.readouterr()
+    # an unknown pattern is refused in one line, before any work
+    assert main([*common, "--bayer", "pinhole:RGGB", "--bayer", "XYZW", "--out", str(tmp_path / "w")]) == 2
+    assert "Bayer pattern" in capsys.readouterr().err

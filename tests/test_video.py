@@ -317,6 +317,39 @@ def test_recalibrate_every_n_frames_follows_a_change_of_focus(tmp_path):
         options(recalibrate_every=0).check()
 
 
+def test_raw_bayer_sequences_are_demosaiced_in_the_main_process_and_in_workers(clip, tmp_path, radii):
+    # single-channel mosaic sequences: each frame is exactly a pull of the demosaiced files, whether the
+    # main process reads them (one job) or the workers do (two jobs, paths shipped)
+    from defocusmatte import bayer
+    folder = tmp_path / "raw"
+    folder.mkdir()
+    for k, name in enumerate(NAMES):
+        for frame in clip[:3]:
+            io.write_image(folder / f"{name}_{frame.index:04d}.png", bayer.mosaic(frame.sensors[k], "GBRG"), bits=16)
+    streams = [str(folder / f"{name}_%04d.png") for name in NAMES]
+    raw = {name: "GBRG" for name in NAMES}
+    one = video.pull_video(*streams, tmp_path / "one", rf=radii[0], rb=radii[1],
+                           options=options(threads=1, bayer=raw))
+    two = video.pull_video(*streams, tmp_path / "two", rf=radii[0], rb=radii[1],
+                           options=options(threads=1, jobs=2, bayer=raw))
+    images = [bayer.read_mosaic(pattern % 1, "GBRG") for pattern in streams]
+    single = pipeline.pull(*images, rf=radii[0], rb=radii[1],
+                           options=pipeline.PullOptions(solve={**video.VIDEO_SOLVE, **SOLVE, "num_threads": 1}))
+    for result in (one, two):
+        assert np.allclose(result.read_alpha(1), single.alpha, atol=1.0 / 65535)
+    # the camera file's bayer key does the same; grey files without it are grey; bad input is refused
+    camera = {"rf_px": radii[0], "rb_px": radii[1], "bayer": raw}
+    again = video.pull_video(*streams, tmp_path / "cam", camera=camera, frames="1:2", options=options(threads=1))
+    assert np.allclose(again.read_alpha(1), single.alpha, atol=1.0 / 65535)
+    with pytest.raises(ValueError, match="image sequence"):
+        video.open_stream([clip[0].sensors[0]], bayer="GBRG")
+    with pytest.raises(ValueError, match="single-channel"):
+        video.pull_video(*write_sequences(tmp_path / "rgb", clip[:2]), tmp_path / "x", rf=radii[0], rb=radii[1],
+                         options=options(bayer={"pinhole": "RGGB"}))
+    with pytest.raises(ValueError, match="pattern"):
+        options(bayer={"pinhole": "RGBG"}).check()
+
+
 def test_resume_skips_frames_that_are_done(sequences, tmp_path, radii):
     out = tmp_path / "out"
     first = video.pull_video(*sequences, out, rf=radii[0], rb=radii[1], frames="0:3", options=options())

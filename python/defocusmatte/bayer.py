@@ -15,9 +15,11 @@ the pattern belongs to the sensor, not to the scene.
 """
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 
-__all__ = ["PATTERNS", "demosaic", "mosaic", "check_pattern"]
+__all__ = ["PATTERNS", "demosaic", "mosaic", "check_pattern", "read_mosaic"]
 
 PATTERNS = ("RGGB", "BGGR", "GRBG", "GBRG")
 
@@ -52,12 +54,15 @@ def demosaic(image, pattern, *, what="the mosaic"):
     a = _single_channel(image, what)
     if not np.issubdtype(a.dtype, np.floating) or not np.all(np.isfinite(a)):
         raise ValueError(f"{what} must hold finite floating-point linear values")
-    try:
-        from colour_demosaicing import demosaicing_CFA_Bayer_Malvar2004
-    except ImportError:  # pragma: no cover - depends on the environment
-        raise ValueError("Bayer input needs the colour-demosaicing package "
-                         "(pip install 'defocusmatte[raw]')") from None
-    rgb = demosaicing_CFA_Bayer_Malvar2004(a.astype(np.float64), pattern)
+    with warnings.catch_warnings():
+        # (colour-demosaicing 0.2 imports scipy.ndimage.filters, which SciPy deprecates)
+        warnings.simplefilter("ignore", DeprecationWarning)
+        try:
+            from colour_demosaicing import demosaicing_CFA_Bayer_Malvar2004
+        except ImportError:  # pragma: no cover - depends on the environment
+            raise ValueError("Bayer input needs the colour-demosaicing package "
+                             "(pip install 'defocusmatte[raw]')") from None
+        rgb = demosaicing_CFA_Bayer_Malvar2004(a.astype(np.float64), pattern)
     return np.clip(rgb, 0.0, max(float(a.max()), 0.0)).astype(np.float32)
 
 
@@ -81,3 +86,15 @@ def mosaic(image, pattern):
     for channel, mask in enumerate(_sites(a.shape[:2], pattern)):
         out[mask] = a[..., channel][mask]
     return out
+
+
+def read_mosaic(path, pattern, *, encoding="auto", what="image"):
+    """The single-channel Bayer mosaic in the file `path` (decoded as `encoding`, see
+    `defocusmatte.io.read_image`), demosaiced: linear float32 (H, W, 3).  ValueError when the file
+    holds more than one channel, or as `demosaic`."""
+    from . import io
+    image = io.read_image(path, encoding=encoding)
+    if image.shape[2] != 1:
+        raise ValueError(f"{what} must be a single-channel Bayer mosaic for --bayer {check_pattern(pattern)}, "
+                         f"got {image.shape[2]} channels: {path}")
+    return demosaic(image, pattern, what=what)

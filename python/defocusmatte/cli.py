@@ -124,16 +124,14 @@ def _read_images(args, camera=None):
     images = []
     for name in SENSOR_NAMES:
         path = _input_file(getattr(args, name), f"{name} image")
-        image = io.read_image(path, encoding=enc)
         if name in patterns:
-            if image.shape[2] != 1:
-                raise UsageError(f"{name} image must be a single-channel Bayer mosaic for --bayer "
-                                 f"{patterns[name]}, got {image.shape[2]} channels: {path}")
             try:
-                image = bayer.demosaic(image, patterns[name], what=f"{name} image")
+                images.append(bayer.read_mosaic(path, patterns[name], encoding=enc, what=f"{name} image"))
             except ValueError as e:
                 raise UsageError(str(e)) from None
-        elif image.shape[2] not in (3, 4):
+            continue
+        image = io.read_image(path, encoding=enc)
+        if image.shape[2] not in (3, 4):
             hint = " (a raw mosaic? give --bayer PATTERN)" if image.shape[2] == 1 else ""
             raise UsageError(f"{name} image must be RGB, got {image.shape[2]} channel(s){hint}: {path}")
         images.append(np.ascontiguousarray(image[..., :3]))
@@ -402,6 +400,7 @@ def run_video(args):
                                      start_from_previous=args.start_from_previous)
     options = video.VideoOptions(pull=pipeline.PullOptions(post_process=not args.no_post,
                                                            solve=_memory_option(args)), temporal=temporal,
+                                 bayer=_bayer_patterns(args, camera) or None,
                                  format=args.format, preview=args.preview, encoding=_encoding(args),
                                  jobs=args.jobs or 1, threads=args.threads, scheduler=args.scheduler,
                                  resume=args.resume, overwrite=args.overwrite, quiet=args.quiet,
@@ -657,6 +656,7 @@ def _parser():
                    help="start each solve from the previous frame's matte (sequential)")
     _add_encoding(v, "input files hold linear values", "input files are sRGB-encoded")
     v.add_argument("--no-post", action="store_true", help="write the raw solves")
+    _add_bayer(v)  # (image sequences)
     _add_filters(v)  # OUT/filtered/: each frame's layers through them, over its recovered background
     _add_memory(v)
     _add_out(v, "output folder (sequences, preview.mp4, report.json)")

@@ -91,6 +91,7 @@ class VideoOptions:
     fg_filters: tuple = ()  # filters of the foreground layer (layers.LayerFilter or text such as "blur:2")
     bg_filters: tuple = ()  # ... of the background layer; either set: OUT/filtered/ holds each frame's composite
     recalibrate_every: int | None = None  # with no lens information: measure the radii again every N frames
+    bayer: dict | None = None  # {sensor: pattern}: those image sequences hold Bayer mosaics (demosaiced on read)
 
     @property
     def filtered(self) -> bool:
@@ -120,6 +121,12 @@ class VideoOptions:
             raise ValueError("give jobs (local processes) or a scheduler (a Dask cluster), not both")
         if self.recalibrate_every is not None and not _is_count(self.recalibrate_every, 1):
             raise ValueError(f"recalibrate_every must be an integer >= 1, got {self.recalibrate_every!r}")
+        if self.bayer is not None:
+            from .. import bayer
+            if not isinstance(self.bayer, dict) or not set(self.bayer) <= {"pinhole", "foreground", "background"}:
+                raise ValueError(f"bayer must map pinhole / foreground / background to a pattern, got {self.bayer!r}")
+            for pattern in self.bayer.values():
+                bayer.check_pattern(pattern)
         if self.resume and self.overwrite:
             raise ValueError("give resume (go on with a previous run) or overwrite (replace it), not both")
         if not isinstance(self.pull, pipeline.PullOptions):

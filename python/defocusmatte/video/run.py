@@ -108,7 +108,10 @@ def pull_video(pinhole, foreground, background, out, *, rf=None, rb=None, camera
     inputs = [str(p) for p in sources if isinstance(p, (str, os.PathLike))]
     state = outputs_module.check_output_folder(out, kind="video", owned=VIDEO_FILES, inputs=inputs,
                                                overwrite=opts.overwrite, resume=opts.resume)
-    clip = open_streams(pinhole, foreground, background, frames=frames, encoding=opts.encoding)
+    if opts.bayer is None and camera is not None:  # a CAMERA.json from calibrate --bayer names its raw sensors
+        opts.bayer = pipeline.camera_dict(camera).get("bayer")
+        opts.check()
+    clip = open_streams(pinhole, foreground, background, frames=frames, encoding=opts.encoding, bayer=opts.bayer)
     try:
         width, height = clip.size
         if min(width, height) < 8:
@@ -375,7 +378,8 @@ def _task(clip, position, rf, rb, camera, pull_opts, opts, out, shared, write_in
                      encoding=opts.encoding, rf=rf, rb=rb, pull=pull_opts, temporal=temporal, camera=camera,
                      previous=previous, out=str(out) if write_in_worker else None, format=opts.format,
                      return_arrays=sequential,
-                     limit_threads=None if mode == "inline" else pull_opts.solve["num_threads"])
+                     limit_threads=None if mode == "inline" else pull_opts.solve["num_threads"],
+                     bayer=tuple((opts.bayer or {}).get(n) for n in ("pinhole", "foreground", "background")))
 
 
 def _run_report(clip, rf, rb, reports, computed, skipped, wall, status, error, opts, threads, executor,

@@ -20,6 +20,15 @@ def _decode_8bit(bgr, encoding):
     return io.srgb8_to_linear(rgb)
 
 
+def read_frame_file(path, encoding, bayer=None, name="pinhole"):
+    """A frame file as (H, W, 3) linear float32: `io.read_rgb` (grey repeated), or with a Bayer
+    pattern the file's single-channel mosaic demosaiced (`defocusmatte.bayer.read_mosaic`)."""
+    if bayer is None:
+        return io.read_rgb(path, encoding=encoding)
+    from .. import bayer as bayer_module
+    return bayer_module.read_mosaic(path, bayer, encoding=encoding, what=f"{name} stream frame")
+
+
 class ImageSequence:
     """Frames of an image-sequence pattern such as ``pinhole_%04d.png``.
 
@@ -37,10 +46,11 @@ class ImageSequence:
 
     kind = "sequence"
 
-    def __init__(self, pattern, name="pinhole", encoding="auto"):
+    def __init__(self, pattern, name="pinhole", encoding="auto", bayer=None):
         self.name = name
         self.pattern = str(pattern)
         self.encoding = encoding
+        self.bayer = bayer  # the Bayer pattern of single-channel mosaic files, or None
         folder, base = os.path.split(self.pattern)
         if "%" in folder.replace("%%", ""):
             raise ValueError(f"{name} pattern {self.pattern}: the frame number must be in the file name")
@@ -68,7 +78,7 @@ class ImageSequence:
             raise ValueError(f"{name} stream: no file matches {self.pattern}")
         self.numbers = sorted(found)
         self._paths = found
-        first = io.read_rgb(found[self.numbers[0]], encoding=encoding)
+        first = read_frame_file(found[self.numbers[0]], encoding, bayer, name)
         self.size = (first.shape[1], first.shape[0])  # width, height
         self.fps = None
 
@@ -82,7 +92,7 @@ class ImageSequence:
     def read(self, position):
         """The frame at `position` as (H, W, 3) linear float32."""
         path = self.path(position)
-        image = io.read_rgb(path, encoding=self.encoding)
+        image = read_frame_file(path, self.encoding, self.bayer, self.name)
         if (image.shape[1], image.shape[0]) != self.size:
             raise ValueError(f"{self.name} stream: {path} is {image.shape[1]}x{image.shape[0]}, "
                              f"the stream's first frame {self.size[0]}x{self.size[1]}")
@@ -204,7 +214,7 @@ class ArrayStream:
         """Nothing to release."""
 
 
-def open_stream(source, name="pinhole", encoding="auto"):
+def open_stream(source, name="pinhole", encoding="auto", bayer=None):
     """A stream from a video file, an image-sequence pattern or a list of arrays.
 
     Parameters
@@ -216,6 +226,8 @@ def open_stream(source, name="pinhole", encoding="auto"):
     name : str
         The stream's name in messages.
     encoding : {"auto", "srgb", "linear"}
+    bayer : str, optional
+        The files are single-channel mosaics with this Bayer pattern (image sequences only).
 
     Returns
     -------
@@ -223,13 +235,16 @@ def open_stream(source, name="pinhole", encoding="auto"):
     """
     if encoding not in ENCODINGS:
         raise ValueError(f"encoding must be one of {ENCODINGS}, got {encoding!r}")
+    if bayer is not None and (isinstance(source, (list, tuple)) or "%" not in os.path.basename(os.fspath(source))):
+        raise ValueError(f"{name} stream: Bayer input needs an image sequence (demosaic arrays with "
+                         f"defocusmatte.bayer.demosaic first)")
     if isinstance(source, (list, tuple)):
         return ArrayStream(source, name)
     if not isinstance(source, (str, os.PathLike)):
         raise ValueError(f"{name} stream must be a video file, an image-sequence pattern or a list of arrays")
     text = os.fspath(source)
     if "%" in os.path.basename(text):
-        return ImageSequence(text, name, encoding)
+        return ImageSequence(text, name, encoding, bayer)
     if not os.path.isfile(text):
         raise ValueError(f"{name} stream not found: {text}")
     return VideoFile(text, name, encoding)
@@ -302,7 +317,7 @@ class Clip:
             s.close()
 
 
-def open_streams(pinhole, foreground, background, *, frames=None, encoding="auto"):
+def open_streams(pinhole, foreground, background, *, frames=None, encoding="auto", bayer=None):
     """Open the three streams, check that they agree, choose the frames.
 
     Parameters
@@ -313,6 +328,8 @@ def open_streams(pinhole, foreground, background, *, frames=None, encoding="auto
         ``"A:B"``: frames numbered A <= n < B (see `parse_frame_range`);
         None: all.
     encoding : {"auto", "srgb", "linear"}
+    bayer : dict, optional
+        {stream name: Bayer pattern} of the streams that hold mosaics.
 
     Returns
     -------
@@ -328,7 +345,7 @@ def open_streams(pinhole, foreground, background, *, frames=None, encoding="auto
     streams = []
     try:
         for name, source in (("pinhole", pinhole), ("foreground", foreground), ("background", background)):
-            streams.append(open_stream(source, name, encoding))
+            streams.append(open_stream(source, name, encoding, (bayer or {}).get(name)))
         first = streams[0]
         for s in streams[1:]:
             if s.size != first.size:

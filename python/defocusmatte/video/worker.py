@@ -10,12 +10,14 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
-from .. import io
 from .. import pipeline
 
 from .options import TemporalOptions
 from .frame import background_seen, pull_frame
 from .files import _write_frame
+from .streams import read_frame_file
+
+SENSOR_NAMES = ("pinhole", "foreground", "background")
 
 
 @dataclass
@@ -36,6 +38,7 @@ class FrameTask:
     format: str = "png"  # image format of the outputs
     return_arrays: bool = False  # also return the matte arrays (sequential modes)
     limit_threads: int | None = None  # set OpenCV's thread count in the worker process
+    bayer: tuple = (None, None, None)  # per sensor: the Bayer pattern of its mosaic files, or None
 
 
 @dataclass
@@ -48,10 +51,14 @@ class FrameOutcome:
     written: bool = False
 
 
-def _load(ref, encoding):
+def _load(ref, encoding, bayer=None, name="pinhole"):
     if isinstance(ref, (str, os.PathLike)):
-        return io.read_rgb(ref, encoding=encoding)
+        return read_frame_file(ref, encoding, bayer, name)
     return np.ascontiguousarray(ref, dtype=np.float32)
+
+
+def _load_all(refs, task):
+    return tuple(_load(r, task.encoding, p, n) for r, p, n in zip(refs, task.bayer, SENSOR_NAMES))
 
 
 def _init_worker(threads, parent):
@@ -75,13 +82,13 @@ def run_frame_task(task):
     if task.limit_threads:
         cv2.setNumThreads(int(task.limit_threads))
     started = time.perf_counter()
-    images = tuple(_load(r, task.encoding) for r in task.images)
+    images = _load_all(task.images, task)
     neighbours = []
     if task.temporal.background_frames > 0:
         trimap_options = pipeline.trimap_options_for(   # as the frame's own pull makes its trimap
             task.pull.trimap, pipeline.real_camera_solve_options(task.pull.solve, task.camera))
         for refs, alpha in task.neighbours:
-            other = tuple(_load(r, task.encoding) for r in refs)
+            other = _load_all(refs, task)
             seen = background_seen(other, task.rf, task.rb, trimap_options, alpha=alpha,
                                    temporal=task.temporal)
             neighbours.append((other[0], seen))
