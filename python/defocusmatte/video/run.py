@@ -155,8 +155,8 @@ class ClipCalibration:
 
 def _calibrations(clip, every):
     """The radii measured on the clip's first frame and, with `every`, re-checked on every `every`-th
-    frame to be pulled: a check that moves r_F or r_B by more than RECALIBRATE_TOLERANCE starts a new
-    Calibration from its frame on."""
+    frame to be pulled: a check that moves r_F or r_B past RECALIBRATE_TOLERANCE (or the estimates'
+    uncertainty) starts a new ClipCalibration from its frame on."""
     from ..calibrate import calibrate
 
     def measure(position):
