@@ -19,9 +19,11 @@ import warnings
 
 import numpy as np
 
-__all__ = ["PATTERNS", "demosaic", "mosaic", "check_pattern", "read_mosaic"]
+__all__ = ["PATTERNS", "SENSOR_NAMES", "demosaic", "mosaic", "check_pattern", "check_sensor_patterns",
+           "read_mosaic"]
 
 PATTERNS = ("RGGB", "BGGR", "GRBG", "GBRG")
+SENSOR_NAMES = ("pinhole", "foreground", "background")  # the keys of a {sensor: pattern} mapping
 
 
 def check_pattern(pattern):
@@ -30,6 +32,14 @@ def check_pattern(pattern):
     if text not in PATTERNS:
         raise ValueError(f"Bayer pattern must be one of {', '.join(PATTERNS)}, got {pattern!r}")
     return text
+
+
+def check_sensor_patterns(patterns):
+    """A {sensor: pattern} mapping (CAMERA.json's ``bayer``, ``VideoOptions.bayer``) with its patterns
+    upper-cased, or ValueError naming what is wrong."""
+    if not isinstance(patterns, dict) or not set(patterns) <= set(SENSOR_NAMES):
+        raise ValueError(f"bayer must map pinhole / foreground / background to a pattern, got {patterns!r}")
+    return {sensor: check_pattern(pattern) for sensor, pattern in patterns.items()}
 
 
 def _single_channel(image, what):

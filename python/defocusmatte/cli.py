@@ -17,6 +17,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .bayer import SENSOR_NAMES
+
 __all__ = ["main"]
 
 
@@ -93,22 +95,16 @@ def _encoding(args):
     return "linear" if args.linear else "srgb" if args.srgb else "auto"
 
 
-SENSOR_NAMES = ("pinhole", "foreground", "background")
-
-
 def _bayer_patterns(args, camera=None):
     """{sensor: pattern} of the raw sensors: --bayer (a bare pattern is all three's), else the camera
     file's ``bayer`` key ({sensor: pattern})."""
     given = getattr(args, "bayer", None) or []
     if not given and camera and "bayer" in camera:
-        patterns = camera["bayer"]
+        from .bayer import check_sensor_patterns
         try:
-            if not isinstance(patterns, dict) or not set(patterns) <= set(SENSOR_NAMES):
-                raise argparse.ArgumentTypeError("")
-            given = [bayer_argument(f"{k}:{v}") for k, v in patterns.items()]
-        except argparse.ArgumentTypeError:
-            raise UsageError(f"the camera file's bayer must map pinhole / foreground / background to a "
-                             f"pattern, got {patterns!r}") from None
+            return check_sensor_patterns(camera["bayer"])
+        except ValueError as e:
+            raise UsageError(f"the camera file's bayer: {e}") from None
     out = {}
     for sensor, pattern in given:
         for name in SENSOR_NAMES if sensor is None else (sensor,):

@@ -123,10 +123,7 @@ class VideoOptions:
             raise ValueError(f"recalibrate_every must be an integer >= 1, got {self.recalibrate_every!r}")
         if self.bayer is not None:
             from .. import bayer
-            if not isinstance(self.bayer, dict) or not set(self.bayer) <= {"pinhole", "foreground", "background"}:
-                raise ValueError(f"bayer must map pinhole / foreground / background to a pattern, got {self.bayer!r}")
-            for pattern in self.bayer.values():
-                bayer.check_pattern(pattern)
+            bayer.check_sensor_patterns(self.bayer)
         if self.resume and self.overwrite:
             raise ValueError("give resume (go on with a previous run) or overwrite (replace it), not both")
         if not isinstance(self.pull, pipeline.PullOptions):

@@ -18,6 +18,7 @@ from .. import io
 from .. import layers
 from .. import outputs as outputs_module
 from .. import pipeline
+from ..bayer import SENSOR_NAMES
 
 from .options import FILTERED, STAGING, VIDEO_FILES, VIDEO_SOLVE, VideoOptions, VideoResult
 from .streams import open_streams
@@ -379,7 +380,7 @@ def _task(clip, position, rf, rb, camera, pull_opts, opts, out, shared, write_in
                      previous=previous, out=str(out) if write_in_worker else None, format=opts.format,
                      return_arrays=sequential,
                      limit_threads=None if mode == "inline" else pull_opts.solve["num_threads"],
-                     bayer=tuple((opts.bayer or {}).get(n) for n in ("pinhole", "foreground", "background")))
+                     bayer=tuple((opts.bayer or {}).get(n) for n in SENSOR_NAMES))
 
 
 def _run_report(clip, rf, rb, reports, computed, skipped, wall, status, error, opts, threads, executor,

@@ -15,9 +15,8 @@ from .. import pipeline
 from .options import TemporalOptions
 from .frame import background_seen, pull_frame
 from .files import _write_frame
+from ..bayer import SENSOR_NAMES
 from .streams import read_frame_file
-
-SENSOR_NAMES = ("pinhole", "foreground", "background")
 
 
 @dataclass
