@@ -19,7 +19,7 @@ import numpy as np
 
 from . import _core, io
 
-__all__ = ["write_matte_folder", "read_matte_folder", "composite_over",
+__all__ = ["write_matte_folder", "write_matte_images", "read_matte_folder", "composite_over",
            "new_background", "atomic_folder", "check_output_folder", "check_output_file",
            "open_folder_in_place", "MATTE_FILES", "write_json_atomic", "json_default"]
 
@@ -99,15 +99,21 @@ def write_matte_folder(dest, result, pinhole, *, extra_report=None, inputs=(), o
     report = result.report()
     if extra_report:
         report.update(extra_report)
-    trimap = np.asarray(result.trimap)
     with atomic_folder(dest, inputs=inputs, overwrite=overwrite) as tmp:
-        # the images by the one writer `defocusmatte-cli solve` uses too (cpp/io/matte_images.h)
-        _core.write_matte_images(_fs(tmp), np.asarray(result.alpha, np.float32),
-                                 np.asarray(result.foreground, np.float32), np.asarray(result.background, np.float32),
-                                 np.asarray(result.alpha_sigma, np.float32), np.asarray(pinhole, np.float32),
-                                 trimap.astype(np.uint8))
+        write_matte_images(tmp, result.alpha, result.foreground, result.background, result.alpha_sigma, pinhole,
+                           result.trimap)
         (tmp / "report.json").write_text(json.dumps(report, indent=2, default=float) + "\n")
     return Path(dest)
+
+
+def write_matte_images(folder, alpha, foreground, background, alpha_sigma, pinhole, trimap):
+    """A matte folder's images (MATTE_FILES less report.json) into the existing
+    folder `folder`, by the one writer `defocusmatte-cli solve` uses too
+    (cpp/io/matte_images.h); pull's matte folders and video's PNG frames are
+    written by it."""
+    _core.write_matte_images(_fs(folder), np.asarray(alpha, np.float32), np.asarray(foreground, np.float32),
+                             np.asarray(background, np.float32), np.asarray(alpha_sigma, np.float32),
+                             np.asarray(pinhole, np.float32), np.asarray(trimap).astype(np.uint8))
 
 
 def read_matte_folder(folder):

@@ -11,6 +11,7 @@ import numpy as np
 
 from .. import io
 from ..outputs import json_default as _json_default, write_json_atomic as _write_json_atomic  # noqa: F401
+from ..outputs import write_matte_images
 
 from .options import OUTPUT_KINDS, STAGING
 
@@ -43,17 +44,8 @@ def _write_frame(out, number, fmt, arrays, report):
     stage = Path(tempfile.mkdtemp(prefix=f"frame_{number:04d}-", dir=out / STAGING))
     moved = []
     try:
-        bits = 32 if fmt == "exr" else 16
-        staged = {k: stage / p.name for k, p in final.items()}
-        alpha = np.asarray(arrays["alpha"], np.float32)
-        io.write_image(staged["alpha"], alpha, bits=bits)
-        io.write_image(staged["foreground"], arrays["foreground"], bits=bits)
-        io.write_image(staged["background"], arrays["background"], bits=bits)
-        io.write_image(staged["rgba"], np.concatenate([arrays["foreground"], alpha[..., None]], axis=2),
-                       bits=bits)
-        io.write_trimap(staged["trimap"], arrays["trimap"])
-        io.write_image(staged["alpha_sigma"], np.asarray(arrays["alpha_sigma"], np.float32), bits=16,
-                       encoding="linear")
+        staged = (_stage_exr_images if fmt == "exr" else _stage_png_images)(stage, final, arrays)
+        staged["report"] = stage / final["report"].name
         staged["report"].write_text(json.dumps(report, indent=2, default=_json_default) + "\n")
         for kind in (*OUTPUT_KINDS, "report"):
             os.replace(staged[kind], final[kind])
@@ -67,6 +59,36 @@ def _write_frame(out, number, fmt, arrays, report):
         raise
     finally:
         shutil.rmtree(stage, ignore_errors=True)
+
+
+def _stage_png_images(stage, final, arrays):
+    """The PNG frame's images, written into `stage` by the one matte-image
+    writer (`outputs.write_matte_images`, cpp/io/matte_images.h) under its
+    names (alpha.png, ...); returns {kind: staged file}.  That writer also
+    makes preview.png, which needs a pinhole image and is not a video output:
+    it gets a black one and goes with the staging folder (the writer has no
+    way to leave it out; it about doubles the time the images take)."""
+    foreground = np.asarray(arrays["foreground"], np.float32)
+    write_matte_images(stage, arrays["alpha"], foreground, arrays["background"], arrays["alpha_sigma"],
+                       np.zeros_like(foreground), arrays["trimap"])
+    return {kind: stage / f"{kind}.png" for kind in OUTPUT_KINDS}
+
+
+def _stage_exr_images(stage, final, arrays):
+    """The EXR frame's images (alpha, F, B, rgba as 32-bit float; trimap and
+    alpha_sigma as the PNGs of `_stage_png_images`) written into `stage` under
+    their final names, which the one matte-image writer (PNG only) cannot do;
+    returns {kind: staged file}."""
+    staged = {kind: stage / final[kind].name for kind in OUTPUT_KINDS}
+    alpha = np.asarray(arrays["alpha"], np.float32)
+    io.write_image(staged["alpha"], alpha, bits=32)
+    io.write_image(staged["foreground"], arrays["foreground"], bits=32)
+    io.write_image(staged["background"], arrays["background"], bits=32)
+    io.write_image(staged["rgba"], np.concatenate([arrays["foreground"], alpha[..., None]], axis=2), bits=32)
+    io.write_trimap(staged["trimap"], arrays["trimap"])
+    io.write_image(staged["alpha_sigma"], np.asarray(arrays["alpha_sigma"], np.float32), bits=16,
+                   encoding="linear")
+    return staged
 
 
 def _remove_frame(out, number, fmt):
