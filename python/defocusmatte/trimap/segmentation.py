@@ -1,0 +1,142 @@
+"""The colour model of the definite layers and the GrabCut segmentation of the undecided pixels."""
+from __future__ import annotations
+
+import cv2
+import numpy as np
+
+from .helpers import distance_to
+from .labels import BACKGROUND, FOREGROUND, UNKNOWN
+
+
+def _srgb8(image):
+    """H x W x 3 uint8 sRGB of a linear H x W x C image (C = 1 is repeated)."""
+    from ..io import linear_to_srgb8
+
+    if image.shape[2] == 1:
+        image = np.repeat(image, 3, axis=2)
+    return np.ascontiguousarray(linear_to_srgb8(image))
+
+
+COLOUR_COMPONENTS = 5  # Gaussians per layer's colour mixture (GrabCut's own number)
+COLOUR_SAMPLES = 20000  # at most this many known pixels fit each mixture
+
+
+def colour_foreground_probability(pinhole, trimap):
+    """P(foreground | colour) per pixel of the linear `pinhole` image, from a
+    Gaussian mixture of each layer's colours fitted to the trimap's definite
+    pixels (`_colour_log_likelihood_ratio`, equal priors); float32 H x W, or
+    None when either layer has too few definite pixels to fit.  The solver's
+    start where the background has no texture (`pipeline.PullOptions.colour_start`)."""
+    tri = np.asarray(trimap)
+    fg, bg = tri == FOREGROUND, tri == BACKGROUND
+    if min(fg.sum(), bg.sum()) < 10 * COLOUR_COMPONENTS:
+        return None
+    ratio = _colour_log_likelihood_ratio(_srgb8(np.asarray(pinhole, np.float32)), fg, bg)
+    return (1.0 / (1.0 + np.exp(-np.clip(ratio, -50.0, 50.0)))).astype(np.float32)
+
+
+def _colour_log_likelihood_ratio(image, fg, bg):
+    """log p(colour | foreground) - log p(colour | background) per pixel of
+    the 8-bit `image`, each layer a Gaussian mixture (diagonal covariances,
+    OpenCV's EM) fitted to its definite pixels only; 0 everywhere when either
+    layer has too few pixels to fit.
+
+    GrabCut fits its mixtures to every pixel it currently labels, so a large
+    undecided region started as probable background teaches the background
+    mixture the foreground's colours (a dark coat left undecided becomes
+    background); starting each undecided pixel on the side its colour favours
+    keeps both mixtures honest."""
+    colours = image.reshape(-1, image.shape[-1]).astype(np.float64)
+    scores = []
+    for layer in (fg.ravel(), bg.ravel()):
+        known = np.flatnonzero(layer)
+        if known.size < 10 * COLOUR_COMPONENTS:
+            return np.zeros(fg.shape)
+        samples = colours[known[:: max(1, known.size // COLOUR_SAMPLES)]]
+        cv2.setRNGSeed(0)  # EM starts from k-means: seeded, so the trimap is reproducible
+        em = cv2.ml.EM_create()
+        em.setClustersNumber(COLOUR_COMPONENTS)
+        em.setCovarianceMatrixType(cv2.ml.EM_COV_MAT_DIAGONAL)
+        em.setTermCriteria((cv2.TERM_CRITERIA_COUNT + cv2.TERM_CRITERIA_EPS, 30, 1e-3))
+        em.trainEM(samples.astype(np.float32))
+        weights = em.getWeights().ravel()
+        per_component = []
+        for mean, cov, weight in zip(em.getMeans(), em.getCovs(), weights):
+            var = np.diag(cov) + 1.0  # at least one 8-bit level of spread
+            per_component.append(np.log(max(weight, 1e-12)) - 0.5 * np.sum(np.log(2 * np.pi * var))
+                                 - 0.5 * np.sum((colours - mean) ** 2 / var, axis=1))
+        per_component = np.array(per_component)
+        top = per_component.max(axis=0)
+        scores.append(top + np.log(np.exp(per_component - top).sum(axis=0)))
+    return (scores[0] - scores[1]).reshape(fg.shape)
+
+
+def _segment_undecided(P, tri, silent, r, opts, may_be_bg=None, no_fg_structure=None):
+    """Label the undecided pixels of `tri` by a two-layer colour segmentation of the pinhole image.
+
+    Where neither cue is present (`silent`: a texture-less background, a
+    smooth patch of the foreground) defocus cannot say which layer a pixel
+    belongs to (paper Section 8.3), and leaving all of it unknown hands the
+    solver regions it cannot constrain.  OpenCV's GrabCut (colour mixtures
+    per layer and a contrast-sensitive smoothness term, solved by graph cut)
+    is seeded with the evidence: definite background, definite foreground
+    (its core, farther than r from anything else, fixed; the rest probable)
+    and the unknown pixels as probable foreground where the definite
+    foreground's colours explain them better than the definite background's
+    (`segment_colour_start`), else as probable background.  Its labels are
+    taken on unknown pixels farther than `segment_band` from its boundary:
+    the foreground label where both cues are silent, the background label
+    also where `no_fg_structure` (no cue sees foreground structure near:
+    the background the cues show agrees with it; `segment_visible_bg`);
+    pixels the cues found mixed stay unknown, and so do those it calls
+    background where `may_be_bg` (None: everywhere) is false farther from its
+    foreground than the spill reaches; a segmentation contradicting a
+    definite label leaves that pixel unknown, and a known region must hold
+    evidence of its own layer (a background region also counts if it reaches
+    the frame border), so enclosed islands stay unknown.
+    """
+    fg = tri == FOREGROUND
+    bg = tri == BACKGROUND
+    undecided = tri == UNKNOWN
+    quiet_bg = silent if no_fg_structure is None else (silent | no_fg_structure)
+    if not fg.any() or not (bg | undecided).any() or not (quiet_bg & undecided).any():
+        return tri
+    mask = np.full(tri.shape, cv2.GC_PR_BGD, np.uint8)
+    mask[fg] = cv2.GC_PR_FGD
+    mask[fg & (distance_to(~fg) > r)] = cv2.GC_FGD
+    mask[bg] = cv2.GC_BGD
+    image = _srgb8(P)
+    if opts.segment_colour_start:
+        mask[undecided & (_colour_log_likelihood_ratio(image, fg, bg) > 0)] = cv2.GC_PR_FGD
+    votes = np.zeros(tri.shape, np.int32)
+    for seed in range(opts.segment_starts):
+        # GrabCut's colour mixtures start from a random k-means: seeded, so
+        # the trimap is reproducible; starts that disagree leave the pixel unknown
+        cv2.setRNGSeed(seed)
+        labels = mask.copy()
+        cv2.grabCut(image, labels, None, np.zeros((1, 65)), np.zeros((1, 65)), opts.segment_iterations,
+                    cv2.GC_INIT_WITH_MASK)
+        votes += (labels == cv2.GC_FGD) | (labels == cv2.GC_PR_FGD)
+    seg = votes == opts.segment_starts
+    split = (votes > 0) & ~seg
+    from_seg = distance_to(seg)
+    from_boundary = np.where(seg, distance_to(~seg), from_seg)
+    out = np.where(seg, FOREGROUND, BACKGROUND).astype(np.uint8)
+    # undecided pixels take its foreground label where both cues are silent, its
+    # background label also where only background shows (no foreground structure)
+    keep_unknown = ((from_boundary <= opts.segment_band) | split | (undecided & seg & ~silent)
+                    | (undecided & ~seg & ~quiet_bg) | (fg & ~seg) | (bg & seg))
+    if may_be_bg is not None:
+        # (not within reach of the foreground's spill and the test's window: there I_P - I_B is spill)
+        far = from_seg > r + opts.segment_band + 2.0 * opts.grow_ratio_sigma
+        keep_unknown |= undecided & ~seg & ~may_be_bg & far
+    out[keep_unknown] = UNKNOWN
+    border = np.zeros(tri.shape, bool)
+    border[0, :] = border[-1, :] = border[:, 0] = border[:, -1] = True
+    for value, anchor in ((BACKGROUND, bg | border), (FOREGROUND, fg)):
+        layer = out == value
+        count, labels = cv2.connectedComponents(layer.astype(np.uint8), connectivity=8)
+        anchored = np.zeros(count, bool)
+        anchored[np.unique(labels[anchor & layer])] = True
+        out[layer & ~anchored[labels]] = UNKNOWN
+    return out
