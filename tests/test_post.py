@@ -287,11 +287,12 @@ def test_refit_foreground_composites_back_to_the_pinhole_where_alpha_moved():
         refit_foreground(alpha, solved, f[:-1], b, pinhole)
 
 
-def test_pull_starts_from_the_colour_model_with_its_automatic_trimap_only(monkeypatch):
-    # PullOptions.colour_start: the automatic trimap's colour model is the solver's start over
-    # texture-less background (solver.solve(untextured_alpha=)); with a user trimap pull stays the
-    # twin of defocusmatte-cli solve, and colour_start=False paints as before
-    from defocusmatte import pipeline, simulate_sensors, solver, synth
+def test_pull_starts_untextured_alpha_from_its_automatic_trimap_only(monkeypatch):
+    # PullOptions.untextured_start: the geodesic P(foreground) of the automatic trimap (by default)
+    # or its colour model's is the solver's start over texture-less background
+    # (solver.solve(untextured_alpha=)); with a user trimap pull stays the twin of
+    # defocusmatte-cli solve, and "paint" lets the solver paint as before
+    from defocusmatte import geodesic, pipeline, simulate_sensors, solver, synth
 
     scene = synth.noise_scene(72, 96, seed=3)
     images = simulate_sensors(scene.alpha, scene.foreground, scene.background, 3.0, 3.0)
@@ -305,10 +306,15 @@ def test_pull_starts_from_the_colour_model_with_its_automatic_trimap_only(monkey
     monkeypatch.setattr(solver, "solve", recording_solve)
     solve = dict(levels=1, max_iterations=1, num_threads=1)
     auto = pipeline.pull(*images, rf=3.0, rb=3.0, options=pipeline.PullOptions(solve=solve))
-    expected = pipeline.trimap_module.colour_foreground_probability(images[0], auto.trimap)
+    expected = geodesic.geodesic_foreground_probability(images[0], auto.trimap)
     assert expected is not None
     np.testing.assert_array_equal(starts[-1], expected)
-    pipeline.pull(*images, rf=3.0, rb=3.0, options=pipeline.PullOptions(solve=solve, colour_start=False))
+    pipeline.pull(*images, rf=3.0, rb=3.0, options=pipeline.PullOptions(solve=solve, untextured_start="colour"))
+    np.testing.assert_array_equal(starts[-1], pipeline.trimap_module.colour_foreground_probability(images[0],
+                                                                                                   auto.trimap))
+    pipeline.pull(*images, rf=3.0, rb=3.0, options=pipeline.PullOptions(solve=solve, untextured_start="paint"))
     assert starts[-1] is None
     pipeline.pull(*images, rf=3.0, rb=3.0, trimap=auto.trimap, options=pipeline.PullOptions(solve=solve))
     assert starts[-1] is None
+    with pytest.raises(ValueError, match="untextured_start"):
+        pipeline.pull(*images, rf=3.0, rb=3.0, options=pipeline.PullOptions(solve=solve, untextured_start="flat"))

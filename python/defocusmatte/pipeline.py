@@ -13,7 +13,7 @@ import numpy as np
 
 from . import _core
 from . import post as post_module
-from . import solver, trimap as trimap_module
+from . import geodesic, solver, trimap as trimap_module
 from .model import camera_radii
 
 __all__ = ["PullOptions", "PullResult", "pull", "check_sensor_images", "radii_from_camera",
@@ -112,9 +112,10 @@ class PullOptions:
     post_process: bool = True       # False: the raw solve (CLI --no-post)
     align: bool = False  # register the focused sensors onto the pinhole (calibrate.register) before the solve
     mirror: dict = None  # {"foreground" / "background": "h" or "v"}: that sensor's image is mirrored
-    colour_start: bool = True       # with the automatic trimap, alpha over texture-less background starts at
-                                    # its colour model's P(foreground) (trimap.colour_foreground_probability),
-                                    # not painted in
+    untextured_start: str = "geodesic"  # with the automatic trimap, alpha where the background has no texture
+                                        # starts at: "geodesic" (geodesic.geodesic_foreground_probability),
+                                        # "colour" (trimap.colour_foreground_probability) or "paint" (the
+                                        # solver paints it in from its surroundings)
     second_pass: bool = False       # re-derive the trimap from a first solve and solve again
     progress: object = None         # callable(stage_name) called as each stage starts
 
@@ -323,6 +324,23 @@ def registered_images(images, rf, rb, camera, align, mirror=None):
     return tuple(registered), registration, valid
 
 
+UNTEXTURED_STARTS = ("geodesic", "colour", "paint")
+
+
+def untextured_alpha_start(pinhole, trimap, kind):
+    """The solver's alpha start where the background shows no texture
+    (`PullOptions.untextured_start`): P(foreground) per pixel of the trimap's
+    undecided region, or None to let the solver paint it in ("paint", or no
+    definite pixels of one layer)."""
+    if kind not in UNTEXTURED_STARTS:
+        raise ValueError(f"untextured_start must be one of {', '.join(UNTEXTURED_STARTS)}, not {kind!r}")
+    if kind == "geodesic":
+        return geodesic.geodesic_foreground_probability(pinhole, trimap)
+    if kind == "colour":
+        return trimap_module.colour_foreground_probability(pinhole, trimap)
+    return None
+
+
 def finish_pull(images, rf, rb, tri, source, opts, solve_options, *, solve=None, seconds=None,
                 trimap_options=None):
     """The stages of `pull` after its trimap, for callers that made the
@@ -339,8 +357,9 @@ def finish_pull(images, rf, rb, tri, source, opts, solve_options, *, solve=None,
     if solve is None:
         # (the automatic trimap's only: `pull --trimap` stays the twin of defocusmatte-cli solve)
         # (and only where the solver reads it: paint_untextured)
-        colour = opts.colour_start and source != "user" and solver.make_options(solve_options).paint_untextured
-        start = trimap_module.colour_foreground_probability(images[0], tri) if colour else None
+        start = None
+        if source != "user" and solver.make_options(solve_options).paint_untextured:
+            start = untextured_alpha_start(images[0], tri, opts.untextured_start)
         result = solver.solve(*images, tri, rf, rb, solve_options, untextured_alpha=start)
     else:
         result = solve()

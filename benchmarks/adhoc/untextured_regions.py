@@ -1,0 +1,146 @@
+"""Tuning scenes only (issue 19 §3-§4): the automatic trimap and the solver's
+start over large texture-less regions.
+
+Scenes: the tuning split's ten (``t0``..``t9``), the 30 extended tuning scenes
+over procedural backgrounds (``smooth``, as in pull_options_tuning.py) and the
+twelve ``g`` scenes of `wide_blur_specs`: every tuning matte over the tuning
+gradient (r_B 10 px) and sky (r_B 12 px) at 0.4 % noise, pinhole f/10, where a
+wide blur leaves most of a smooth background undecided.  ``all`` is the 52.
+
+    .venv/bin/python benchmarks/adhoc/untextured_regions.py trimap CACHE all '{}' '{"fill_radius":0}'
+    .venv/bin/python benchmarks/adhoc/untextured_regions.py pull CACHE all \
+        '{"pull":{"untextured_start":"colour"}}' '{}'
+
+(The session-13 figures of docs/tuning_history.md with ``fill_density`` need
+docs/experiments/trimap_fill_density.patch applied.)
+
+``trimap``: wrong known pixels and the unknown share (%, `metrics.trimap_errors`)
+per TrimapOptions override set.  ``pull``: shipped and raw frame SAD over
+pymatting closed form given the benchmark's user trimap, per option set as in
+pull_options_tuning.py (``{"pull": {...}, "trimap": {...}, "solve": {...}}``);
+an option set whose automatic trimap equals the previous set's on a scene and
+whose pull options are the same is not pulled twice.  Renders and user
+trimaps are cached in CACHE.  Never run on the validation split.
+"""
+from __future__ import annotations
+
+import dataclasses
+import json
+import os
+import sys
+
+import numpy as np
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+
+import bench_validation  # noqa: E402
+import peers  # noqa: E402
+import pull_options_tuning as tuning  # noqa: E402
+import validation_split  # noqa: E402
+from defocusmatte import metrics, pipeline, trimap  # noqa: E402
+
+WIDE_BLUR = (("gradient", 10.0), ("sky", 12.0))
+
+
+def wide_blur_specs():
+    """The ``g`` scenes: each tuning matte over the tuning split's gradient and sky at a wide blur."""
+    grounds = {b.kind: b for b in validation_split.backgrounds("tuning") if b.kind != "photo"}
+    specs = []
+    for j, (kind, rb) in enumerate(WIDE_BLUR):
+        for i, matte in enumerate(validation_split.TUNING_MATTES):
+            specs.append(validation_split.SceneSpec("tuning", 900 + 10 * j + i, matte, grounds[kind], rb, 0.004,
+                                                    10.0, 7_700_000 + 10 * j + i))
+    return specs
+
+
+def scene_names(arg):
+    if arg == "all":
+        return [f"t{k}" for k in range(10)] + tuning.scene_names("smooth") + [f"g{k}" for k in range(12)]
+    return tuning.scene_names(arg)
+
+
+def load(name, cache):
+    path = os.path.join(cache, f"{name}.npz")
+    if not os.path.exists(path):
+        if name[0] == "g":
+            spec = wide_blur_specs()[int(name[1:])]
+            scene, user = validation_split.build_scene(spec)
+            sensors, camera = bench_validation._render(scene, spec)
+            label, camera, gt = spec.label, camera.to_dict(), scene.alpha
+        else:
+            label, sensors, camera, gt, user = tuning.load(name)
+        np.savez_compressed(path, label=label, sensors=np.stack(sensors), gt=gt, camera=json.dumps(camera), user=user)
+    data = np.load(path)
+    return str(data["label"]), list(data["sensors"]), json.loads(str(data["camera"])), data["gt"], data["user"]
+
+
+def automatic_trimap(sensors, camera, overrides):
+    rf, rb = pipeline.radii_from_camera(camera)
+    base = pipeline.trimap_options_for(None, pipeline.real_camera_solve_options(None, camera))
+    return trimap.trimap_from_defocus(*sensors, rf, rb, dataclasses.replace(base, **overrides))
+
+
+def _summary(tag, values, names):
+    values = np.array(values)
+    for label, keep in (("all", slice(None)), ("t + smooth", [n[0] != "g" for n in names]),
+                        ("g", [n[0] == "g" for n in names])):
+        v = values[keep]
+        if v.size:
+            yield tag, label, v
+
+
+def trimap_main(cache, names, option_sets):
+    rows = [[] for _ in option_sets]
+    for name in names:
+        label, sensors, camera, gt, _ = load(name, cache)
+        line = f"{name:4s} {label:30s}"
+        for k, overrides in enumerate(option_sets):
+            e = metrics.trimap_errors(automatic_trimap(sensors, camera, overrides), gt)
+            rows[k].append((100 * e["known_wrong"], 100 * e["unknown_share"]))
+            line += f" | {100 * e['known_wrong']:5.2f} {100 * e['unknown_share']:4.1f}"
+        print(line, flush=True)
+    for k, r in enumerate(rows):
+        r = np.array(r)
+        for tag, label, v in _summary(json.dumps(option_sets[k]), r, names):
+            print(f"{tag} {label}: wrong mean {v[:, 0].mean():.3f} worst {v[:, 0].max():.2f} "
+                  f"over 2 %: {int(np.sum(v[:, 0] > 2))} of {len(v)}, unknown mean {v[:, 1].mean():.1f}")
+
+
+def pull_main(cache, names, option_sets):
+    ratios = [[] for _ in option_sets]
+    for name in names:
+        label, sensors, camera, gt, user = load(name, cache)
+        closed_form, _ = peers.PEERS["closed_form"](sensors[0], user)
+        peer = metrics.sad(closed_form, gt)
+        line = f"{name:4s} {label:30s} closed form {peer:6.3f}"
+        previous = None
+        for k, option_set in enumerate(option_sets):
+            opts = pipeline.PullOptions(solve=option_set.get("solve") or None, **option_set.get("pull", {}))
+            opts.trimap = dataclasses.replace(opts.trimap, **option_set.get("trimap", {}))
+            tri = automatic_trimap(sensors, camera, option_set.get("trimap", {}))
+            key = (option_set.get("pull"), option_set.get("solve"))
+            if previous is not None and previous[0] == key and np.array_equal(previous[1], tri):
+                shipped, raw = previous[2]
+            else:
+                result = pipeline.pull(*sensors, camera=camera, options=opts)
+                shipped, raw = metrics.sad(result.alpha, gt) / peer, metrics.sad(result.raw_alpha, gt) / peer
+            previous = (key, tri, (shipped, raw))
+            ratios[k].append(shipped)
+            line += f" | set {k}: shipped {shipped:6.2f} raw {raw:6.2f}"
+        print(line, flush=True)
+    for k, r in enumerate(ratios):
+        for tag, label, v in _summary(json.dumps(option_sets[k]), r, names):
+            print(f"{tag} {label}: mean {v.mean():.2f} median {np.median(v):.2f} worst {v.max():.2f} "
+                  f"wins {int(np.sum(v < 1))} of {len(v)}")
+
+
+def main(argv):
+    mode, cache, which = argv[:3]
+    os.makedirs(cache, exist_ok=True)
+    option_sets = [json.loads(a) for a in argv[3:]] or [{}]
+    (trimap_main if mode == "trimap" else pull_main)(cache, scene_names(which), option_sets)
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])
