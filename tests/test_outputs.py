@@ -511,6 +511,13 @@ def test_the_one_matte_image_writer_against_numpy(tmp_path):
         np.testing.assert_allclose(io.linear_to_srgb(got), io.linear_to_srgb(np.clip(panel, 0, 1)), atol=0.6 / 255)
     with pytest.raises(ValueError, match="foreground"):
         _core.write_matte_images(str(tmp_path).encode(), alpha, fg[:, :3], bg, sigma, pinhole, trimap)
+    # without a pinhole image (video frames): the same files but the preview
+    (tmp_path / "no_pinhole").mkdir()
+    _core.write_matte_images(str(tmp_path / "no_pinhole").encode(), alpha, fg, bg, sigma, None, trimap)
+    assert sorted(p.name for p in (tmp_path / "no_pinhole").iterdir()) == sorted(
+        set(outputs.MATTE_FILES) - {"report.json", "preview.png"})
+    for name in ("alpha.png", "rgba.png", "alpha_sigma.png", "trimap.png"):
+        assert (tmp_path / "no_pinhole" / name).read_bytes() == (tmp_path / name).read_bytes()
 
 
 def test_video_png_frames_are_the_one_matte_image_writers_files(tmp_path):

@@ -85,7 +85,8 @@ void RegisterIo(py::module_& m) {
     FloatArray f = CheckedArray(foreground, "foreground", 3, {H, W, 3});
     FloatArray b = CheckedArray(background, "background", 3, {H, W, 3});
     FloatArray s = CheckedArray(alpha_sigma, "alpha_sigma", 2, {H, W});
-    FloatArray p = CheckedArray(pinhole, "pinhole", 3, {H, W, 3});
+    FloatArray p;  // None: no preview.png
+    if (!pinhole.is_none()) p = CheckedArray(pinhole, "pinhole", 3, {H, W, 3});
     auto t = py::array_t<uint8_t, py::array::c_style | py::array::forcecast>::ensure(trimap);
     if (!t || t.ndim() != 2 || t.shape(0) != H || t.shape(1) != W)
       throw py::value_error("trimap must be a uint8 array of the alpha's shape");
@@ -96,13 +97,14 @@ void RegisterIo(py::module_& m) {
     layers.foreground = f.data();
     layers.background = b.data();
     layers.alpha_sigma = s.data();
-    layers.pinhole = p.data();
+    layers.pinhole = pinhole.is_none() ? nullptr : p.data();
     layers.trimap = t.data();
     py::gil_scoped_release release;
     WriteMatteImages(dir, layers);
   }, py::arg("dir"), py::arg("alpha"), py::arg("foreground"), py::arg("background"), py::arg("alpha_sigma"),
      py::arg("pinhole"), py::arg("trimap"),
-     "Writes a matte folder's images (all but report.json) into the existing folder `dir`.");
+     "Writes a matte folder's images (all but report.json) into the existing folder `dir`; with "
+     "pinhole None, all but preview.png too.");
 
   // Output folders (io/output_folder.h).  Paths go in and come out as bytes
   // (os.fsencode / os.fsdecode), so any file name the OS accepts works.

@@ -60,7 +60,7 @@ void WriteMatteImages(const std::string& dir_name, const MatteLayers& m, const s
     rgba.pixels[i * 4 + 3] = m.alpha[i];
   }
   write("rgba.png", rgba, 16);
-  write("preview.png", Preview(m), 8);
+  if (m.pinhole) write("preview.png", Preview(m), 8);
   write("alpha_sigma.png", Image{H, W, 1, std::vector<float>(m.alpha_sigma, m.alpha_sigma + n)}, 16,
         Encoding::kLinear);
 }

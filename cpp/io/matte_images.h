@@ -31,7 +31,8 @@ struct MatteLayers {
 // foreground.png and background.png (16-bit), trimap.png (8-bit 0/128/255),
 // rgba.png (16-bit, straight colour), preview.png (8-bit sRGB: pinhole |
 // trimap | alpha | F over a checkerboard | F over a new background) and
-// alpha_sigma.png (16-bit grey, linear, 65535 = 1.0).  `between` runs after
+// alpha_sigma.png (16-bit grey, linear, 65535 = 1.0); no preview.png when
+// `pinhole` is null (video frames have none).  `between` runs after
 // each file (the CLI stops there on Ctrl-C).  Throws std::invalid_argument
 // when a file cannot be written.
 void WriteMatteImages(const std::string& dir, const MatteLayers& m, const std::function<void()>& between = {});

@@ -597,7 +597,7 @@ def write_image(path: str, image: typing.Any, bits: typing.SupportsInt | typing.
     """
 def write_matte_images(dir: str, alpha: typing.Any, foreground: typing.Any, background: typing.Any, alpha_sigma: typing.Any, pinhole: typing.Any, trimap: typing.Any) -> None:
     """
-    Writes a matte folder's images (all but report.json) into the existing folder `dir`.
+    Writes a matte folder's images (all but report.json) into the existing folder `dir`; with pinhole None, all but preview.png too.
     """
 MATTE_FILES: list = ['alpha.png', 'foreground.png', 'background.png', 'trimap.png', 'rgba.png', 'preview.png', 'alpha_sigma.png', 'report.json']
 OUTPUT_MANIFEST: str = '.defocusmatte-output'

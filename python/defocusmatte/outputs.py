@@ -110,10 +110,11 @@ def write_matte_images(folder, alpha, foreground, background, alpha_sigma, pinho
     """A matte folder's images (MATTE_FILES less report.json) into the existing
     folder `folder`, by the one writer `defocusmatte-cli solve` uses too
     (cpp/io/matte_images.h); pull's matte folders and video's PNG frames are
-    written by it."""
+    written by it.  With `pinhole` None there is no preview.png."""
     _core.write_matte_images(_fs(folder), np.asarray(alpha, np.float32), np.asarray(foreground, np.float32),
                              np.asarray(background, np.float32), np.asarray(alpha_sigma, np.float32),
-                             np.asarray(pinhole, np.float32), np.asarray(trimap).astype(np.uint8))
+                             None if pinhole is None else np.asarray(pinhole, np.float32),
+                             np.asarray(trimap).astype(np.uint8))
 
 
 def read_matte_folder(folder):

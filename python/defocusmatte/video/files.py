@@ -64,13 +64,10 @@ def _write_frame(out, number, fmt, arrays, report):
 def _stage_png_images(stage, final, arrays):
     """The PNG frame's images, written into `stage` by the one matte-image
     writer (`outputs.write_matte_images`, cpp/io/matte_images.h) under its
-    names (alpha.png, ...); returns {kind: staged file}.  That writer also
-    makes preview.png, which needs a pinhole image and is not a video output:
-    it gets a black one and goes with the staging folder (the writer has no
-    way to leave it out; it about doubles the time the images take)."""
-    foreground = np.asarray(arrays["foreground"], np.float32)
-    write_matte_images(stage, arrays["alpha"], foreground, arrays["background"], arrays["alpha_sigma"],
-                       np.zeros_like(foreground), arrays["trimap"])
+    names (alpha.png, ...); returns {kind: staged file}.  No pinhole: a
+    video frame has no preview.png."""
+    write_matte_images(stage, arrays["alpha"], arrays["foreground"], arrays["background"], arrays["alpha_sigma"],
+                       None, arrays["trimap"])
     return {kind: stage / f"{kind}.png" for kind in OUTPUT_KINDS}
 
 
