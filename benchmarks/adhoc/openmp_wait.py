@@ -13,7 +13,9 @@ import sys
 import time
 
 SETTINGS = {"PASSIVE": {"OMP_WAIT_POLICY": "PASSIVE"},
-            "GOMP_SPINCOUNT=50000 (package default)": {"GOMP_SPINCOUNT": "50000"},
+            "GOMP_SPINCOUNT=1000": {"GOMP_SPINCOUNT": "1000"},
+            "GOMP_SPINCOUNT=5000 (package default)": {"GOMP_SPINCOUNT": "5000"},
+            "GOMP_SPINCOUNT=50000 (the default before session 13)": {"GOMP_SPINCOUNT": "50000"},
             "libgomp default (300 ms spin)": {"GOMP_SPINCOUNT": "30000000"}}
 
 SOLVE = r"""

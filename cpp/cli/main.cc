@@ -52,7 +52,7 @@ int main(int argc, char** argv) {
   // it.  libgomp reads it when it loads, so set it and start again once; an
   // explicit setting of either variable wins.
   if (std::getenv("OMP_WAIT_POLICY") == nullptr && std::getenv("GOMP_SPINCOUNT") == nullptr) {
-    setenv("GOMP_SPINCOUNT", "50000", 1);
+    setenv("GOMP_SPINCOUNT", "5000", 1);
     execv("/proc/self/exe", argv);  // on failure just go on with the default
   }
   dm::cli::InstallInterruptHandler();

@@ -9,15 +9,15 @@ from __future__ import annotations
 import importlib
 import os
 
-# The core's OpenMP threads spin about half a millisecond between parallel
-# regions, then sleep: on an idle machine that measured 27% faster than
-# sleeping at once (OMP_WAIT_POLICY=PASSIVE) and 7% faster than libgomp's
-# 300 ms spin; with another busy process on the cores PASSIVE is best (2.3x
-# faster than this), so set OMP_WAIT_POLICY=PASSIVE or num_threads=1 there
-# (benchmarks/adhoc/openmp_wait.py).  Must be set before the extension loads
+# The core's OpenMP threads spin 5000 rounds (tens of microseconds) between
+# parallel regions, then sleep.  benchmarks/adhoc/openmp_wait.py (320x240
+# solve, 2 cores, session 13): idle 3.95 s against 3.87 s with a 50000-round
+# spin and 4.65 s sleeping at once (OMP_WAIT_POLICY=PASSIVE); beside one busy
+# process 10.5 s against 28.8 s and 7.2 s.  So PASSIVE or num_threads=1 is
+# still best on a loaded machine.  Must be set before the extension loads
 # libgomp; an explicit user setting of either variable wins.
 if "OMP_WAIT_POLICY" not in os.environ and "GOMP_SPINCOUNT" not in os.environ:
-    os.environ["GOMP_SPINCOUNT"] = "50000"
+    os.environ["GOMP_SPINCOUNT"] = "5000"
 
 try:  # one version number: pyproject.toml's, as installed
     from importlib.metadata import PackageNotFoundError, version as _installed_version
