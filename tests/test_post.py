@@ -316,5 +316,7 @@ def test_pull_starts_untextured_alpha_from_its_automatic_trimap_only(monkeypatch
     assert starts[-1] is None
     pipeline.pull(*images, rf=3.0, rb=3.0, trimap=auto.trimap, options=pipeline.PullOptions(solve=solve))
     assert starts[-1] is None
-    with pytest.raises(ValueError, match="untextured_start"):
-        pipeline.pull(*images, rf=3.0, rb=3.0, options=pipeline.PullOptions(solve=solve, untextured_start="flat"))
+    for given in (None, auto.trimap):
+        with pytest.raises(ValueError, match="untextured_start"):
+            pipeline.pull(*images, rf=3.0, rb=3.0, trimap=given,
+                          options=pipeline.PullOptions(solve=solve, untextured_start="flat"))

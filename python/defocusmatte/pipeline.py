@@ -350,6 +350,8 @@ def finish_pull(images, rf, rb, tri, source, opts, solve_options, *, solve=None,
     (`source` != "user"), post-processing; a PullResult whose seconds add
     to `seconds` (the stages before).  `trimap_options` (default
     ``opts.trimap``) refine the trimap in the second pass."""
+    if opts.untextured_start not in UNTEXTURED_STARTS:
+        untextured_alpha_start(None, None, opts.untextured_start)  # its one-line ValueError, before any solve
     notify = opts.progress or (lambda stage: None)
     seconds = dict(seconds or {})
     t0 = time.perf_counter()
