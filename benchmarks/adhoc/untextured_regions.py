@@ -14,6 +14,14 @@ wide blur leaves most of a smooth background undecided.  ``all`` is the 52.
 (The session-13 figures of docs/tuning_history.md with ``fill_density`` need
 docs/experiments/trimap_fill_density.patch applied.)
 
+    .venv/bin/python benchmarks/adhoc/untextured_regions.py start CACHE all '{"sharpness":4,"sigma":1.5}' \
+        '{"sharpness":4,"sigma":1.5,"power":1}' '{"sharpness":8,"sigma":2,"image":1}'
+
+``start``: the solver's start alone, no solve: SAD (/1000) over the automatic
+trimap's unknown pixels of the colour model's P(foreground) and of geodesic
+starts (``sigma`` of `geodesic.edge_cost`, ``power`` the exponent of the
+gradient norm in the step cost (2: the product's), ``sharpness``, ``image``
+the sensor the cost is read from: 0 pinhole, 1 foreground-focused).
 ``trimap``: wrong known pixels and the unknown share (%, `metrics.trimap_errors`)
 per TrimapOptions override set.  ``pull``: shipped and raw frame SAD over
 pymatting closed form given the benchmark's user trimap, per option set as in
@@ -38,7 +46,7 @@ import bench_validation  # noqa: E402
 import peers  # noqa: E402
 import pull_options_tuning as tuning  # noqa: E402
 import validation_split  # noqa: E402
-from defocusmatte import metrics, pipeline, trimap  # noqa: E402
+from defocusmatte import geodesic, metrics, pipeline, trimap  # noqa: E402
 
 WIDE_BLUR = (("gradient", 10.0), ("sky", 12.0))
 
@@ -135,11 +143,36 @@ def pull_main(cache, names, option_sets):
                   f"wins {int(np.sum(v < 1))} of {len(v)}")
 
 
+def _geodesic_start(images, tri, sigma=2.0, power=2.0, sharpness=8.0, image=0):
+    cost = geodesic.edge_cost(images[image], sigma) ** (power / 2.0)
+    d_fg, d_bg = geodesic.geodesic_distances(cost, tri == 255, tri == 0)
+    logit = sharpness * (np.log(d_bg + 1e-9) - np.log(d_fg + 1e-9))
+    return 1.0 / (1.0 + np.exp(-np.clip(logit, -50.0, 50.0)))
+
+
+def start_main(cache, names, option_sets):
+    sums = [[] for _ in range(len(option_sets) + 1)]
+    for name in names:
+        label, sensors, camera, gt, _ = load(name, cache)
+        tri = automatic_trimap(sensors, camera, {})
+        unknown = (tri != 0) & (tri != 255)
+        colour = trimap.colour_foreground_probability(sensors[0], tri)
+        starts = [np.full(gt.shape, 0.5) if colour is None else colour]
+        starts += [_geodesic_start(sensors, tri, **o) for o in option_sets]
+        line = f"{name:4s} {label:30s} unknown {unknown.mean():.2f} colour"
+        for k, start in enumerate(starts):
+            sums[k].append(np.abs(start - gt)[unknown].sum() / 1000)
+            line += f" {sums[k][-1]:6.2f}"
+        print(line, flush=True)
+    for tag, v in zip(["colour"] + [json.dumps(o) for o in option_sets], sums):
+        print(f"{tag}: sum {np.sum(v):.1f} mean {np.mean(v):.2f} worst {np.max(v):.2f}")
+
+
 def main(argv):
     mode, cache, which = argv[:3]
     os.makedirs(cache, exist_ok=True)
     option_sets = [json.loads(a) for a in argv[3:]] or [{}]
-    (trimap_main if mode == "trimap" else pull_main)(cache, scene_names(which), option_sets)
+    {"trimap": trimap_main, "pull": pull_main, "start": start_main}[mode](cache, scene_names(which), option_sets)
 
 
 if __name__ == "__main__":
