@@ -145,9 +145,7 @@ def pull_main(cache, names, option_sets):
 
 def _geodesic_start(images, tri, sigma=2.0, power=2.0, sharpness=8.0, image=0):
     cost = geodesic.edge_cost(images[image], sigma) ** (power / 2.0)
-    d_fg, d_bg = geodesic.geodesic_distances(cost, tri == 255, tri == 0)
-    logit = sharpness * (np.log(d_bg + 1e-9) - np.log(d_fg + 1e-9))
-    return 1.0 / (1.0 + np.exp(-np.clip(logit, -50.0, 50.0)))
+    return geodesic.probability_from_distances(*geodesic.geodesic_distances(cost, tri == 255, tri == 0), sharpness)
 
 
 def start_main(cache, names, option_sets):

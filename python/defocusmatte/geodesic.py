@@ -77,6 +77,10 @@ def geodesic_foreground_probability(pinhole, trimap, *, sigma=2.0, sharpness=8.0
     fg, bg = tri == FOREGROUND, tri == BACKGROUND
     if not fg.any() or not bg.any():
         return None
-    d_fg, d_bg = geodesic_distances(edge_cost(pinhole, sigma), fg, bg)
+    return probability_from_distances(*geodesic_distances(edge_cost(pinhole, sigma), fg, bg), sharpness)
+
+
+def probability_from_distances(d_fg, d_bg, sharpness=8.0):
+    """P(foreground) = logistic(sharpness * log(d_bg / d_fg)), float32."""
     logit = sharpness * (np.log(d_bg + 1e-9) - np.log(d_fg + 1e-9))
     return (1.0 / (1.0 + np.exp(-np.clip(logit, -50.0, 50.0)))).astype(np.float32)

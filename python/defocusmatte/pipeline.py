@@ -327,13 +327,18 @@ def registered_images(images, rf, rb, camera, align, mirror=None):
 UNTEXTURED_STARTS = ("geodesic", "colour", "paint")
 
 
+def check_untextured_start(kind):
+    """ValueError unless `kind` is one of UNTEXTURED_STARTS."""
+    if kind not in UNTEXTURED_STARTS:
+        raise ValueError(f"untextured_start must be one of {', '.join(UNTEXTURED_STARTS)}, not {kind!r}")
+
+
 def untextured_alpha_start(pinhole, trimap, kind):
     """The solver's alpha start where the background shows no texture
     (`PullOptions.untextured_start`): P(foreground) per pixel of the trimap's
     undecided region, or None to let the solver paint it in ("paint", or no
     definite pixels of one layer)."""
-    if kind not in UNTEXTURED_STARTS:
-        raise ValueError(f"untextured_start must be one of {', '.join(UNTEXTURED_STARTS)}, not {kind!r}")
+    check_untextured_start(kind)
     if kind == "geodesic":
         return geodesic.geodesic_foreground_probability(pinhole, trimap)
     if kind == "colour":
@@ -350,8 +355,7 @@ def finish_pull(images, rf, rb, tri, source, opts, solve_options, *, solve=None,
     (`source` != "user"), post-processing; a PullResult whose seconds add
     to `seconds` (the stages before).  `trimap_options` (default
     ``opts.trimap``) refine the trimap in the second pass."""
-    if opts.untextured_start not in UNTEXTURED_STARTS:
-        untextured_alpha_start(None, None, opts.untextured_start)  # its one-line ValueError, before any solve
+    check_untextured_start(opts.untextured_start)  # before any solve
     notify = opts.progress or (lambda stage: None)
     seconds = dict(seconds or {})
     t0 = time.perf_counter()

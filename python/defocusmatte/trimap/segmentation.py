@@ -25,8 +25,9 @@ def colour_foreground_probability(pinhole, trimap):
     """P(foreground | colour) per pixel of the linear `pinhole` image, from a
     Gaussian mixture of each layer's colours fitted to the trimap's definite
     pixels (`_colour_log_likelihood_ratio`, equal priors); float32 H x W, or
-    None when either layer has too few definite pixels to fit.  The solver's
-    start where the background has no texture (`pipeline.PullOptions.colour_start`)."""
+    None when either layer has too few definite pixels to fit.  One of the
+    solver's starts where the background has no texture
+    (`pipeline.PullOptions.untextured_start` "colour")."""
     tri = np.asarray(trimap)
     fg, bg = tri == FOREGROUND, tri == BACKGROUND
     if min(fg.sum(), bg.sum()) < 10 * COLOUR_COMPONENTS:
