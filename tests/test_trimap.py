@@ -785,14 +785,35 @@ def test_colour_foreground_probability_follows_each_layer_s_colours():
 # synthetic scenes below; known wrong share and unknown share, default -> stage off)
 
 
-@functools.lru_cache(maxsize=None)
-def _thin_lens_scene(name, background, r, noise):
+def _dark_base_scene(background):
+    """The noise scene (seed 3) with an opaque, flat, near-black base along
+    the bottom of its logo and a near-black patch in the background at the
+    left: the base is texture-less, so only growth from the textured
+    foreground reaches it, and colour alone would call it background."""
     from defocusmatte import synth
-    scene = synth.make_scene(name, 120, 160, seed=3, background=background)
+    from defocusmatte.synth.scenes.scene import Scene
+    base = synth.make_scene("noise", 120, 160, seed=3, background=background)
+    alpha, fg, bg = base.alpha.copy(), base.foreground.copy(), base.background.copy()
+    height, width = alpha.shape
+    yy, xx = np.mgrid[:height, :width]
+    dark_base = (yy > 0.8 * height) & (np.abs(xx - width / 2) < 0.3 * width)
+    alpha[dark_base] = 1.0
+    fg[dark_base] = 0.02
+    bg[(xx < 0.15 * width) & (yy > 0.5 * height)] = 0.03
+    return Scene("dark_base", alpha, fg, bg, 3)
+
+
+@functools.lru_cache(maxsize=None)
+def _thin_lens_scene(name, background, r, noise, seed=3):
+    from defocusmatte import synth
+    if name == "dark_base":
+        scene = _dark_base_scene(background)
+    else:
+        scene = synth.make_scene(name, 120, 160, seed=seed, background=background)
     camera = synth.camera_for_radius(r)
-    sensors = synth.render_thin_lens(scene, camera, seed=3)
+    sensors = synth.render_thin_lens(scene, camera, seed=seed)
     if noise:
-        sensors = synth.degrade(sensors, synth.DegradeOptions(shot_noise=noise, read_noise=noise / 4), seed=3)
+        sensors = synth.degrade(sensors, synth.DegradeOptions(shot_noise=noise, read_noise=noise / 4), seed=seed)
     return scene.alpha, sensors, camera.radii()
 
 
@@ -806,6 +827,10 @@ STAGES = [
     ({"smooth_erosion": 0.0}, ("hair", "smooth", 10.0, 0.003), "known_wrong", 0.10),  # 0.080 / 0.127
     # the segmentation's background label also where no cue sees foreground structure
     ({"segment_visible_bg": False}, ("noise", "smooth", 10.0, 0.003), "unknown_share", 0.42),  # 0.315 / 0.533
+    # fg seeds grow through flat pixels: a flat near-black base, with near-black background beside it
+    ({"grow_fg": 0.0}, ("dark_base", "texture", 6.7, 0.01), "known_wrong", 0.01),  # 0 / 0.041
+    # definite bg kept away from faint fg: hair (seed 4) over a smooth background at a wide blur
+    ({"cross_margin": 0.0}, ("hair", "smooth", 12.0, 0.002, 4), "known_wrong", 0.02),  # 0.0045 / 0.364
 ]
 
 

@@ -2,14 +2,14 @@
 
 For every tuning scene (``validation_split.scene_specs("tuning")``, rendered
 as ``bench_validation`` renders them): the automatic trimap with the
-segmentation off, and on with each band width and number of starts given,
+segmentation off, and on with each band width given,
 then `pull` on that trimap (camera.json given, product defaults otherwise).
 The variants: the stage off, on without its ratio test, and on (with the
-ratio test) for each band width and number of starts given.
+ratio test) for each band width given.
 Prints wrong known pixels (%), the unknown share and pull's post-processed
 frame SAD (/1000) against pymatting closed form with the user trimap.
 
-    .venv/bin/python benchmarks/adhoc/trimap_segment.py --bands 3,6,10 --starts 1,3
+    .venv/bin/python benchmarks/adhoc/trimap_segment.py --bands 3,6,10
     .venv/bin/python benchmarks/adhoc/trimap_segment.py --extended --no-pull
 
 ``--extended`` takes, instead of the ten tuning scenes, every tuning matte
@@ -48,23 +48,20 @@ def extended_specs():
     return specs
 
 
-def variants(bands, starts):
+def variants(bands):
     yield "off", {"segment": False}
     yield "no ratio test", {"segment_ratio_test": False}
     for band in bands:
-        for start in starts:
-            yield f"band {band:g}, starts {start}", {"segment_band": band, "segment_starts": start}
+        yield f"band {band:g}", {"segment_band": band}
 
 
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--bands", default="6", help="comma-separated segment_band values (px)")
-    parser.add_argument("--starts", default="3", help="comma-separated segment_starts values")
     parser.add_argument("--no-pull", action="store_true", help="trimap figures only")
     parser.add_argument("--extended", action="store_true", help="the 60 extended tuning scenes")
     args = parser.parse_args(argv)
     bands = [float(v) for v in args.bands.split(",")]
-    starts = [int(v) for v in args.starts.split(",")]
     table = {}
     for spec in extended_specs() if args.extended else validation_split.scene_specs("tuning"):
         scene, user = validation_split.build_scene(spec)
@@ -73,7 +70,7 @@ def main(argv=None):
         rf, rb = pipeline.radii_from_camera(camera)
         closed_form = metrics.sad(peers.PEERS["closed_form"](sensors[0], user)[0], scene.alpha)
         base = pipeline.trimap_options_for(None, pipeline.real_camera_solve_options(None, camera))
-        for name, change in variants(bands, starts):
+        for name, change in variants(bands):
             tri = trimap.trimap_from_defocus(*sensors, rf, rb, dataclasses.replace(base, **change))
             errors = metrics.trimap_errors(tri, scene.alpha)
             ratio = float("nan")
