@@ -517,6 +517,52 @@ def test_trimap_propagation_runs_and_is_compared(sequences, baseline, clip, tmp_
     assert mean_sad(result, clip) < 1.5 * mean_sad(baseline, clip) + 0.02
 
 
+class _Stop(Exception):
+    pass
+
+
+def _solver_call(monkeypatch, run):
+    """What `run` hands the solver and the registration: the first
+    `solver.solve` call's untextured start, and the mirror it registers with."""
+    from defocusmatte import solver
+    seen = {}
+    register = pipeline.registered_images
+
+    def registered(*args, **kwargs):
+        seen["mirror"] = args[5] if len(args) > 5 else kwargs.get("mirror")
+        return register(*args, **kwargs)
+
+    def solve(*args, untextured_alpha=None, **kwargs):
+        seen["untextured_alpha"] = untextured_alpha
+        raise _Stop
+
+    monkeypatch.setattr(pipeline, "registered_images", registered)
+    monkeypatch.setattr(solver, "solve", solve)
+    with pytest.raises(_Stop):
+        run()
+    monkeypatch.undo()
+    return seen
+
+
+def test_a_frame_with_temporal_help_runs_pull_s_stages_up_to_its_solve(monkeypatch, clip, camera, radii):
+    # pull_frame repeats pull's stages before the solve when it has temporal
+    # help: the same mirror, and the same untextured start for the solver's
+    # own estimate (here with a background fill from a neighbour that saw nothing)
+    rf, rb = radii
+    frame = clip[0]
+    opts = pipeline.PullOptions(mirror={"background": "h"})
+    mirrored = list(frame.sensors)
+    mirrored[2] = np.ascontiguousarray(mirrored[2][:, ::-1])
+    pulled = _solver_call(monkeypatch, lambda: pipeline.pull(*mirrored, camera=camera.to_dict(), options=opts))
+    nothing_seen = [(frame.sensors[0], np.zeros(frame.sensors[0].shape[:2], bool))]
+    framed = _solver_call(monkeypatch, lambda: video.pull_frame(
+        *mirrored, rf=rf, rb=rb, camera=camera.to_dict(), options=opts,
+        temporal=video.TemporalOptions(background_frames=2), neighbours=nothing_seen))
+    assert framed["mirror"] == pulled["mirror"] == {"background": "h"}
+    assert pulled["untextured_alpha"] is not None
+    np.testing.assert_array_equal(framed["untextured_alpha"], pulled["untextured_alpha"])
+
+
 def test_propagated_trimap_keeps_pixels_well_inside(radii):
     alpha = np.zeros((96, 128), np.float32)
     alpha[30:70, 40:90] = 1.0

@@ -283,17 +283,12 @@ def pull(pinhole, foreground, background, *, rf=None, rb=None, camera=None, trim
     if trimap is not None:
         tri = user_trimap
         source = "user"
+        if not valid.all():  # the border the registration moved in: no sensor saw it as the pinhole did
+            tri = np.where(valid, tri, trimap_module.UNKNOWN).astype(np.uint8)
+        trimap_module.validate_trimap(tri, images[0].shape[:2])
     else:
-        tri = trimap_module.trimap_from_defocus(*images, rf, rb, trimap_options)
+        tri = automatic_trimap(images, rf, rb, trimap_options, valid)
         source = "defocus"
-        if not np.any((tri == 0) | (tri == 255)):
-            height, width = tri.shape
-            raise ValueError(f"the automatic trimap found no definite foreground or background in this "
-                             f"{width}x{height} frame (the background needs texture, and the frame must be "
-                             f"several blur radii wide); give a trimap (--trimap)")
-    if not valid.all():  # the border the registration moved in: no sensor saw it as the pinhole did
-        tri = np.where(valid, tri, trimap_module.UNKNOWN).astype(np.uint8)
-    trimap_module.validate_trimap(tri, images[0].shape[:2])
     seconds["trimap"] = time.perf_counter() - t0
 
     result = finish_pull(images, rf, rb, tri, source, opts, solve_options, seconds=seconds,
@@ -301,6 +296,22 @@ def pull(pinhole, foreground, background, *, rf=None, rb=None, camera=None, trim
     result.calibration = calibration
     result.registration = registration
     return result
+
+
+def automatic_trimap(images, rf, rb, trimap_options, valid):
+    """`pull`'s trimap from defocus: unknown outside `valid` (the border a
+    registration moved in), validated; ValueError when it found no definite
+    pixel of either layer."""
+    tri = trimap_module.trimap_from_defocus(*images, rf, rb, trimap_options)
+    if not np.any((tri == 0) | (tri == 255)):
+        height, width = tri.shape
+        raise ValueError(f"the automatic trimap found no definite foreground or background in this "
+                         f"{width}x{height} frame (the background needs texture, and the frame must be "
+                         f"several blur radii wide); give a trimap (--trimap)")
+    if not valid.all():  # the border the registration moved in: no sensor saw it as the pinhole did
+        tri = np.where(valid, tri, trimap_module.UNKNOWN).astype(np.uint8)
+    trimap_module.validate_trimap(tri, images[0].shape[:2])
+    return tri
 
 
 def registered_images(images, rf, rb, camera, align, mirror=None):
@@ -346,6 +357,16 @@ def untextured_alpha_start(pinhole, trimap, kind):
     return None
 
 
+def solver_untextured_start(images, tri, source, opts, solve_options):
+    """The untextured start (`untextured_alpha_start`) `pull` hands the
+    solver: for an automatic trimap only (`pull --trimap` stays the twin of
+    defocusmatte-cli solve) and only where the solver reads it
+    (``paint_untextured``); else None."""
+    if source == "user" or not solver.make_options(solve_options).paint_untextured:
+        return None
+    return untextured_alpha_start(images[0], tri, opts.untextured_start)
+
+
 def finish_pull(images, rf, rb, tri, source, opts, solve_options, *, solve=None, seconds=None,
                 trimap_options=None):
     """The stages of `pull` after its trimap, for callers that made the
@@ -361,12 +382,8 @@ def finish_pull(images, rf, rb, tri, source, opts, solve_options, *, solve=None,
     t0 = time.perf_counter()
     notify("solve")
     if solve is None:
-        # (the automatic trimap's only: `pull --trimap` stays the twin of defocusmatte-cli solve)
-        # (and only where the solver reads it: paint_untextured)
-        start = None
-        if source != "user" and solver.make_options(solve_options).paint_untextured:
-            start = untextured_alpha_start(images[0], tri, opts.untextured_start)
-        result = solver.solve(*images, tri, rf, rb, solve_options, untextured_alpha=start)
+        result = solver.solve(*images, tri, rf, rb, solve_options,
+                              untextured_alpha=solver_untextured_start(images, tri, source, opts, solve_options))
     else:
         result = solve()
     seconds["solve"] = time.perf_counter() - t0

@@ -69,10 +69,12 @@ def background_fill(trimap, neighbours):
     return filled, values
 
 
-def estimate(images, trimap, rf, rb, solve_options=None):
+def estimate(images, trimap, rf, rb, solve_options=None, untextured_alpha=None):
     """The solver's own start (alpha0, F0, B0) at this size: a solve with
-    ``max_iterations=0, levels=1`` (``initial`` of the options honoured)."""
-    result = solver.solve(*images, trimap, rf, rb, {**(solve_options or {}), "max_iterations": 0, "levels": 1})
+    ``max_iterations=0, levels=1`` (``initial`` of the options honoured;
+    `untextured_alpha` as `defocusmatte.solver.solve` takes it)."""
+    result = solver.solve(*images, trimap, rf, rb, {**(solve_options or {}), "max_iterations": 0, "levels": 1},
+                          untextured_alpha=untextured_alpha)
     return result.alpha, result.foreground, result.background
 
 
@@ -133,7 +135,8 @@ def propagated_trimap(previous_alpha, own_trimap, rf, rb, temporal=None, trimap_
     return merged
 
 
-def solve_from(images, tri, rf, rb, solve_options=None, start=None, *, fill=None, coarse_to_fine=True):
+def solve_from(images, tri, rf, rb, solve_options=None, start=None, *, fill=None, coarse_to_fine=True,
+               untextured_alpha=None):
     """`defocusmatte.solver.solve` from a given start, keeping coarse-to-fine.
 
     The start (None: the solver's own estimate at full size) with ``fill``
@@ -153,6 +156,9 @@ def solve_from(images, tri, rf, rb, solve_options=None, start=None, *, fill=None
         Background values that replace B0 where ``mask`` (`background_fill`).
     coarse_to_fine : bool
         False: the full size only (what the core does with a plain start).
+    untextured_alpha : (H, W) array, optional
+        As `defocusmatte.solver.solve`: the solver's own start (no `start`
+        given) takes it.
 
     Returns
     -------
@@ -160,8 +166,8 @@ def solve_from(images, tri, rf, rb, solve_options=None, start=None, *, fill=None
         With iterations summed over the levels.
     """
     if start is None and fill is None:
-        return solver.solve(*images, tri, rf, rb, solve_options)
-    own = start if start is not None else estimate(images, tri, rf, rb, solve_options)
+        return solver.solve(*images, tri, rf, rb, solve_options, untextured_alpha=untextured_alpha)
+    own = start if start is not None else estimate(images, tri, rf, rb, solve_options, untextured_alpha)
     own = tuple(np.array(a, np.float32, copy=True) for a in own)
     if fill is not None:
         mask = np.asarray(fill[0], bool)
@@ -213,15 +219,15 @@ def pull_frame(pinhole, foreground, background, *, rf, rb, camera=None, options=
             result = pipeline.pull(pinhole, foreground, background, rf=rf, rb=rb, options=opts)
         info["unknown_share"] = float(np.mean(result.trimap == trimap_module.UNKNOWN))
         return FrameResult(result, info)
+    # the stages of `pull` up to its trimap, as `pull` runs them
     images = pipeline.check_sensor_images(pinhole, foreground, background)
-    images, _, valid = pipeline.registered_images(images, rf, rb, camera, opts.align)  # as `pull` registers
-    solve_options = pipeline.real_camera_solve_options(opts.solve, camera)  # as `pull` solves
+    images, _, valid = pipeline.registered_images(images, rf, rb, camera, opts.align, opts.mirror)
+    solve_options = pipeline.real_camera_solve_options(opts.solve, camera)
+    solver.check_memory(*images[0].shape[:2], 1.0, solve_options, radius=max(rf, rb))
     extra = {}
     t0 = time.perf_counter()
     trimap_options = pipeline.trimap_options_for(opts.trimap, solve_options)
-    tri = trimap_module.trimap_from_defocus(*images, rf, rb, trimap_options)
-    tri = np.where(valid, tri, trimap_module.UNKNOWN).astype(np.uint8)
-    trimap_module.validate_trimap(tri, images[0].shape[:2])
+    tri = pipeline.automatic_trimap(images, rf, rb, trimap_options, valid)
     source = "defocus"
     if use_propagation:
         merged = propagated_trimap(previous["alpha"], tri, rf, rb, temporal, opts.trimap)
@@ -241,8 +247,9 @@ def pull_frame(pinhole, foreground, background, *, rf, rb, camera=None, options=
         extra["background_fill"] = time.perf_counter() - t0
     result = pipeline.finish_pull(
         images, rf, rb, tri, source, opts, solve_options, seconds=extra,
-        solve=lambda: solve_from(images, tri, rf, rb, solve_options, start, fill=fill,
-                                 coarse_to_fine=temporal.coarse_to_fine))
+        solve=lambda: solve_from(
+            images, tri, rf, rb, solve_options, start, fill=fill, coarse_to_fine=temporal.coarse_to_fine,
+            untextured_alpha=pipeline.solver_untextured_start(images, tri, source, opts, solve_options)))
     info["trimap_source"] = source
     info["unknown_share"] = float(np.mean(tri == trimap_module.UNKNOWN))
     return FrameResult(result, info)
