@@ -164,12 +164,17 @@ def _pull_inputs(args):
     return {k: _input_file(getattr(args, k), what) for k, what in names if getattr(args, k) is not None}
 
 
-def run_pull(args):
-    from . import outputs, pipeline
+def _check_lens_arguments(args):
+    """UsageError unless `pull` / `video` got --rf and --rb together, or --camera, or neither."""
     if args.camera is None and (args.rf is None) != (args.rb is None):
         raise UsageError("give --rf and --rb together, or --camera (or neither: the radii are then estimated)")
     if args.camera is not None and (args.rf is not None or args.rb is not None):
         raise UsageError("give either --rf/--rb or --camera, not both")
+
+
+def run_pull(args):
+    from . import outputs, pipeline
+    _check_lens_arguments(args)
     inputs = _pull_inputs(args)
     outputs.check_output_folder(args.out, inputs=inputs.values(), overwrite=args.overwrite)  # before the work
     camera = _read_camera(args.camera) if args.camera else None
@@ -384,10 +389,7 @@ def run_video(args):
     from . import pipeline, video
     if args.resume and args.overwrite:
         raise UsageError("give --resume (go on with a previous run) or --overwrite (replace it), not both")
-    if args.camera is None and (args.rf is None) != (args.rb is None):
-        raise UsageError("give --rf and --rb together, or --camera (or neither: the radii are then estimated)")
-    if args.camera is not None and (args.rf is not None or args.rb is not None):
-        raise UsageError("give either --rf/--rb or --camera, not both")
+    _check_lens_arguments(args)
     if args.scheduler is not None and args.jobs is not None:
         raise UsageError("give --jobs (local processes) or --scheduler (a Dask cluster), not both")
     camera = _read_camera(args.camera) if args.camera else None
