@@ -144,6 +144,6 @@ def test_existing_output_is_replaced_only_on_success(scene_dir, tmp_path, capsys
     assert code == 2 and (out / "keep.txt").read_text() == "old"
 
 
-def test_console_script_runs():
+def test_module_entry_point_exits_2_on_a_missing_argument():
     result = subprocess.run([sys.executable, "-m", "defocusmatte.cli", "pull"], capture_output=True, text=True)
     assert result.returncode == 2 and "required" in result.stderr

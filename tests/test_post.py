@@ -201,7 +201,7 @@ def test_clip_removes_a_faint_positive_bias_over_the_background():
     assert np.abs(out - alpha).sum() < 0.5 * np.abs(biased - alpha).sum()
 
 
-def test_bad_input():
+def test_bad_post_process_input_raises_value_error():
     alpha, tri = square_scene()
     with pytest.raises(ValueError, match="shape"):
         post_process(alpha, tri[:-1])

@@ -558,7 +558,7 @@ def test_paper_method_is_right_on_noise_on_noise(r):
     assert np.count_nonzero(tri == FOREGROUND) > 0 and np.count_nonzero(tri == BACKGROUND) > 0
 
 
-def test_border_strip():
+def test_border_strip_is_unknown_paper_by_default_robust_on_request():
     _, images = noise_scene(6.7, False)
     paper = trimap_from_defocus(*images, 6.7, 6.7, TrimapOptions(method="paper"))
     assert np.all(paper[:7] == UNKNOWN) and np.all(paper[:, -7:] == UNKNOWN)
@@ -718,7 +718,7 @@ def test_read_trimap_other_types():
         read_trimap(np.array([[0.0, np.nan]]))
 
 
-def test_validate_trimap():
+def test_validate_trimap_accepts_three_labels_and_rejects_the_rest():
     good = np.array([[0, 128], [255, 128]], np.uint8)
     assert validate_trimap(good) is good
     assert validate_trimap(good.astype(np.int32)).dtype == np.uint8

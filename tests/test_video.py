@@ -481,7 +481,7 @@ def test_background_from_adjacent_frames_improves_b0(clip, radii):
     assert np.mean(after) < np.mean(before)  # measured 0.156 against 0.158
 
 
-def test_background_from_adjacent_frames_runs_and_is_compared(sequences, baseline, clip, tmp_path, radii):
+def test_background_from_adjacent_frames_fills_every_frame_and_keeps_the_clip_sad(sequences, baseline, clip, tmp_path, radii):
     result = video.pull_video(*sequences, tmp_path / "out", rf=radii[0], rb=radii[1],
                               options=options(threads=1, temporal=video.TemporalOptions(background_frames=2)))
     info = [f["temporal"] for f in result.frames]
@@ -490,7 +490,7 @@ def test_background_from_adjacent_frames_runs_and_is_compared(sequences, baselin
     assert mean_sad(result, clip) < 1.5 * mean_sad(baseline, clip) + 0.02  # measured 0.197 against 0.210
 
 
-def test_start_from_previous_runs_and_is_compared(sequences, baseline, clip, tmp_path, radii):
+def test_start_from_previous_runs_in_frame_order_and_keeps_the_clip_sad(sequences, baseline, clip, tmp_path, radii):
     result = video.pull_video(*sequences, tmp_path / "out", rf=radii[0], rb=radii[1],
                               options=options(jobs=2, temporal=video.TemporalOptions(start_from_previous=True)))
     starts = [f["temporal"]["start"] for f in result.frames]
@@ -501,7 +501,7 @@ def test_start_from_previous_runs_and_is_compared(sequences, baseline, clip, tmp
 
 
 @pytest.mark.parametrize("merge", ["both", "paper"])
-def test_trimap_propagation_runs_and_is_compared(sequences, baseline, clip, tmp_path, radii, merge):
+def test_trimap_propagation_keeps_only_agreeing_known_pixels_and_the_clip_sad(sequences, baseline, clip, tmp_path, radii, merge):
     temporal = video.TemporalOptions(propagate_trimap=True, propagate_merge=merge)
     result = video.pull_video(*sequences, tmp_path / "out", rf=radii[0], rb=radii[1],
                               options=options(temporal=temporal))
@@ -616,7 +616,7 @@ def test_solve_from_seeds_every_level_of_the_core_pyramid(camera, radii):
     assert inside.sum() > 50 and np.allclose(filled.background[inside], 0.5, atol=1e-5)
 
 
-def test_option_checks():
+def test_bad_temporal_and_video_options_raise_value_error():
     with pytest.raises(ValueError, match="background_frames"):
         video.TemporalOptions(background_frames=-1).check()
     with pytest.raises(ValueError, match="propagate_merge"):
@@ -637,7 +637,7 @@ def streams_args(paths):
     return ["--pinhole", paths[0], "--foreground", paths[1], "--background", paths[2]]
 
 
-def test_cli_video_runs(sequences, tmp_path, radii, capsys):
+def test_cli_video_writes_the_frame_range_and_resume_skips_it(sequences, tmp_path, radii, capsys):
     out = tmp_path / "out"
     code = main(["video", *streams_args(sequences), "--rf", str(radii[0]), "--rb", str(radii[1]), "--out", str(out),
                  "--frames", "2:4", "--quiet", "--temporal-background", "1", "--preview", "none"])
