@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 import common
-from common import fmt, log, table, verdict
+from common import log, table, verdict
 
 RADIUS = 6.7
 #: (label, trimap key) of every method, in table order.

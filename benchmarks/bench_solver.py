@@ -14,7 +14,7 @@ import re
 import numpy as np
 
 import common
-from common import SKIPPED, fmt, log, table, verdict
+from common import SKIPPED, log, table, verdict
 
 BAR_320_S = 5.0
 BAR_640_S = 40.0

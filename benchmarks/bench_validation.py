@@ -47,7 +47,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 import common  # noqa: E402
-from common import fmt, log, table  # noqa: E402
+from common import log, table  # noqa: E402
 import validation_split as split_module  # noqa: E402
 
 DEFAULT_PEERS = ("closed_form",)

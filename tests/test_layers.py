@@ -1,5 +1,4 @@
 """refocus and layer filters (paper §9) against the filter model and NumPy."""
-import json
 import subprocess
 import sys
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from benchmark_modules import BENCHMARKS_DIR, benchmark_module as _benchmark_module
+from benchmark_modules import benchmark_module as _benchmark_module
 
 
 peers = _benchmark_module("peers")

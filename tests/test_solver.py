@@ -130,7 +130,6 @@ def small_problem(r=2.5, seed=4):
 
 def test_matrix_free_gradient_matches_the_ceres_problem(rng):
     """Both paths build the same rows; the Ceres gradient is checked against the reference."""
-    from defocusmatte import _core
 
     scene, images, trimap = small_problem()
     point = (rng.random(trimap.shape).astype(np.float32), rng.random(images[0].shape).astype(np.float32),
@@ -152,7 +151,6 @@ def test_normal_times_is_the_gauss_newton_product(rng, laplacian):
     regularisation row used here is linear, so J^T J d is the derivative of the
     gradient along d: compare with central differences.  (F coherence is left
     out: its weights switch with |grad alpha| between the two points.)"""
-    from defocusmatte import _core
 
     scene, images, trimap = small_problem()
     options = solver.make_options(dict(ROWS, foreground_coherence=0.0, matting_laplacian=laplacian))
@@ -311,7 +309,6 @@ def test_each_regularisation_row_matches_the_numpy_reference(rng, term):
     # data term cancels) against reference.regularization / reference.matting_laplacian, at a random
     # point, over the free pixels whose rows touch only free entries (a row into a known pixel reads
     # the solver's own start there, not this point)
-    from defocusmatte import _core
 
     H, W, images, trimap, point = regularisation_problem(rng, seed=4)
     weights = REGULARIZATION_TERMS[term]
@@ -345,7 +342,6 @@ def test_the_preconditioner_diagonal_holds_each_regularisation_row(rng, term):
     # The regularisation's share of the block preconditioner's diagonal against J^T J e_k from
     # normal_times (itself checked against finite differences): with d the indicator of pixels 3
     # apart, no row couples two of them, so (J^T J d)_k is the diagonal entry at each.
-    from defocusmatte import _core
 
     H, W, images, trimap, point = regularisation_problem(rng, seed=5)
     lattice = np.zeros((H, W), bool)

@@ -10,7 +10,10 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 import numpy as np  # noqa: E402
 
-import alphamatting, common, peers, trimap_search  # noqa: E402
+import alphamatting
+import common
+import peers
+import trimap_search  # noqa: E402
 from defocusmatte import metrics  # noqa: E402
 
 

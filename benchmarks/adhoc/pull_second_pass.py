@@ -1,9 +1,11 @@
 """Ad-hoc measurement quoted in the session notes; arguments: see the command lines in benchmarks/adhoc/README.md."""
-import sys, time
+import sys
+import time
 from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-import numpy as np
-import common, alphamatting, bench_quality
+import common
+import alphamatting
+import bench_quality
 from defocusmatte import synth, pipeline, metrics
 size = (int(sys.argv[1]), int(sys.argv[2]))
 rf, rb, camera = common.camera_radii_for(6.7)

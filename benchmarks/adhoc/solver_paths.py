@@ -1,11 +1,13 @@
 """Ad-hoc measurement quoted in the session notes; arguments: see the command lines in benchmarks/adhoc/README.md."""
-import sys, time, json
+import sys
+import time
+import json
 import numpy as np
 from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 import common
 import defocusmatte as dm
-from defocusmatte import solver, synth, reference, _core
+from defocusmatte import solver, synth
 H, W = int(sys.argv[3]), int(sys.argv[4]); r = float(sys.argv[2])
 scene = synth.make_scene(sys.argv[1], H, W, seed=1)
 alpha, fg, bg = scene.alpha, scene.foreground, scene.background

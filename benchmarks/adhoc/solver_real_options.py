@@ -1,8 +1,10 @@
 """Ad-hoc measurement quoted in the session notes; arguments: see the command lines in benchmarks/adhoc/README.md."""
-import sys, time, json
+import sys
+import time
+import json
 sys.path.insert(0, str(__import__('pathlib').Path(__file__).resolve().parents[1]))
-import numpy as np
-import alphamatting, peers
+import alphamatting
+import peers
 from defocusmatte import solver, synth, metrics
 name = sys.argv[1]; size = (int(sys.argv[2]), int(sys.argv[3]))
 sc = alphamatting.load_scene(name, size=size)

@@ -1,10 +1,11 @@
 """The solver section's ray-traced scenes (bench_solver._scene at 320x240, thin-lens camera
 for r = 6.7, mild noise, true band trimap), solved with pull's camera options plus the JSON
 overrides given; prints the frame SAD.  Arguments: kind background seed JSON..."""
-import sys, json
+import sys
+import json
 sys.path.insert(0, str(__import__("pathlib").Path(__file__).resolve().parents[1]))
-import numpy as np
-import common, bench_solver
+import common
+import bench_solver
 from defocusmatte import pipeline, solver, metrics
 rf, rb, camera = common.camera_radii_for(6.7)
 kind, background, seed = sys.argv[1], sys.argv[2], int(sys.argv[3])

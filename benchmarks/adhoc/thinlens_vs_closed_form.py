@@ -1,7 +1,10 @@
 """Ad-hoc measurement quoted in the session notes; arguments: see the command lines in benchmarks/adhoc/README.md."""
-import sys, time, json
+import sys
+import time
+import json
 sys.path.insert(0, str(__import__('pathlib').Path(__file__).resolve().parents[1]))
-import numpy as np, cv2
+import numpy as np
+import cv2
 import peers
 from defocusmatte import solver, synth, metrics
 kind = sys.argv[1]

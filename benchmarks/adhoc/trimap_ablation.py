@@ -26,7 +26,7 @@ sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
 import pull_options_tuning as tuning  # noqa: E402
-from defocusmatte import metrics, pipeline, solver, trimap  # noqa: E402
+from defocusmatte import metrics, pipeline, trimap  # noqa: E402
 
 
 def _load_validation(name):

@@ -14,7 +14,9 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 import numpy as np  # noqa: E402
 
-import alphamatting, bench_quality, common  # noqa: E402
+import alphamatting
+import bench_quality
+import common  # noqa: E402
 from defocusmatte import metrics, pipeline, synth  # noqa: E402
 from defocusmatte import trimap as T  # noqa: E402
 

@@ -12,7 +12,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 import numpy as np  # noqa: E402
 
-import bench_video, trimap_search  # noqa: E402
+import bench_video
+import trimap_search  # noqa: E402
 from defocusmatte import metrics, synth  # noqa: E402
 from defocusmatte import trimap as T  # noqa: E402
 

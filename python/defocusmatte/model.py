@@ -8,8 +8,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-import numpy as np
-
 from . import _core
 
 __all__ = ["simulate_sensors", "Model", "Rig", "psf_radius", "disk_kernel", "disk_filter",
