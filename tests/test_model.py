@@ -239,3 +239,25 @@ def test_extension_and_cv2_in_one_process(rng):
     ours = _core.disk_filter(x, 3.0, False, 0)
     theirs = cv2.filter2D(x, -1, k, borderType=cv2.BORDER_REPLICATE)
     np.testing.assert_allclose(ours, theirs, atol=1e-5)
+
+
+@pytest.mark.parametrize("bad", [-1.0, float("nan"), float("inf"), True, "3"])
+def test_every_radius_taker_applies_the_one_radius_rule(bad):
+    # model.check_radius is the rule: a finite real number of pixels, >= 0 where
+    # a sharp plane is allowed (trimap, filter-model sensors), > 0 where blur
+    # is needed (pull, a thin-lens camera for a radius)
+    from defocusmatte import pipeline, synth, trimap
+    scene = synth.make_scene("square", 24, 32, seed=0)
+    image = np.zeros((24, 32, 3), np.float32)
+    takers = [lambda r: trimap.trimap_from_defocus(image, image, image, r, 2.0),
+              lambda r: synth.ideal_sensors(scene, 2.0, r),
+              lambda r: pipeline.check_radii(r, 2.0, (24, 32)),
+              lambda r: synth.camera_for_radius(r)]
+    for take in takers:
+        with pytest.raises(ValueError, match=r"r[fb] must be a finite number of pixels (>=|>) 0, got"):
+            take(bad)
+    assert model.check_radius("r", 0) == 0.0 and model.check_radius("r", np.float32(2.5)) == 2.5
+    with pytest.raises(ValueError, match="rf must be a finite number of pixels > 0, got 0"):
+        pipeline.check_radii(0.0, 2.0, (24, 32))
+    with pytest.raises(ValueError, match="rf must be a finite number of pixels > 0, got 0"):
+        synth.camera_for_radius(0.0)

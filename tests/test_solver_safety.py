@@ -155,7 +155,7 @@ def test_pull_refuses_a_large_radius_before_its_trimap_stage():
     with pytest.raises(ValueError, match=r"rf = 500 px is larger than a quarter of the image \(18 px\)"):
         pipeline.pull(*images, rf=500.0, rb=3.0, options=pipeline.PullOptions(progress=stages.append))
     assert stages == []
-    with pytest.raises(ValueError, match="rb must be a positive number of pixels"):
+    with pytest.raises(ValueError, match="rb must be a finite number of pixels > 0"):
         pipeline.check_radii(3.0, 0.0, (72, 96))
     pipeline.check_radii(18.0, 18.0, (72, 96))
 

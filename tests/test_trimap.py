@@ -613,9 +613,9 @@ def test_bad_inputs_raise_value_error():
     p, f, b = images
     with pytest.raises(ValueError, match="same shape"):
         trimap_from_defocus(p, f, b[:-1], 3.0, 3.0)
-    with pytest.raises(ValueError, match="radii"):
+    with pytest.raises(ValueError, match="rf must be a finite number of pixels >= 0"):
         trimap_from_defocus(p, f, b, -1.0, 3.0)
-    with pytest.raises(ValueError, match="radii"):
+    with pytest.raises(ValueError, match="rb must be a finite number of pixels >= 0"):
         trimap_from_defocus(p, f, b, 3.0, float("nan"))
     with pytest.raises(ValueError, match="method"):
         trimap_from_defocus(p, f, b, 3.0, 3.0, TrimapOptions(method="magic"))

@@ -6,14 +6,29 @@ any rig.  The plain NumPy version of everything here is `reference.py`.
 """
 from __future__ import annotations
 
+import math
+import numbers
 from dataclasses import dataclass, field
 
 from . import _core
 
 __all__ = ["simulate_sensors", "Model", "Rig", "psf_radius", "disk_kernel", "disk_filter",
-           "camera_radii"]
+           "camera_radii", "check_radius"]
 
 psf_radius = _core.psf_radius
+
+
+def check_radius(name, value, *, positive=False):
+    """`value` as a float blur radius in pixels: a real number (not a bool),
+    finite and >= 0, or > 0 with `positive`; ValueError naming `name` else.
+    The one rule of every radius the package takes (the solver adds its own
+    upper limit, `pipeline.check_radii`)."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Real) or not math.isfinite(value) \
+            or value < 0 or (positive and value == 0):
+        bound = "> 0" if positive else ">= 0"
+        raise ValueError(f"{name} must be a finite number of pixels {bound}, got {value!r}")
+    return float(value)
+
 disk_kernel = _core.disk_kernel
 
 

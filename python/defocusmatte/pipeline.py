@@ -14,6 +14,7 @@ import numpy as np
 from . import _core
 from . import post as post_module
 from . import geodesic, solver, trimap as trimap_module
+from . import model
 from .model import camera_radii
 
 __all__ = ["PullOptions", "PullResult", "pull", "check_sensor_images", "radii_from_camera",
@@ -230,9 +231,7 @@ def check_radii(rf, rb, shape):
     pass the solver's own check (at most a quarter of the image), so that
     `pull` fails before its trimap stage."""
     for name, r in (("rf", rf), ("rb", rb)):
-        if r is None or not np.isfinite(r) or r <= 0:
-            raise ValueError(f"{name} must be a positive number of pixels, got {r}")
-        _core.check_blur_radius(name, float(r), int(shape[0]), int(shape[1]))
+        _core.check_blur_radius(name, model.check_radius(name, r, positive=True), int(shape[0]), int(shape[1]))
 
 
 def pull(pinhole, foreground, background, *, rf=None, rb=None, camera=None, trimap=None,

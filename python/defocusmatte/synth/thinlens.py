@@ -24,6 +24,7 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
+from ..model import check_radius
 from ..reference import psf_radius
 
 __all__ = [
@@ -167,8 +168,7 @@ def camera_for_radius(rf, rb=None, *, focal_mm=50.0, pixel_um=19.8, fg_depth_m=2
     ValueError
         If ``rf`` cannot be reached, or ``rb`` does not agree with it.
     """
-    if isinstance(rf, bool) or not isinstance(rf, numbers.Real) or not math.isfinite(rf) or rf <= 0:
-        raise ValueError(f"rf must be a positive number of pixels, got {rf!r}")
+    rf = check_radius("rf", rf, positive=True)
     focal_m = focal_mm * 1e-3
     scale_px = focal_m / (2.0 * pixel_um * 1e-6 * lens_fnumber)
     rf_max = scale_px * focal_m / (fg_depth_m - focal_m)

@@ -6,7 +6,7 @@ import math
 import cv2
 import numpy as np
 
-from ..model import disk_filter
+from ..model import check_radius, disk_filter
 
 
 _LUMA = np.array([0.2126, 0.7152, 0.0722])  # Rec. 709 weights on linear RGB
@@ -90,11 +90,7 @@ def _check_images(pinhole, foreground_focused, background_focused):
 
 
 def _check_radii(rf, rb):
-    rf = float(rf)
-    rb = float(rb)
-    if not (math.isfinite(rf) and math.isfinite(rb)) or rf < 0 or rb < 0:
-        raise ValueError(f"PSF radii must be finite and non-negative, got rf={rf}, rb={rb}")
-    return rf, rb
+    return check_radius("rf", rf), check_radius("rb", rb)
 
 
 def _blur(image, sigma):

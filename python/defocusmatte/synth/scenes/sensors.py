@@ -1,11 +1,11 @@
 """A scene's ideal sensor images through the filter model (Eq. 5)."""
 from __future__ import annotations
 
-import math
 
 import numpy as np
 
 from ... import reference
+from ...model import check_radius
 
 __all__ = ["ideal_sensors"]
 
@@ -19,14 +19,6 @@ def _filter_model(alpha, fg, bg, rf, rb):
     else:
         images = simulate_sensors(alpha, fg, bg, rf, rb)
     return tuple(np.ascontiguousarray(image, dtype=np.float32) for image in images)
-
-
-def _check_radius(what, value):
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise ValueError(f"{what} must be a number, got {value!r}")
-    if not math.isfinite(value) or value < 0:
-        raise ValueError(f"{what} must be a finite radius >= 0 px, got {value!r}")
-    return float(value)
 
 
 def ideal_sensors(scene, rf, rb):
@@ -45,6 +37,6 @@ def ideal_sensors(scene, rf, rb):
     tuple of three ndarray, float32, H×W×3
         ``(pinhole, foreground_focused, background_focused)``.
     """
-    rf = _check_radius("rf", rf)
-    rb = _check_radius("rb", rb)
+    rf = check_radius("rf", rf)
+    rb = check_radius("rb", rb)
     return _filter_model(scene.alpha, scene.foreground, scene.background, rf, rb)
