@@ -1,6 +1,8 @@
 """The robust method (the default): cues, seeds, regions, erosion, then the segmentation of what is left."""
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import cv2
 import numpy as np
 
@@ -11,14 +13,71 @@ from .regions import _disk_close, _drop_small, _grow, _like_nearest_seed
 from .segmentation import _segment_undecided
 
 
+@dataclass
+class _Cues:
+    """The robust method's evidence: the three images (channels last), the raw
+    per-pixel difference energies, the noise energy and the windowed cues in
+    its units (``b`` background visible, ``f`` foreground within r_F, ``hf``
+    its high-pass part), with their presence masks."""
+    P: np.ndarray
+    F: np.ndarray
+    B: np.ndarray
+    raw_bg: np.ndarray
+    raw_fg: np.ndarray
+    noise: np.ndarray
+    lum: np.ndarray
+    b: np.ndarray
+    f: np.ndarray
+    hf: np.ndarray
+    fg_ish: np.ndarray  # some foreground structure at the pixel
+    bg_ish: np.ndarray  # some background visible at the pixel
+    faint_fg: np.ndarray | None  # faint foreground the two-sensor correlation sees (None: off)
+
+
 def _robust_trimap(pinhole, foreground_focused, background_focused, rf, rb, opts):
+    """The robust method's trimap and the radius r = max(r_F, r_B) it used:
+    cues, seeds, regions, the background-colour test, definite labels, then
+    the segmentation of the pixels left undecided."""
     r = max(rf, rb)
+    c = _cues(pinhole, foreground_focused, background_focused, rb, opts)
+    fg_seed, bg_seed = _seeds(c, opts)
+    # Over a wide window, how much more energy I_P - I_B holds than I_P - I_F:
+    # faint foreground structure tips it before either cue clears its own
+    # threshold (used by region growing and by the segmentation).
+    wide_ratio = None
+    growing = opts.grow_fg > 0 or opts.grow_bg > 0
+    if opts.grow_bg_ratio > 0 and (growing or (opts.segment and opts.segment_ratio_test)):
+        rs = opts.grow_ratio_sigma
+        wide_ratio = _blur(c.raw_fg, rs) / np.maximum(_blur(c.raw_bg, rs), 1e-30)
+    if growing:
+        fg_seed, bg_seed, colour_b = _grown_regions(c, fg_seed, bg_seed, wide_ratio, opts)
+    else:
+        colour_b = bg_seed
+    fg_seed, like_bg = _background_colour_test(c, fg_seed, colour_b, opts)
+    tri, clear = _definite_labels(c, fg_seed, bg_seed, like_bg, opts)
+    if opts.segment:
+        # neither cue present: the data cannot tell the two layers apart here
+        silent = (c.b < opts.absent_snr) & (c.hf < opts.absent_snr)
+        # and where, over a wide window, I_P - I_B holds more energy than
+        # I_P - I_F (the ratio test of region growing), faint foreground
+        # structure forbids the background label away from the segmented
+        # foreground (a dark body the colours cannot tell from the background)
+        may_be_bg = None
+        if opts.segment_ratio_test and wide_ratio is not None:
+            may_be_bg = wide_ratio < opts.grow_bg_ratio
+        # (the background label also where no cue sees foreground structure near: the rules of `bg` above)
+        no_fg_structure = clear if opts.segment_visible_bg else silent
+        tri = _segment_undecided(c.P, tri, silent, r, opts, may_be_bg, no_fg_structure)
+    return tri, r
+
+
+def _cues(pinhole, foreground_focused, background_focused, rb, opts):
+    """The evidence (`_Cues`; see the module docstring)."""
     P = _channels(pinhole)
     F = _channels(foreground_focused)
     B = _channels(background_focused)
     nch = P.shape[2]
     ws = opts.window_sigma
-
     # --- cues (see the module docstring) ---
     # Background visible at the pixel: I_P - I_F = (1 - alpha)(B - B (x) g).
     raw_bg = _sq(P - F)
@@ -61,118 +120,110 @@ def _robust_trimap(pinhole, foreground_focused, background_focused, rf, rb, opts
     if opts.cross_snr > 0:
         faint_fg = _faint_foreground(d_fg, F - _disk(B, rb), noise, lum, opts, opts.pinhole_bg_radius or 0.0, rb)
     bg_ish = b >= opts.absent_snr  # some background visible at the pixel
+    return _Cues(P, F, B, raw_bg, raw_fg, noise, lum, b, f, hf, fg_ish, bg_ish, faint_fg)
 
-    # --- seeds: one cue clearly present, the other clearly absent ---
-    fg_seed = (f > opts.fg_snr) & (hf > opts.hf_snr) & ~bg_ish
+
+def _seeds(c, opts):
+    """(fg seeds, bg seeds): one cue clearly present, the other clearly absent."""
+    fg_seed = (c.f > opts.fg_snr) & (c.hf > opts.hf_snr) & ~c.bg_ish
     if opts.sharp_share > 0:
         # The structure must be sharper in I_P than in I_B: next to a strongly
         # textured foreground over a smooth background, the blurred
         # foreground spills real high frequencies into I_B while I_P stays
         # smooth.  A windowed vote, so that the strong texture next door
         # cannot outweigh the pixel's own neighbourhood.
-        sharper = _sq(_highpass(P, opts.sharp_sigma)) > _sq(_highpass(B, opts.sharp_sigma))
+        sharper = _sq(_highpass(c.P, opts.sharp_sigma)) > _sq(_highpass(c.B, opts.sharp_sigma))
         fg_seed &= _blur(sharper.astype(np.float64), opts.sharp_window) > opts.sharp_share
-    bg_seed = (b > opts.bg_snr) & ~fg_ish
+    bg_seed = (c.b > opts.bg_snr) & ~c.fg_ish
     if opts.translucency_sigma > 0 and fg_seed.any():
         # A translucent layer (alpha ~ 0.9) shows the background only faintly:
         # average the bg cue over the seeds of a wide window and compare it
         # with the typical seed.
         m = fg_seed.astype(np.float64)
         ts = opts.translucency_sigma
-        wide = _blur(b * m, ts) / np.maximum(_blur(m, ts), 1e-12)
+        wide = _blur(c.b * m, ts) / np.maximum(_blur(m, ts), 1e-12)
         # (Noise-free data: the noise floor is min_noise_sigma and the typical
         # seed has b ~ 0; compare with half a noise unit then.)
-        typical = max(float(np.median(b[fg_seed])), 0.5)
+        typical = max(float(np.median(c.b[fg_seed])), 0.5)
         fg_seed &= wide < (1.0 + opts.translucency_excess) * typical
+    return fg_seed, bg_seed
 
-    # Over a wide window, how much more energy I_P - I_B holds than I_P - I_F:
-    # faint foreground structure tips it before either cue clears its own
-    # threshold (used by region growing and by the segmentation).
-    wide_ratio = None
-    growing = opts.grow_fg > 0 or opts.grow_bg > 0
-    if opts.grow_bg_ratio > 0 and (growing or (opts.segment and opts.segment_ratio_test)):
-        rs = opts.grow_ratio_sigma
-        wide_ratio = _blur(raw_fg, rs) / np.maximum(_blur(raw_bg, rs), 1e-30)
 
-    # --- regions ---
-    # Texture-less pixels join the seeds they connect to through flat I_P.
-    if growing:
-        sigma_n = np.sqrt(noise / (2.0 * nch))
-        grad2 = np.zeros(lum.shape)
-        for c in range(nch):
-            smooth = _blur(P[..., c], opts.grow_sigma)
-            gx = cv2.Sobel(smooth, cv2.CV_64F, 1, 0, ksize=3, borderType=cv2.BORDER_REFLECT_101)
-            gy = cv2.Sobel(smooth, cv2.CV_64F, 0, 1, ksize=3, borderType=cv2.BORDER_REFLECT_101)
-            grad2 += gx * gx + gy * gy
-        grad = np.sqrt(grad2) / sigma_n
-        free = ~fg_seed & ~bg_seed
-        grown_f = _grow(fg_seed, fg_seed | (free & ~bg_ish), grad < opts.grow_fg)
-        # background grows only where no foreground is near either (the
-        # plain fg cue absent), so it cannot flood a dark, faintly textured body
-        allowed_b = bg_seed | (free & ~fg_ish & (f < opts.absent_snr))
-        flat_b = grad < opts.grow_bg
-        colour_b = _grow(bg_seed, allowed_b, flat_b)
-        grown_b = colour_b
-        if opts.grow_bg_ratio > 0:
-            # ... nor where, over a wide window, I_P - I_B holds more energy
-            # than I_P - I_F.  Over flat background both are noise alone; a
-            # dark body's faint structure, below either cue's own threshold,
-            # still tips the comparison of the two window means.
-            grown_b = _grow(bg_seed, allowed_b & (bg_seed | (wide_ratio < opts.grow_bg_ratio)), flat_b)
-        if opts.grow_reach is not None:
-            grown_f &= distance_to(fg_seed) <= opts.grow_reach
-            within = distance_to(bg_seed) <= opts.grow_reach
-            grown_b &= within
-            colour_b &= within
-        conflict = grown_f & grown_b
-        # The background's colour, for the test below: the ratio test withholds
-        # a definite label, not the evidence of what colour the background has.
-        colour_b = bg_seed | (colour_b & free & ~grown_f)
-        fg_seed = fg_seed | (grown_f & free & ~conflict)
-        bg_seed = bg_seed | (grown_b & free & ~conflict)
-    else:
-        colour_b = bg_seed
+def _grown_regions(c, fg_seed, bg_seed, wide_ratio, opts):
+    """(fg seeds, bg seeds, where the background's colour is known): texture-less
+    pixels join the seeds they connect to through flat I_P."""
+    sigma_n = np.sqrt(c.noise / (2.0 * c.P.shape[2]))
+    grad2 = np.zeros(c.lum.shape)
+    for channel in range(c.P.shape[2]):
+        smooth = _blur(c.P[..., channel], opts.grow_sigma)
+        gx = cv2.Sobel(smooth, cv2.CV_64F, 1, 0, ksize=3, borderType=cv2.BORDER_REFLECT_101)
+        gy = cv2.Sobel(smooth, cv2.CV_64F, 0, 1, ksize=3, borderType=cv2.BORDER_REFLECT_101)
+        grad2 += gx * gx + gy * gy
+    grad = np.sqrt(grad2) / sigma_n
+    free = ~fg_seed & ~bg_seed
+    grown_f = _grow(fg_seed, fg_seed | (free & ~c.bg_ish), grad < opts.grow_fg)
+    # background grows only where no foreground is near either (the
+    # plain fg cue absent), so it cannot flood a dark, faintly textured body
+    allowed_b = bg_seed | (free & ~c.fg_ish & (c.f < opts.absent_snr))
+    flat_b = grad < opts.grow_bg
+    colour_b = _grow(bg_seed, allowed_b, flat_b)
+    grown_b = colour_b
+    if opts.grow_bg_ratio > 0:
+        # ... nor where, over a wide window, I_P - I_B holds more energy
+        # than I_P - I_F.  Over flat background both are noise alone; a
+        # dark body's faint structure, below either cue's own threshold,
+        # still tips the comparison of the two window means.
+        grown_b = _grow(bg_seed, allowed_b & (bg_seed | (wide_ratio < opts.grow_bg_ratio)), flat_b)
+    if opts.grow_reach is not None:
+        grown_f &= distance_to(fg_seed) <= opts.grow_reach
+        within = distance_to(bg_seed) <= opts.grow_reach
+        grown_b &= within
+        colour_b &= within
+    conflict = grown_f & grown_b
+    # The background's colour, for the test below: the ratio test withholds
+    # a definite label, not the evidence of what colour the background has.
+    colour_b = bg_seed | (colour_b & free & ~grown_f)
+    fg_seed = fg_seed | (grown_f & free & ~conflict)
+    bg_seed = bg_seed | (grown_b & free & ~conflict)
+    return fg_seed, bg_seed, colour_b
+
+
+def _background_colour_test(c, fg_seed, colour_b, opts):
+    """(fg seeds, the pixels whose colour is the background's, `like_bg`)."""
     # Over a smooth background neither cue sees translucency, but the gaps
     # between strands show that background's colour in I_P: no definite
     # foreground there (the erosion below then clears the strands around them).
     like_bg = np.zeros(fg_seed.shape, bool)
     if opts.bg_colour_snr > 0 and fg_seed.any():
         # (only where the background is smooth: a textured one shows translucency in its own cue)
-        smooth_bg = colour_b & (_blur(b, opts.bg_colour_window) < opts.absent_snr)
+        smooth_bg = colour_b & (_blur(c.b, opts.bg_colour_window) < opts.absent_snr)
         if smooth_bg.any():
-            like_bg = _like_nearest_seed(P, smooth_bg, noise * opts.bg_colour_snr, opts.bg_colour_reach)
-            like_bg &= hf > opts.bg_colour_hf
+            like_bg = _like_nearest_seed(c.P, smooth_bg, c.noise * opts.bg_colour_snr, opts.bg_colour_reach)
+            like_bg &= c.hf > opts.bg_colour_hf
             fg_seed &= ~like_bg
+    return fg_seed, like_bg
+
+
+def _definite_labels(c, fg_seed, bg_seed, like_bg, opts):
+    """(the trimap of the definite labels, `clear`: the pixels with no
+    foreground structure near): the seeds closed, then eroded."""
     if opts.fill_radius >= 1:
         # Close small texture-less gaps, never over contrary evidence.
-        fg_seed = _disk_close(fg_seed, opts.fill_radius) & ~bg_ish & ~like_bg
-        bg_seed = _disk_close(bg_seed, opts.fill_radius) & ~fg_ish & ~fg_seed
+        fg_seed = _disk_close(fg_seed, opts.fill_radius) & ~c.bg_ish & ~like_bg
+        bg_seed = _disk_close(bg_seed, opts.fill_radius) & ~c.fg_ish & ~fg_seed
 
     # Definite foreground: strongly eroded, so thin structures stay unknown.
     fg = fg_seed & (distance_to(~fg_seed) > opts.fg_erosion)
     if opts.smooth_erosion > opts.fg_erosion:
         # Against a smooth background nothing marks where the foreground
         # ends: the windowed cues run on a few pixels past the edge.
-        fg &= distance_to(~fg_seed & ~bg_ish) > opts.smooth_erosion
+        fg &= distance_to(~fg_seed & ~c.bg_ish) > opts.smooth_erosion
     # Definite background: away from any foreground structure.
-    clear = distance_to(fg_ish) > opts.bg_margin  # no foreground structure near
-    if faint_fg is not None and faint_fg.any():
-        clear &= distance_to(faint_fg) > opts.cross_margin
+    clear = distance_to(c.fg_ish) > opts.bg_margin  # no foreground structure near
+    if c.faint_fg is not None and c.faint_fg.any():
+        clear &= distance_to(c.faint_fg) > opts.cross_margin
     bg = bg_seed & clear
     fg = _drop_small(fg, opts.min_region)
     bg = _drop_small(bg, opts.min_region)
     tri = _compose(fg, bg)
-    if opts.segment:
-        # neither cue present: the data cannot tell the two layers apart here
-        silent = (b < opts.absent_snr) & (hf < opts.absent_snr)
-        # and where, over a wide window, I_P - I_B holds more energy than
-        # I_P - I_F (the ratio test of region growing), faint foreground
-        # structure forbids the background label away from the segmented
-        # foreground (a dark body the colours cannot tell from the background)
-        may_be_bg = None
-        if opts.segment_ratio_test and wide_ratio is not None:
-            may_be_bg = wide_ratio < opts.grow_bg_ratio
-        # (the background label also where no cue sees foreground structure near: the rules of `bg` above)
-        no_fg_structure = clear if opts.segment_visible_bg else silent
-        tri = _segment_undecided(P, tri, silent, r, opts, may_be_bg, no_fg_structure)
-    return tri, r
+    return tri, clear
