@@ -338,6 +338,51 @@ def test_each_regularisation_row_matches_the_numpy_reference(rng, term):
 
 
 @pytest.mark.parametrize("term", sorted(REGULARIZATION_TERMS))
+def test_each_regularisation_row_s_gauss_newton_product_matches_the_numpy_reference(rng, term):
+    # issue 17: J^T J d of each term (C++ normal_times with the term on, less with every term off)
+    # against NumPy, over the free pixels whose rows touch only free entries.  The rows are linear
+    # in the point except discrimination (J = w (1 - 2 alpha)) and the switch of F coherence's
+    # weights with |d alpha| (the direction leaves alpha alone there), so for the others
+    # J^T J d = grad(point + d) - grad(point) of reference.regularization exactly; the
+    # Laplacian's is w^2 L d.
+    H, W, images, trimap, point = regularisation_problem(rng, seed=6)
+    weights = REGULARIZATION_TERMS[term]
+    free = trimap == 128
+    direction = [rng.standard_normal(a.shape).astype(np.float32) for a in point]
+    if term == "foreground_coherence":
+        direction[0][:] = 0.0
+    for plane in direction:  # (a known pixel's entry is no unknown of the solve)
+        plane[~free] = 0.0
+    on = solver.make_options(dict(TERMS_OFF, levels=1, **weights))
+    off = solver.make_options(dict(TERMS_OFF, levels=1))
+    product_on = _core._testing.matrix_free_check(*images, trimap, 2.0, 2.0, on, *point, direction=tuple(direction))[2]
+    product_off = _core._testing.matrix_free_check(*images, trimap, 2.0, 2.0, off, *point, direction=tuple(direction))[2]
+    ours = [a - b for a, b in zip(product_on, product_off)]
+    if term == "matting_laplacian":
+        L = reference.matting_laplacian(images[0], free, on.regularization.laplacian_epsilon)
+        expected = [0.3 ** 2 * (L @ direction[0].astype(np.float64).ravel()).reshape(H, W),
+                    np.zeros((H, W, 3)), np.zeros((H, W, 3))]
+        inner = free
+    elif term == "discrimination":
+        w = weights["discrimination"]
+        expected = [w ** 2 * (1.0 - 2.0 * point[0].astype(np.float64)) ** 2 * direction[0],
+                    np.zeros((H, W, 3)), np.zeros((H, W, 3))]
+        inner = free
+    else:
+        moved = tuple(a.astype(np.float64) + d for a, d in zip(point, direction))
+        _, at_moved = reference.regularization(*moved, images, 2.0, weights)
+        _, at_point = reference.regularization(*point, images, 2.0, weights)
+        expected = [a - b for a, b in zip(at_moved, at_point)]
+        inner = np.zeros((H, W), bool)
+        inner[1:-1, 4:-4] = True  # free, and so are its four neighbours
+    assert max(np.abs(e).max() for e in expected) > 0
+    for plane, (a, b) in enumerate(zip(ours, expected)):
+        region = inner if a.ndim == 2 else np.repeat(inner[..., None], 3, axis=2)
+        scale = max(np.abs(b[region]).max(), 1e-12)
+        np.testing.assert_allclose(a[region], b[region], rtol=1e-3, atol=1e-4 * scale, err_msg=f"plane {plane}")
+
+
+@pytest.mark.parametrize("term", sorted(REGULARIZATION_TERMS))
 def test_the_preconditioner_diagonal_holds_each_regularisation_row(rng, term):
     # The regularisation's share of the block preconditioner's diagonal against J^T J e_k from
     # normal_times (itself checked against finite differences): with d the indicator of pixels 3
