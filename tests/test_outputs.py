@@ -520,11 +520,13 @@ def test_the_one_matte_image_writer_against_numpy(tmp_path):
         assert (tmp_path / "no_pinhole" / name).read_bytes() == (tmp_path / name).read_bytes()
 
 
-def test_video_png_frames_are_the_one_matte_image_writers_files(tmp_path):
-    # a video frame's PNG images are cpp/io/matte_images.h's files, byte for byte and pixel for pixel
+@pytest.mark.parametrize("fmt", ["png", "exr"])
+def test_video_frames_are_the_one_matte_image_writers_files(tmp_path, fmt):
+    # a video frame's images (PNG, or EXR layers with PNG trimap and alpha_sigma) are
+    # cpp/io/matte_images.h's files, byte for byte and pixel for pixel
     import cv2
 
-    from defocusmatte import _core, video
+    from defocusmatte import _core, io, video
     rng = np.random.default_rng(4)
     h, w = 20, 24
     alpha = rng.random((h, w)).astype(np.float32)
@@ -533,17 +535,22 @@ def test_video_png_frames_are_the_one_matte_image_writers_files(tmp_path):
     trimap = rng.choice(np.array([0, 128, 255], np.uint8), (h, w))
     arrays = {"alpha": alpha, "raw_alpha": alpha, "foreground": fg, "background": bg, "trimap": trimap,
               "alpha_sigma": sigma}
-    video._write_frame(tmp_path / "video", 7, "png", arrays, {"frame": 7})
+    video._write_frame(tmp_path / "video", 7, fmt, arrays, {"frame": 7})
     (tmp_path / "one").mkdir()
-    _core.write_matte_images(str(tmp_path / "one").encode(), alpha, fg, bg, sigma, np.zeros_like(fg), trimap)
-    frame = video.frame_paths(tmp_path / "video", 7)
+    _core.write_matte_images(str(tmp_path / "one").encode(), alpha, fg, bg, sigma, np.zeros_like(fg), trimap, fmt)
+    frame = video.frame_paths(tmp_path / "video", 7, fmt)
     for kind in ("alpha", "foreground", "background", "rgba", "trimap", "alpha_sigma"):
-        mine, one = frame[kind], tmp_path / "one" / f"{kind}.png"
-        assert mine.name == f"{kind}_0007.png"
-        stored = [cv2.imread(str(p), cv2.IMREAD_UNCHANGED) for p in (mine, one)]  # the stored codes, undecoded
-        assert stored[0].dtype == stored[1].dtype and stored[0].shape == stored[1].shape, kind
-        np.testing.assert_array_equal(stored[0], stored[1], err_msg=kind)
+        ext = fmt if kind in ("alpha", "foreground", "background", "rgba") else "png"
+        mine, one = frame[kind], tmp_path / "one" / f"{kind}.{ext}"
+        assert mine.name == f"{kind}_0007.{ext}"
+        if ext == "png":
+            stored = [cv2.imread(str(p), cv2.IMREAD_UNCHANGED) for p in (mine, one)]  # the stored codes, undecoded
+            assert stored[0].dtype == stored[1].dtype and stored[0].shape == stored[1].shape, kind
+            np.testing.assert_array_equal(stored[0], stored[1], err_msg=kind)
         assert mine.read_bytes() == one.read_bytes(), kind
     assert stored[0].dtype == np.uint16  # (alpha_sigma: 16-bit)
+    if fmt == "exr":  # 32-bit float layers: the values exactly
+        np.testing.assert_array_equal(io.read_image(frame["alpha"])[..., 0], alpha)
+        np.testing.assert_array_equal(io.read_image(frame["rgba"]), np.dstack([fg, alpha]))
     assert not list((tmp_path / "video").rglob("preview*"))  # no preview per frame, and the staging folder gone
     assert not [p for p in (tmp_path / "video" / ".staging").iterdir()]

@@ -79,7 +79,9 @@ void RegisterIo(py::module_& m) {
   m.attr("MATTE_FILES") = py::cast(MatteFiles());
   m.def("write_matte_images", [](const std::string& dir, const py::handle& alpha, const py::handle& foreground,
                                  const py::handle& background, const py::handle& alpha_sigma,
-                                 const py::handle& pinhole, const py::handle& trimap) {
+                                 const py::handle& pinhole, const py::handle& trimap, const std::string& layers) {
+    if (layers != "png" && layers != "exr")
+      throw py::value_error("layers must be 'png' or 'exr', got '" + layers + "'");
     FloatArray a = CheckedArray(alpha, "alpha", 2, {});
     const py::ssize_t H = a.shape(0), W = a.shape(1);
     FloatArray f = CheckedArray(foreground, "foreground", 3, {H, W, 3});
@@ -90,21 +92,22 @@ void RegisterIo(py::module_& m) {
     auto t = py::array_t<uint8_t, py::array::c_style | py::array::forcecast>::ensure(trimap);
     if (!t || t.ndim() != 2 || t.shape(0) != H || t.shape(1) != W)
       throw py::value_error("trimap must be a uint8 array of the alpha's shape");
-    MatteLayers layers;
-    layers.height = static_cast<int>(H);
-    layers.width = static_cast<int>(W);
-    layers.alpha = a.data();
-    layers.foreground = f.data();
-    layers.background = b.data();
-    layers.alpha_sigma = s.data();
-    layers.pinhole = pinhole.is_none() ? nullptr : p.data();
-    layers.trimap = t.data();
+    MatteLayers matte;
+    matte.height = static_cast<int>(H);
+    matte.width = static_cast<int>(W);
+    matte.alpha = a.data();
+    matte.foreground = f.data();
+    matte.background = b.data();
+    matte.alpha_sigma = s.data();
+    matte.pinhole = pinhole.is_none() ? nullptr : p.data();
+    matte.trimap = t.data();
     py::gil_scoped_release release;
-    WriteMatteImages(dir, layers);
+    WriteMatteImages(dir, matte, {}, layers == "exr" ? LayerFormat::kExr32 : LayerFormat::kPng16);
   }, py::arg("dir"), py::arg("alpha"), py::arg("foreground"), py::arg("background"), py::arg("alpha_sigma"),
-     py::arg("pinhole"), py::arg("trimap"),
+     py::arg("pinhole"), py::arg("trimap"), py::arg("layers") = "png",
      "Writes a matte folder's images (all but report.json) into the existing folder `dir`; with "
-     "pinhole None, all but preview.png too.");
+     "pinhole None, all but preview.png too; with layers 'exr', alpha, foreground, background and rgba "
+     "as 32-bit float EXR files.");
 
   // Output folders (io/output_folder.h).  Paths go in and come out as bytes
   // (os.fsencode / os.fsdecode), so any file name the OS accepts works.

@@ -40,17 +40,21 @@ const std::vector<std::string>& MatteFiles() {
   return files;
 }
 
-void WriteMatteImages(const std::string& dir_name, const MatteLayers& m, const std::function<void()>& between) {
+void WriteMatteImages(const std::string& dir_name, const MatteLayers& m, const std::function<void()>& between,
+                      LayerFormat format) {
   const std::filesystem::path dir(dir_name);
   const int H = m.height, W = m.width;
   const size_t n = static_cast<size_t>(H) * W;
-  auto write = [&](const char* name, Image image, int bits, Encoding encoding = Encoding::kAuto) {
+  auto write = [&](const std::string& name, Image image, int bits, Encoding encoding = Encoding::kAuto) {
     WriteImage((dir / name).string(), image, bits, encoding);
     if (between) between();
   };
-  write("alpha.png", Image{H, W, 1, std::vector<float>(m.alpha, m.alpha + n)}, 16);
-  write("foreground.png", Image{H, W, 3, std::vector<float>(m.foreground, m.foreground + 3 * n)}, 16);
-  write("background.png", Image{H, W, 3, std::vector<float>(m.background, m.background + 3 * n)}, 16);
+  const bool exr = format == LayerFormat::kExr32;
+  const std::string ext = exr ? ".exr" : ".png";
+  const int layer_bits = exr ? 32 : 16;
+  write("alpha" + ext, Image{H, W, 1, std::vector<float>(m.alpha, m.alpha + n)}, layer_bits);
+  write("foreground" + ext, Image{H, W, 3, std::vector<float>(m.foreground, m.foreground + 3 * n)}, layer_bits);
+  write("background" + ext, Image{H, W, 3, std::vector<float>(m.background, m.background + 3 * n)}, layer_bits);
   Image tri{H, W, 1, std::vector<float>(n)};
   for (size_t i = 0; i < n; ++i) tri.pixels[i] = m.trimap[i] / 255.0f;
   write("trimap.png", tri, 8, Encoding::kLinear);
@@ -59,7 +63,7 @@ void WriteMatteImages(const std::string& dir_name, const MatteLayers& m, const s
     for (int c = 0; c < 3; ++c) rgba.pixels[i * 4 + c] = m.foreground[i * 3 + c];
     rgba.pixels[i * 4 + 3] = m.alpha[i];
   }
-  write("rgba.png", rgba, 16);
+  write("rgba" + ext, rgba, layer_bits);
   if (m.pinhole) write("preview.png", Preview(m), 8);
   write("alpha_sigma.png", Image{H, W, 1, std::vector<float>(m.alpha_sigma, m.alpha_sigma + n)}, 16,
         Encoding::kLinear);

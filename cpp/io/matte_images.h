@@ -27,14 +27,22 @@ struct MatteLayers {
   const uint8_t* trimap = nullptr;
 };
 
+// How alpha, foreground, background and rgba are stored.
+enum class LayerFormat {
+  kPng16,  // alpha.png, foreground.png, background.png, rgba.png: 16-bit (a matte folder)
+  kExr32,  // alpha.exr, ... rgba.exr: 32-bit float (video's --format exr)
+};
+
 // Writes into the existing folder `dir`: alpha.png (16-bit grey),
 // foreground.png and background.png (16-bit), trimap.png (8-bit 0/128/255),
 // rgba.png (16-bit, straight colour), preview.png (8-bit sRGB: pinhole |
 // trimap | alpha | F over a checkerboard | F over a new background) and
 // alpha_sigma.png (16-bit grey, linear, 65535 = 1.0); no preview.png when
-// `pinhole` is null (video frames have none).  `between` runs after
-// each file (the CLI stops there on Ctrl-C).  Throws std::invalid_argument
-// when a file cannot be written.
-void WriteMatteImages(const std::string& dir, const MatteLayers& m, const std::function<void()>& between = {});
+// `pinhole` is null (video frames have none).  With LayerFormat::kExr32 the
+// four layers are float EXR files instead (the rest stay as above).
+// `between` runs after each file (the CLI stops there on Ctrl-C).  Throws
+// std::invalid_argument when a file cannot be written.
+void WriteMatteImages(const std::string& dir, const MatteLayers& m, const std::function<void()>& between = {},
+                      LayerFormat format = LayerFormat::kPng16);
 
 }  // namespace dm

@@ -595,9 +595,9 @@ def write_image(path: str, image: typing.Any, bits: typing.SupportsInt | typing.
     """
     Writes linear float32 H x W (x C) values; atomically (temporary file, then rename).
     """
-def write_matte_images(dir: str, alpha: typing.Any, foreground: typing.Any, background: typing.Any, alpha_sigma: typing.Any, pinhole: typing.Any, trimap: typing.Any) -> None:
+def write_matte_images(dir: str, alpha: typing.Any, foreground: typing.Any, background: typing.Any, alpha_sigma: typing.Any, pinhole: typing.Any, trimap: typing.Any, layers: str = 'png') -> None:
     """
-    Writes a matte folder's images (all but report.json) into the existing folder `dir`; with pinhole None, all but preview.png too.
+    Writes a matte folder's images (all but report.json) into the existing folder `dir`; with pinhole None, all but preview.png too; with layers 'exr', alpha, foreground, background and rgba as 32-bit float EXR files.
     """
 MATTE_FILES: list = ['alpha.png', 'foreground.png', 'background.png', 'trimap.png', 'rgba.png', 'preview.png', 'alpha_sigma.png', 'report.json']
 OUTPUT_MANIFEST: str = '.defocusmatte-output'

@@ -102,19 +102,20 @@ def write_matte_folder(dest, result, pinhole, *, extra_report=None, inputs=(), o
     with atomic_folder(dest, inputs=inputs, overwrite=overwrite) as tmp:
         write_matte_images(tmp, result.alpha, result.foreground, result.background, result.alpha_sigma, pinhole,
                            result.trimap)
-        (tmp / "report.json").write_text(json.dumps(report, indent=2, default=float) + "\n")
+        (tmp / "report.json").write_text(report_json(report))
     return Path(dest)
 
 
-def write_matte_images(folder, alpha, foreground, background, alpha_sigma, pinhole, trimap):
+def write_matte_images(folder, alpha, foreground, background, alpha_sigma, pinhole, trimap, layers="png"):
     """A matte folder's images (MATTE_FILES less report.json) into the existing
     folder `folder`, by the one writer `defocusmatte-cli solve` uses too
-    (cpp/io/matte_images.h); pull's matte folders and video's PNG frames are
-    written by it.  With `pinhole` None there is no preview.png."""
+    (cpp/io/matte_images.h); pull's matte folders and video's frames are
+    written by it.  With `pinhole` None there is no preview.png; with `layers`
+    "exr" alpha, foreground, background and rgba are 32-bit float .exr files."""
     _core.write_matte_images(_fs(folder), np.asarray(alpha, np.float32), np.asarray(foreground, np.float32),
                              np.asarray(background, np.float32), np.asarray(alpha_sigma, np.float32),
                              None if pinhole is None else np.asarray(pinhole, np.float32),
-                             np.asarray(trimap).astype(np.uint8))
+                             np.asarray(trimap).astype(np.uint8), layers)
 
 
 def read_matte_folder(folder):
@@ -139,6 +140,13 @@ def json_default(value):
     return str(value)
 
 
+def report_json(report):
+    """The text of a report.json (pull's matte folder, a video frame's and a
+    run's): indented JSON, NumPy values and paths as plain values
+    (`json_default`), a final newline."""
+    return json.dumps(report, indent=2, default=json_default) + "\n"
+
+
 def write_json_atomic(path, data):
     """`data` as indented JSON at `path`, atomically (a temporary file beside it, then a rename)."""
     path = Path(path)
@@ -146,7 +154,7 @@ def write_json_atomic(path, data):
     try:
         os.fchmod(fd, _core.default_file_mode())  # mkstemp makes it 0600
         with os.fdopen(fd, "w") as f:
-            f.write(json.dumps(data, indent=2, default=json_default) + "\n")
+            f.write(report_json(data))
         os.replace(tmp, path)
     except BaseException:
         try:

@@ -1,27 +1,24 @@
 """Per-frame output files, written atomically (staging folder, then rename)."""
 from __future__ import annotations
 
-import json
 import os
 import shutil
 import tempfile
 from pathlib import Path
 
-import numpy as np
 
 from .. import io
 from ..outputs import json_default as _json_default, write_json_atomic as _write_json_atomic  # noqa: F401
-from ..outputs import write_matte_images
+from ..outputs import report_json, write_matte_images
 
-from .options import OUTPUT_KINDS, STAGING
+from .options import LAYER_KINDS, OUTPUT_KINDS, STAGING
 
 
 def frame_paths(out, number, fmt="png"):
     """The files of frame `number` in output folder `out` (a dict kind -> Path)."""
     out = Path(out)
     ext = "exr" if fmt == "exr" else "png"
-    paths = {kind: out / kind / f"{kind}_{number:04d}.{ext}" for kind in ("alpha", "foreground", "background",
-                                                                         "rgba")}
+    paths = {kind: out / kind / f"{kind}_{number:04d}.{ext}" for kind in LAYER_KINDS}
     paths["trimap"] = out / "trimap" / f"trimap_{number:04d}.png"
     paths["alpha_sigma"] = out / "alpha_sigma" / f"alpha_sigma_{number:04d}.png"
     paths["report"] = out / "frames" / f"frame_{number:04d}.json"
@@ -44,9 +41,9 @@ def _write_frame(out, number, fmt, arrays, report):
     stage = Path(tempfile.mkdtemp(prefix=f"frame_{number:04d}-", dir=out / STAGING))
     moved = []
     try:
-        staged = (_stage_exr_images if fmt == "exr" else _stage_png_images)(stage, final, arrays)
+        staged = _stage_images(stage, fmt, arrays)
         staged["report"] = stage / final["report"].name
-        staged["report"].write_text(json.dumps(report, indent=2, default=_json_default) + "\n")
+        staged["report"].write_text(report_json(report))
         for kind in (*OUTPUT_KINDS, "report"):
             os.replace(staged[kind], final[kind])
             moved.append(final[kind])
@@ -61,31 +58,14 @@ def _write_frame(out, number, fmt, arrays, report):
         shutil.rmtree(stage, ignore_errors=True)
 
 
-def _stage_png_images(stage, final, arrays):
-    """The PNG frame's images, written into `stage` by the one matte-image
-    writer (`outputs.write_matte_images`, cpp/io/matte_images.h) under its
-    names (alpha.png, ...); returns {kind: staged file}.  No pinhole: a
-    video frame has no preview.png."""
+def _stage_images(stage, fmt, arrays):
+    """The frame's images, written into `stage` by the one matte-image writer
+    (`outputs.write_matte_images`, cpp/io/matte_images.h) under its names
+    (alpha.png or alpha.exr, ...); returns {kind: staged file}.  No pinhole:
+    a video frame has no preview.png."""
     write_matte_images(stage, arrays["alpha"], arrays["foreground"], arrays["background"], arrays["alpha_sigma"],
-                       None, arrays["trimap"])
-    return {kind: stage / f"{kind}.png" for kind in OUTPUT_KINDS}
-
-
-def _stage_exr_images(stage, final, arrays):
-    """The EXR frame's images (alpha, F, B, rgba as 32-bit float; trimap and
-    alpha_sigma as the PNGs of `_stage_png_images`) written into `stage` under
-    their final names, which the one matte-image writer (PNG only) cannot do;
-    returns {kind: staged file}."""
-    staged = {kind: stage / final[kind].name for kind in OUTPUT_KINDS}
-    alpha = np.asarray(arrays["alpha"], np.float32)
-    io.write_image(staged["alpha"], alpha, bits=32)
-    io.write_image(staged["foreground"], arrays["foreground"], bits=32)
-    io.write_image(staged["background"], arrays["background"], bits=32)
-    io.write_image(staged["rgba"], np.concatenate([arrays["foreground"], alpha[..., None]], axis=2), bits=32)
-    io.write_trimap(staged["trimap"], arrays["trimap"])
-    io.write_image(staged["alpha_sigma"], np.asarray(arrays["alpha_sigma"], np.float32), bits=16,
-                   encoding="linear")
-    return staged
+                       None, arrays["trimap"], layers=fmt)
+    return {kind: stage / f"{kind}.{fmt if kind in LAYER_KINDS else 'png'}" for kind in OUTPUT_KINDS}
 
 
 def _remove_frame(out, number, fmt):

@@ -15,7 +15,8 @@ FORMATS = ("png", "exr")
 PREVIEWS = ("side", "composite", "none")
 PROPAGATE_MERGES = ("both", "paper")
 ENCODINGS = ("auto", "srgb", "linear")
-OUTPUT_KINDS = ("alpha", "foreground", "background", "rgba", "trimap", "alpha_sigma")
+LAYER_KINDS = ("alpha", "foreground", "background", "rgba")  # stored as --format says (PNG or EXR)
+OUTPUT_KINDS = (*LAYER_KINDS, "trimap", "alpha_sigma")  # (the last two always PNG)
 FILTERED = "filtered"  # OUT/filtered/filtered_NNNN: the layers through their filters (when any is given)
 STAGING = ".staging"
 # What a video run may leave in its folder (the manifest of outputs.open_folder_in_place).
