@@ -99,6 +99,50 @@ def _bar_run(tmp, camera, radii, solve, quick):
             f"{sad:.3f}) → {'**met**' if wall < 120.0 else '**not met**'}.")
 
 
+def _background_from_neighbours(patterns, tmp, frames, radii, solve, k, base):
+    """The section's lines on `video.TemporalOptions.background_frames` (K = `k`), against the
+    default 2-process run `base`."""
+    lines = []
+    log("video: background from adjacent frames")
+    result, wall = _run(patterns, tmp / "outb", radii, solve, jobs=2,
+                        temporal=video.TemporalOptions(background_frames=k))
+    with_bg = _sads(result, frames)
+    without = _sads(base, frames)
+    b0 = _b0_errors(frames, radii, k, solve)
+    # the option's code path (a given start seeding every level) with nothing filled: how much
+    # of the difference is the path itself (the solve amplifies rounding-level changes of its start)
+    log("video: the same path with nothing filled")
+    temporal = video.TemporalOptions(background_frames=k)
+    nofill = []
+    for frame in frames:
+        empty = [(frame.sensors[0], np.zeros(frame.sensors[0].shape[:2], bool))]
+        pulled = video.pull_frame(*frame.sensors, rf=radii[0], rb=radii[1],
+                                  options=pipeline.PullOptions(solve=dict(solve)), temporal=temporal,
+                                  neighbours=empty)
+        nofill.append(metrics.sad(pulled.pull.alpha, frame.scene.alpha))
+    filled = [f["temporal"]["background_filled_share"] for f in result.frames]
+    lines += [f"### Background from adjacent frames (K = {k})", "",
+              "B0 = the solver's initial background; without the option it is the background-focused "
+              "sensor in the unknown region, painted behind definite foreground; with it, where frames "
+              f"t−{k}..t+{k} saw definite background (their automatic trimap says 0), the mean of their "
+              "pinhole values. 'B0 error' = mean |B0 − B_gt| over the frame's unknown region; 'filled' = "
+              "share of the unknown region filled from neighbours. SAD: the default run above; the option's own "
+              "code path (`video.solve_from`: a given start seeding every coarse-to-fine level, "
+              "`start_at_every_level`) with nothing filled, one frame at a time in this process; the option (2 processes). "
+              "The middle column shows how much of a difference is noise: the solve amplifies "
+              "rounding-level changes of its start.", ""]
+    b0_rows = [(n, a, b, s, w, y, x)
+               for n, ((a, b, s), w, y, x) in enumerate(zip(b0, without, nofill, with_bg))]
+    b0_rows.append(("mean", np.mean([r[0] for r in b0]), np.mean([r[1] for r in b0]),
+                    np.mean([r[2] for r in b0]), np.mean(without), np.mean(nofill), np.mean(with_bg)))
+    lines += [table(["frame", "B0 error, default", "B0 error, from neighbours", "filled",
+                     "SAD, default", "SAD, same path, nothing filled", "SAD, from neighbours"], b0_rows), ""]
+    lines.append(f"- Frames per minute with the option: {fmt(result.report['frames_per_minute'])} "
+                 f"(default: {fmt(base.report['frames_per_minute'])}); mean filled share "
+                 f"in the run {fmt(float(np.mean(filled)))}.")
+    return lines
+
+
 def run(quick=False, n_frames=None, max_iterations=None):
     """The section body (markdown)."""
     n_frames = n_frames or (2 if quick else 6)
@@ -175,43 +219,7 @@ def run(quick=False, n_frames=None, max_iterations=None):
         if common.over_budget():
             lines.append(f"- Background from adjacent frames: {SKIPPED}.")
             return "\n".join(lines) + "\n"
-        log("video: background from adjacent frames")
-        result, wall = _run(patterns, tmp / "outb", radii, solve, jobs=2,
-                            temporal=video.TemporalOptions(background_frames=k))
-        with_bg = _sads(result, frames)
-        without = _sads(results[base_label], frames)
-        b0 = _b0_errors(frames, radii, k, solve)
-        # the option's code path (a given start seeding every level) with nothing filled: how much
-        # of the difference is the path itself (the solve amplifies rounding-level changes of its start)
-        log("video: the same path with nothing filled")
-        temporal = video.TemporalOptions(background_frames=k)
-        nofill = []
-        for frame in frames:
-            empty = [(frame.sensors[0], np.zeros(frame.sensors[0].shape[:2], bool))]
-            pulled = video.pull_frame(*frame.sensors, rf=radii[0], rb=radii[1],
-                                      options=pipeline.PullOptions(solve=dict(solve)), temporal=temporal,
-                                      neighbours=empty)
-            nofill.append(metrics.sad(pulled.pull.alpha, frame.scene.alpha))
-        filled = [f["temporal"]["background_filled_share"] for f in result.frames]
-        lines += [f"### Background from adjacent frames (K = {k})", "",
-                  "B0 = the solver's initial background; without the option it is the background-focused "
-                  "sensor in the unknown region, painted behind definite foreground; with it, where frames "
-                  f"t−{k}..t+{k} saw definite background (their automatic trimap says 0), the mean of their "
-                  "pinhole values. 'B0 error' = mean |B0 − B_gt| over the frame's unknown region; 'filled' = "
-                  "share of the unknown region filled from neighbours. SAD: the default run above; the option's own "
-                  "code path (`video.solve_from`: a given start seeding every coarse-to-fine level, "
-                  "`start_at_every_level`) with nothing filled, one frame at a time in this process; the option (2 processes). "
-                  "The middle column shows how much of a difference is noise: the solve amplifies "
-                  "rounding-level changes of its start.", ""]
-        b0_rows = [(n, a, b, s, w, y, x)
-                   for n, ((a, b, s), w, y, x) in enumerate(zip(b0, without, nofill, with_bg))]
-        b0_rows.append(("mean", np.mean([r[0] for r in b0]), np.mean([r[1] for r in b0]),
-                        np.mean([r[2] for r in b0]), np.mean(without), np.mean(nofill), np.mean(with_bg)))
-        lines += [table(["frame", "B0 error, default", "B0 error, from neighbours", "filled",
-                         "SAD, default", "SAD, same path, nothing filled", "SAD, from neighbours"], b0_rows), ""]
-        lines.append(f"- Frames per minute with the option: {fmt(result.report['frames_per_minute'])} "
-                     f"(default: {fmt(results[base_label].report['frames_per_minute'])}); mean filled share "
-                     f"in the run {fmt(float(np.mean(filled)))}.")
+        lines += _background_from_neighbours(patterns, tmp, frames, radii, solve, k, results[base_label])
     if os.stat(_core.__file__).st_mtime_ns != core_stamp:
         lines.append("- **The core library was rebuilt during this run: its numbers mix two builds; run it "
                      "again.**")
