@@ -1,4 +1,4 @@
-"""defocusmatte.video and defocusmatte.distributed: streams in, matte sequences out.
+"""defocusmatte.video (its Dask cluster executor included): streams in, matte sequences out.
 
 All on one tiny synthetic clip (6 frames, 64 x 48, the filter renderer, a
 hair foreground moving 3 px per frame over a static textured background),

@@ -36,7 +36,7 @@ Writing
 Running
     By default frames are independent: ``jobs`` local worker processes
     (``spawn`` context) or the workers of a Dask cluster
-    (:mod:`defocusmatte.distributed`) pull them in parallel, each solve
+    (:mod:`defocusmatte.video.cluster`) pull them in parallel, each solve
     using ``threads`` cores.  A crash loses at most the frames in flight.
     Ctrl-C stops cleanly between frames: the frames in flight are finished
     and written, nothing is left half-written, `KeyboardInterrupt` is raised

@@ -1,4 +1,4 @@
-"""Where frame tasks run: inline, local processes; Ctrl-C handling and the progress bar."""
+"""Where frame tasks run: inline, local processes (a Dask cluster: `cluster`); Ctrl-C handling and the progress bar."""
 from __future__ import annotations
 
 import concurrent.futures as cf

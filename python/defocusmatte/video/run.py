@@ -189,9 +189,9 @@ def _calibration_at(schedule, position):
 def _make_executor(opts, sequential):
     cores = available_cores()
     if opts.scheduler is not None:
-        from .. import distributed
+        from .cluster import ClusterExecutor
         threads = opts.threads or 1
-        return distributed.ClusterExecutor(opts.scheduler, shared=opts.shared,
+        return ClusterExecutor(opts.scheduler, shared=opts.shared,
                                            timeout=opts.connect_timeout), threads
     if sequential or opts.jobs == 1:
         return _InlineExecutor(), opts.threads or cores
