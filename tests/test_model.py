@@ -261,3 +261,11 @@ def test_every_radius_taker_applies_the_one_radius_rule(bad):
         pipeline.check_radii(0.0, 2.0, (24, 32))
     with pytest.raises(ValueError, match="rf must be a finite number of pixels > 0, got 0"):
         synth.camera_for_radius(0.0)
+
+
+def test_the_three_sensor_rig_is_the_core_s_and_the_reference_s():
+    # one rig in the product (the core's Rig::ThreeSensor, model.Rig wraps it) against the oracle's own
+    for rf, rb, weight in ((3.0, 5.0, 0.25), (0.0, 12.5, 1.0)):
+        rig = model.Rig.three_sensor(rf, rb, weight).sensors
+        assert rig == [tuple(map(float, s)) for s in reference.three_sensor_rig(rf, rb, weight)]
+        assert rig[0] == (0.0, 0.0, weight) and rig[1] == (0.0, rb, 1.0) and rig[2] == (rf, 0.0, 1.0)

@@ -209,6 +209,14 @@ void RegisterCore(py::module_& m) {
   m.def("disk_filter", &Filter, py::arg("image"), py::arg("radius"), py::arg("adjoint") = false,
         py::arg("num_threads") = 0,
         "image (x) disk(radius) with edge extension, or its exact adjoint.");
+  m.def("three_sensor_rig", [](double rf, double rb, double pinhole_weight) {
+    std::vector<SensorTuple> out;
+    for (const Sensor& s : Rig::ThreeSensor(rf, rb, pinhole_weight).sensors)
+      out.emplace_back(s.fg_radius, s.bg_radius, s.weight);
+    return out;
+  }, py::arg("rf"), py::arg("rb"), py::arg("pinhole_weight") = 0.25,
+        "The paper's rig (Rig::ThreeSensor) as (fg_radius, bg_radius, weight) per sensor: pinhole, "
+        "foreground-focused, background-focused.");
   m.def("psf_radius", &PsfRadius, py::arg("focal_mm"), py::arg("fnumber"), py::arg("pixel_um"),
         py::arg("focus_depth_m"), py::arg("object_depth_m"), "Eq. 2: circle-of-confusion radius in pixels.");
   m.def("camera_radii", [](double focal_mm, double pixel_um, double fg_depth_m, double bg_depth_m,

@@ -10,7 +10,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['InitialEstimate', 'Interrupted', 'MATTE_FILES', 'Model', 'OUTPUT_MANIFEST', 'RegularizationWeights', 'SolveOptions', 'SolvePreset', 'SolverPath', 'StagedOutputFolder', 'available_memory_bytes', 'camera_radii', 'check_blur_radius', 'check_output_file', 'check_output_folder', 'check_solve_memory', 'default_file_mode', 'disk_filter', 'disk_kernel', 'estimate_solve_bytes', 'open_output_folder', 'preset_options', 'psf_radius', 'read_image', 'simulate_sensors', 'solve', 'write_image', 'write_matte_images']
+__all__: list[str] = ['InitialEstimate', 'Interrupted', 'MATTE_FILES', 'Model', 'OUTPUT_MANIFEST', 'RegularizationWeights', 'SolveOptions', 'SolvePreset', 'SolverPath', 'StagedOutputFolder', 'available_memory_bytes', 'camera_radii', 'check_blur_radius', 'check_output_file', 'check_output_folder', 'check_solve_memory', 'default_file_mode', 'disk_filter', 'disk_kernel', 'estimate_solve_bytes', 'open_output_folder', 'preset_options', 'psf_radius', 'read_image', 'simulate_sensors', 'solve', 'three_sensor_rig', 'write_image', 'write_matte_images']
 class Model:
     def __init__(self, sensors: collections.abc.Sequence[tuple[typing.SupportsFloat | typing.SupportsIndex, typing.SupportsFloat | typing.SupportsIndex, typing.SupportsFloat | typing.SupportsIndex]], height: typing.SupportsInt | typing.SupportsIndex, width: typing.SupportsInt | typing.SupportsIndex, channels: typing.SupportsInt | typing.SupportsIndex = 3, num_threads: typing.SupportsInt | typing.SupportsIndex = 0) -> None:
         ...
@@ -594,6 +594,10 @@ def solve(pinhole: typing.Any, foreground: typing.Any, background: typing.Any, t
 def write_image(path: str, image: typing.Any, bits: typing.SupportsInt | typing.SupportsIndex = 16, encoding: str = 'auto') -> None:
     """
     Writes linear float32 H x W (x C) values; atomically (temporary file, then rename).
+    """
+def three_sensor_rig(rf: typing.SupportsFloat, rb: typing.SupportsFloat, pinhole_weight: typing.SupportsFloat = 0.25) -> list[tuple[float, float, float]]:
+    """
+    The paper's rig (Rig::ThreeSensor) as (fg_radius, bg_radius, weight) per sensor: pinhole, foreground-focused, background-focused.
     """
 def write_matte_images(dir: str, alpha: typing.Any, foreground: typing.Any, background: typing.Any, alpha_sigma: typing.Any, pinhole: typing.Any, trimap: typing.Any, layers: str = 'png') -> None:
     """

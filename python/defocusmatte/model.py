@@ -54,8 +54,8 @@ class Rig:
 
     @classmethod
     def three_sensor(cls, rf, rb, pinhole_weight=0.25):
-        """Pinhole, foreground-focused and background-focused sensors."""
-        return cls([(0.0, 0.0, float(pinhole_weight)), (0.0, float(rb), 1.0), (float(rf), 0.0, 1.0)])
+        """Pinhole, foreground-focused and background-focused sensors (the core's Rig::ThreeSensor)."""
+        return cls([tuple(s) for s in _core.three_sensor_rig(float(rf), float(rb), float(pinhole_weight))])
 
 
 class Model(_core.Model):
