@@ -223,6 +223,25 @@ def test_options_dict_round_trips_through_make_options():
     assert solver.options_dict(solver.make_options(flat)) != solver.options_dict(None)
 
 
+def test_the_binding_takes_enum_values_by_name():
+    # options.path = "ceres" (pycolmap's manner): the enums' names convert where the core wants one
+    from defocusmatte import _core
+    options = _core.SolveOptions()
+    options.path = "ceres"
+    options.initial = "noise"
+    assert options.path == _core.SolverPath.ceres and options.initial == _core.InitialEstimate.noise
+    assert _core.SolverPath("projected_gradient") == _core.SolverPath.projected_gradient
+    with pytest.raises(ValueError, match="path must be one of 'auto', 'matrix_free', 'ceres', 'projected_gradient', "
+                                         "not 'fast'"):
+        _core.SolverPath("fast")
+    with pytest.raises(TypeError):
+        options.path = "fast"  # (an assignment the conversion cannot make)
+    with pytest.raises(ValueError, match="path must be one of .*not 'fast'"):
+        solver.make_options({"path": "fast"})
+    with pytest.raises(ValueError, match="initial must be one of 'neutral', 'defocus', 'estimate', 'noise'"):
+        solver.make_options({"initial": 3})
+
+
 def test_presets_come_from_the_core_and_unknown_names_are_refused():
     from defocusmatte import pipeline
     assert solver.preset_overrides("model") == {}

@@ -240,6 +240,24 @@ py::tuple AlphaSigmaCheck(const py::handle& pinhole, const py::handle& foregroun
 
 }  // namespace
 
+
+// Strings name an enum's values too (options.path = "ceres", pycolmap's manner): a constructor from the
+// name, and Python strings convert to the enum where an argument or field wants one.  A name it does
+// not know is a ValueError that lists the names.
+template <typename Enum>
+void AcceptNames(py::enum_<Enum>& e, const std::string& what) {
+  py::object type = e;
+  e.def(py::init([type, what](const std::string& name) {
+          const py::dict members = type.attr("__members__");
+          if (members.contains(name)) return members[py::str(name)].template cast<Enum>();
+          std::string names;
+          for (const auto& item : members) names += (names.empty() ? "'" : ", '") + std::string(py::str(item.first)) + "'";
+          throw py::value_error(what + " must be one of " + names + ", not '" + name + "'");
+        }),
+        py::arg("name"));
+  py::implicitly_convertible<std::string, Enum>();
+}
+
 void RegisterSolver(py::module_& m) {
   py::register_exception<Interrupted>(m, "Interrupted", PyExc_KeyboardInterrupt);
   py::module_ testing = m.def_submodule("_testing", "Hooks for the tests; not part of the API.");
@@ -257,16 +275,18 @@ void RegisterSolver(py::module_& m) {
       .def_readwrite("laplacian_epsilon", &RegularizationWeights::laplacian_epsilon, OptionDoc("RegularizationWeights", "laplacian_epsilon"))
       .def_readwrite("edge_scale", &RegularizationWeights::edge_scale, OptionDoc("RegularizationWeights", "edge_scale"))
       .def_readwrite("alpha_edge", &RegularizationWeights::alpha_edge, OptionDoc("RegularizationWeights", "alpha_edge"));
-  py::enum_<InitialEstimate>(m, "InitialEstimate")
-      .value("neutral", InitialEstimate::kNeutral)
+  py::enum_<InitialEstimate> initial(m, "InitialEstimate");
+  initial.value("neutral", InitialEstimate::kNeutral)
       .value("defocus", InitialEstimate::kDefocus)
       .value("estimate", InitialEstimate::kEstimate)
       .value("noise", InitialEstimate::kNoise);
-  py::enum_<SolverPath>(m, "SolverPath")
-      .value("auto", SolverPath::kAuto)
+  AcceptNames(initial, "initial");
+  py::enum_<SolverPath> path(m, "SolverPath");
+  path.value("auto", SolverPath::kAuto)
       .value("matrix_free", SolverPath::kMatrixFree)
       .value("ceres", SolverPath::kCeres)
       .value("projected_gradient", SolverPath::kProjectedGradient);
+  AcceptNames(path, "path");
   py::class_<SolveOptions>(m, "SolveOptions")
       .def(py::init<>())
       .def(py::init<const SolveOptions&>(), py::arg("other"), "A copy of `other`.")

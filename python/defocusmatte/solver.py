@@ -142,20 +142,14 @@ def make_options(options=None):
         setattr(weights, key, float(value))
     out.regularization = weights
     for key, value in options.items():
-        if key == "initial":
-            value = {"neutral": InitialEstimate.neutral, "defocus": InitialEstimate.defocus,
-                     "estimate": InitialEstimate.estimate,
-                     "noise": InitialEstimate.noise}.get(value, value)
-            if not isinstance(value, InitialEstimate):
-                raise ValueError("initial must be 'neutral', 'defocus', 'estimate' or 'noise'")
-        elif key == "path":
-            value = {"auto": SolverPath.auto, "matrix_free": SolverPath.matrix_free,
-                     "ceres": SolverPath.ceres,
-                     "projected_gradient": SolverPath.projected_gradient}.get(value, value)
-            if not isinstance(value, SolverPath):
-                raise ValueError("path must be 'auto', 'matrix_free', 'ceres' or 'projected_gradient'")
-        elif not hasattr(out, key):
+        if not hasattr(out, key):
             raise ValueError(f"unknown solver option {key!r}")
+        enum = {"initial": InitialEstimate, "path": SolverPath}.get(key)
+        if enum is not None and not isinstance(value, enum):
+            # (the binding takes the names too; its constructor says which names there are)
+            value = enum(value) if isinstance(value, str) else None
+            if value is None:
+                raise ValueError(f"{key} must be one of {', '.join(map(repr, enum.__members__))}")
         setattr(out, key, value)
     out.check()
     return out
