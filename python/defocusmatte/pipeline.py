@@ -280,11 +280,8 @@ def pull(pinhole, foreground, background, *, rf=None, rb=None, camera=None, trim
     t0 = time.perf_counter()
     notify("trimap")
     if trimap is not None:
-        tri = user_trimap
+        tri = _unknown_outside(user_trimap, valid)
         source = "user"
-        if not valid.all():  # the border the registration moved in: no sensor saw it as the pinhole did
-            tri = np.where(valid, tri, trimap_module.UNKNOWN).astype(np.uint8)
-        trimap_module.validate_trimap(tri, images[0].shape[:2])
     else:
         tri = automatic_trimap(images, rf, rb, trimap_options, valid)
         source = "defocus"
@@ -298,19 +295,24 @@ def pull(pinhole, foreground, background, *, rf=None, rb=None, camera=None, trim
 
 
 def automatic_trimap(images, rf, rb, trimap_options, valid):
-    """`pull`'s trimap from defocus: unknown outside `valid` (the border a
-    registration moved in), validated; ValueError when it found no definite
-    pixel of either layer."""
+    """`pull`'s trimap from defocus, unknown outside `valid` and validated
+    (`_unknown_outside`); ValueError when it found no definite pixel of
+    either layer."""
     tri = trimap_module.trimap_from_defocus(*images, rf, rb, trimap_options)
     if not np.any((tri == 0) | (tri == 255)):
         height, width = tri.shape
         raise ValueError(f"the automatic trimap found no definite foreground or background in this "
                          f"{width}x{height} frame (the background needs texture, and the frame must be "
                          f"several blur radii wide); give a trimap (--trimap)")
-    if not valid.all():  # the border the registration moved in: no sensor saw it as the pinhole did
+    return _unknown_outside(tri, valid)
+
+
+def _unknown_outside(tri, valid):
+    """`tri` unknown outside `valid` (the border a registration moved in: no
+    sensor saw it as the pinhole did), validated."""
+    if not valid.all():
         tri = np.where(valid, tri, trimap_module.UNKNOWN).astype(np.uint8)
-    trimap_module.validate_trimap(tri, images[0].shape[:2])
-    return tri
+    return trimap_module.validate_trimap(tri, valid.shape)
 
 
 def registered_images(images, rf, rb, camera, align, mirror=None):
