@@ -19,6 +19,7 @@ writes benchmarks/_results/confidence.md (confidence_tuning.md for the tuning sp
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import time
 from pathlib import Path
@@ -61,7 +62,7 @@ def measure_scene(spec):
             "pull_seconds": seconds}
 
 
-def report(split, rows, partial):
+def report(split, rows, partial, header=""):
     headers = ["scene", "r_B px", "noise", "unknown", "Spearman (final α)", "Spearman (raw α)",
                "mean σ", "mean |α−gt|", "mean |raw α−gt|", "σ_n (residual RMS)", "σ seconds", "pull s"]
     body = [[r["scene"], fmt(r["rb"], 2), fmt(r["noise"], 4), fmt(r["unknown"], 3), fmt(r["rho"], 3),
@@ -77,6 +78,8 @@ def report(split, rows, partial):
              "H the pixel's 7×7 data block of JᵀJ (no regularisation), σ_n² the mean squared weighted data "
              "residual over the unknown region (cpp/solver/confidence.h).  Noise: the render's shot noise std at "
              "signal 1 (read noise a quarter of it, the pinhole twice as noisy).", ""]
+    if header:
+        lines += [header, ""]
     if partial:
         lines += [f"**Partial run: {partial}.**", ""]
     lines += table(headers, body).splitlines()
@@ -102,6 +105,9 @@ def main(argv=None):
         partial = f"the first {args.scenes} of {len(specs)} scenes"
         specs = specs[:args.scenes]
     rows = []
+    started, load, clock = common.now(), os.getloadavg()[0], time.monotonic()
+    command = " ".join([".venv/bin/python", "benchmarks/bench_confidence.py", *(argv if argv is not None
+                                                                               else sys.argv[1:])])
     for spec in specs:
         row = measure_scene(spec)
         log(f"{row['scene']}: Spearman {row['rho']:.3f} (raw {row['rho_raw']:.3f}), mean sigma "
@@ -109,7 +115,8 @@ def main(argv=None):
         rows.append(row)
         report(args.split, rows, partial or (f"{len(rows)} of {len(specs)} scenes so far"
                                              if len(rows) < len(specs) else ""))
-    print(report(args.split, rows, partial))
+    header = common.provenance(command, started, time.monotonic() - clock, load)
+    print(report(args.split, rows, partial, header))
 
 
 if __name__ == "__main__":
