@@ -15,17 +15,15 @@ from .segmentation import _segment_undecided
 
 @dataclass
 class _Cues:
-    """The robust method's evidence: the three images (channels last), the raw
+    """The robust method's evidence: the pinhole and background-focused images (channels last), the raw
     per-pixel difference energies, the noise energy and the windowed cues in
     its units (``b`` background visible, ``f`` foreground within r_F, ``hf``
     its high-pass part), with their presence masks."""
     P: np.ndarray
-    F: np.ndarray
     B: np.ndarray
     raw_bg: np.ndarray
     raw_fg: np.ndarray
     noise: np.ndarray
-    lum: np.ndarray
     b: np.ndarray
     f: np.ndarray
     hf: np.ndarray
@@ -120,7 +118,7 @@ def _cues(pinhole, foreground_focused, background_focused, rb, opts):
     if opts.cross_snr > 0:
         faint_fg = _faint_foreground(d_fg, F - _disk(B, rb), noise, lum, opts, opts.pinhole_bg_radius or 0.0, rb)
     bg_ish = b >= opts.absent_snr  # some background visible at the pixel
-    return _Cues(P, F, B, raw_bg, raw_fg, noise, lum, b, f, hf, fg_ish, bg_ish, faint_fg)
+    return _Cues(P, B, raw_bg, raw_fg, noise, b, f, hf, fg_ish, bg_ish, faint_fg)
 
 
 def _seeds(c, opts):
@@ -153,7 +151,7 @@ def _grown_regions(c, fg_seed, bg_seed, wide_ratio, opts):
     """(fg seeds, bg seeds, where the background's colour is known): texture-less
     pixels join the seeds they connect to through flat I_P."""
     sigma_n = np.sqrt(c.noise / (2.0 * c.P.shape[2]))
-    grad2 = np.zeros(c.lum.shape)
+    grad2 = np.zeros(c.P.shape[:2])
     for channel in range(c.P.shape[2]):
         smooth = _blur(c.P[..., channel], opts.grow_sigma)
         gx = cv2.Sobel(smooth, cv2.CV_64F, 1, 0, ksize=3, borderType=cv2.BORDER_REFLECT_101)

@@ -8,7 +8,7 @@ from pathlib import Path
 
 
 from .. import io
-from ..outputs import json_default as _json_default, write_json_atomic as _write_json_atomic  # noqa: F401
+from ..outputs import write_json_atomic as _write_json_atomic  # noqa: F401  (run.py imports it from here)
 from ..outputs import report_json, write_matte_images
 
 from .options import LAYER_KINDS, OUTPUT_KINDS, STAGING
