@@ -223,6 +223,20 @@ def test_options_dict_round_trips_through_make_options():
     assert solver.options_dict(solver.make_options(flat)) != solver.options_dict(None)
 
 
+def test_a_caller_s_nested_regularisation_weights_win_over_pull_s_preset():
+    # pull's preset puts its weights at the top level; the caller's {"regularization": {...}} must win
+    # (it was silently overridden by the preset: every pull with nested laplacian/discrimination ignored it)
+    from defocusmatte import pipeline
+    merged = solver.make_options(pipeline.real_camera_solve_options(
+        {"regularization": {"matting_laplacian": 0.3, "foreground_coherence": 0.02}}))
+    assert merged.regularization.matting_laplacian == 0.3 and merged.regularization.foreground_coherence == 0.02
+    assert merged.regularization.discrimination == pipeline.REAL_CAMERA_SOLVE["discrimination"]
+    weights = solver.RegularizationWeights()
+    weights.discrimination = 0.5
+    taken = solver.make_options({"discrimination": 0.2, "matting_laplacian": 0.2, "regularization": weights})
+    assert taken.regularization.discrimination == 0.5 and taken.regularization.matting_laplacian == 0.0
+
+
 def test_the_binding_takes_enum_values_by_name():
     # options.path = "ceres" (pycolmap's manner): the enums' names convert where the core wants one
     from defocusmatte import _core

@@ -128,14 +128,15 @@ def make_options(options=None):
     if not isinstance(options, dict):
         raise ValueError("options must be None, a dict or a SolveOptions")
     options = dict(options)
-    reg = options.pop("regularization", {}) or {}
-    if isinstance(reg, RegularizationWeights):
-        out.regularization = reg
-        reg = {}
+    nested = options.pop("regularization", None) or {}
+    # weights at the top level first, then those under "regularization", which win (pull puts its preset's
+    # weights at the top level, a caller's overrides usually come nested)
+    reg = {key: options.pop(key) for key in list(options) if key in _REGULARIZATION_FIELDS}
+    if isinstance(nested, RegularizationWeights):
+        reg.update({key: getattr(nested, key) for key in _REGULARIZATION_FIELDS})
+    else:
+        reg.update(nested)
     weights = out.regularization
-    for key in list(options):
-        if key in _REGULARIZATION_FIELDS:
-            reg[key] = options.pop(key)
     for key, value in reg.items():
         if key not in _REGULARIZATION_FIELDS:
             raise ValueError(f"unknown regularisation weight {key!r}")
