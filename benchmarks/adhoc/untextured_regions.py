@@ -25,7 +25,8 @@ the sensor the cost is read from: 0 pinhole, 1 foreground-focused).
 ``trimap``: wrong known pixels and the unknown share (%, `metrics.trimap_errors`)
 per TrimapOptions override set.  ``pull``: shipped and raw frame SAD over
 pymatting closed form given the benchmark's user trimap, per option set as in
-pull_options_tuning.py (``{"pull": {...}, "trimap": {...}, "solve": {...}}``);
+pull_options_tuning.py (``{"pull": {...}, "trimap": {...}, "solve": {...}}``, and
+``"user_trimap": true`` for the benchmark's user trimap instead of the automatic one);
 an option set whose automatic trimap equals the previous set's on a scene and
 whose pull options are the same is not pulled twice.  Renders and user
 trimaps are cached in CACHE.  Never run on the validation split.
@@ -126,12 +127,13 @@ def pull_main(cache, names, option_sets):
         for k, option_set in enumerate(option_sets):
             opts = pipeline.PullOptions(solve=option_set.get("solve") or None, **option_set.get("pull", {}))
             opts.trimap = dataclasses.replace(opts.trimap, **option_set.get("trimap", {}))
-            tri = automatic_trimap(sensors, camera, option_set.get("trimap", {}))
-            key = (option_set.get("pull"), option_set.get("solve"))
+            given = user if option_set.get("user_trimap") else None  # the benchmark's trimap instead of ours
+            tri = given if given is not None else automatic_trimap(sensors, camera, option_set.get("trimap", {}))
+            key = (option_set.get("pull"), option_set.get("solve"), given is None)
             if previous is not None and previous[0] == key and np.array_equal(previous[1], tri):
                 shipped, raw = previous[2]
             else:
-                result = pipeline.pull(*sensors, camera=camera, options=opts)
+                result = pipeline.pull(*sensors, camera=camera, trimap=given, options=opts)
                 shipped, raw = metrics.sad(result.alpha, gt) / peer, metrics.sad(result.raw_alpha, gt) / peer
             previous = (key, tri, (shipped, raw))
             ratios[k].append(shipped)

@@ -58,7 +58,7 @@ void LogLine(const SolveOptions& options, const char* format, ...) {
 SolveOptions PresetOptions(SolvePreset preset) {
   SolveOptions options;
   if (preset == SolvePreset::kCamera) {
-    options.regularization.matting_laplacian = 0.1;
+    options.regularization.matting_laplacian = 0.3;
     options.regularization.discrimination = 0.03;
     options.paint_untextured = true;
     options.backtracking_steps = 3;

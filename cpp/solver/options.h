@@ -91,8 +91,9 @@ enum class SolvePreset {
 };
 
 // The options of `preset`.  kCamera changes from the defaults: the matting
-// Laplacian prior (0.1) and discrimination (0.03) absorb sensor noise and the
-// mismatch between a real lens and Eq. 5; alpha over texture-less background
+// Laplacian prior (0.3, chosen on the tuning split: docs/tuning_history.md)
+// and discrimination (0.03) absorb sensor noise and the mismatch between a
+// real lens and Eq. 5; alpha over texture-less background
 // starts painted in from its surroundings (paint_untextured) rather than at
 // 1/2; a failed step is halved up to 3 times before the damping grows, and a
 // variable within 0.01 of a bound, pushed towards it, is held for the step.
