@@ -277,6 +277,31 @@ def test_matting_laplacian_cost_matches_the_numpy_reference(rng, epsilon):
     np.testing.assert_allclose(result.initial_costs["matting_laplacian"], expected, rtol=2e-3)
 
 
+def test_the_laplacian_keeps_laplacian_textured_of_its_weight_where_the_background_shows_texture(rng):
+    # Each window's share of L is 1 - (1 - laplacian_textured) * texture at its centre, texture the
+    # background-focused sensor's detail at r_B (reference.background_texture): the gradient of the
+    # prior at a random point against NumPy.  Half the background is flat, so both ends of the scale occur.
+    H, W, images, trimap, point = regularisation_problem(rng, seed=5)
+    flat = np.array(images[2])
+    flat[:, : W // 2] = flat[:, : W // 2].mean(axis=(0, 1))
+    images = (images[0], images[1], flat)
+    textured = 0.2
+    options = [solver.make_options(dict(TERMS_OFF, levels=1, matting_laplacian=0.3, laplacian_textured=share))
+               for share in (textured, 1.0)]
+    off = solver.make_options(dict(TERMS_OFF, levels=1))
+    grad_off = _core._testing.matrix_free_check(*images, trimap, 2.0, 2.0, off, *point, direction=point)[1][0]
+    free = trimap == 128
+    alpha = np.where(free, point[0], trimap / 255.0).astype(np.float64).ravel()
+    texture = reference.background_texture(images[2], 2.0)
+    assert texture[:, 3: W // 2 - 3].max() < 0.05 and texture[:, W // 2 + 3:].min() > 0.3
+    for opts, scale in zip(options, (1.0 - (1.0 - textured) * texture, None)):
+        ours = _core._testing.matrix_free_check(*images, trimap, 2.0, 2.0, opts, *point, direction=point)[1][0]
+        L = reference.matting_laplacian(images[0], free, opts.regularization.laplacian_epsilon, scale)
+        expected = 0.3 ** 2 * (L @ alpha).reshape(H, W)
+        scale_max = np.abs(expected[free]).max()
+        np.testing.assert_allclose((ours - grad_off)[free], expected[free], rtol=1e-3, atol=1e-4 * scale_max)
+
+
 REGULARIZATION_TERMS = {
     "alpha_coherence": dict(alpha_coherence=0.3),
     "alpha_coherence_sharp_edges": dict(alpha_coherence=0.3, edge_scale=0.01),

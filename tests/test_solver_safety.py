@@ -275,6 +275,7 @@ def test_options_pickle_by_value_compare_by_value_and_say_what_differs():
     assert copy == options and copy is not options and copy.log is None
     assert solver.options_dict(copy) == dict(solver.options_dict(options), log=None)
     assert copy != solver.preset_options("camera")
-    assert repr(copy) == ("SolveOptions(discrimination=0.03, matting_laplacian=0.3, paint_untextured=True, "
+    assert repr(copy) == ("SolveOptions(discrimination=0.03, matting_laplacian=0.3, laplacian_textured=0.1, "
+                          "paint_untextured=True, "
                           "backtracking_steps=3, bound_margin=0.01, levels=2)")
     assert repr(solver.SolveOptions()) == "SolveOptions()"

@@ -16,6 +16,7 @@ inline const char* OptionDoc(const char* type, const char* field) {
       {"RegularizationWeights", "background_frequency", "d B - d G, G = I_B - I_F (x) disk(r_F) (default: 0.0)"},
       {"RegularizationWeights", "matting_laplacian", "1/2 w^2 alpha^T L alpha, L of Levin et al. 2008 on I_P (default: 0.0)"},
       {"RegularizationWeights", "laplacian_epsilon", "window covariance regulariser of that L (default: 1e-7)"},
+      {"RegularizationWeights", "laplacian_textured", "share of that weight kept in windows where the background shows texture (BackgroundTexture; 1: the same weight everywhere) (default: 1.0)"},
       {"RegularizationWeights", "edge_scale", "|grad I_P| at which alpha coherence is halved (default: 0.05)"},
       {"RegularizationWeights", "alpha_edge", "|grad alpha| above which F coherence is x10 (default: 0.1)"},
       {"SolveOptions", "path", "which minimiser runs each level (default: SolverPath::kAuto)"},

@@ -273,6 +273,8 @@ void RegisterSolver(py::module_& m) {
       .def_readwrite("background_frequency", &RegularizationWeights::background_frequency, OptionDoc("RegularizationWeights", "background_frequency"))
       .def_readwrite("matting_laplacian", &RegularizationWeights::matting_laplacian, OptionDoc("RegularizationWeights", "matting_laplacian"))
       .def_readwrite("laplacian_epsilon", &RegularizationWeights::laplacian_epsilon, OptionDoc("RegularizationWeights", "laplacian_epsilon"))
+      .def_readwrite("laplacian_textured", &RegularizationWeights::laplacian_textured,
+                     OptionDoc("RegularizationWeights", "laplacian_textured"))
       .def_readwrite("edge_scale", &RegularizationWeights::edge_scale, OptionDoc("RegularizationWeights", "edge_scale"))
       .def_readwrite("alpha_edge", &RegularizationWeights::alpha_edge, OptionDoc("RegularizationWeights", "alpha_edge"));
   py::enum_<InitialEstimate> initial(m, "InitialEstimate");

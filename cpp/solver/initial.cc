@@ -167,32 +167,51 @@ std::vector<float> PaintLayers(const StartFrame& f, Unknowns* u) {
   return B_painted;
 }
 
+// D = I_B - I_B (x) disk(r_B): the background's texture at the scale the
+// foreground-focused sensor blurs it (H x W x C).
+std::vector<float> BackgroundDetail(const MattingInput& in, const SensorRoles& roles, int threads) {
+  const int H = in.height, W = in.width, C = in.channels;
+  const float* bg_sensor = in.images[roles.background_focused];
+  const DiskKernel g = DiskKernel::Make(in.rig.sensors[roles.foreground_focused].bg_radius);
+  std::vector<float> detail(static_cast<size_t>(H) * W * C);
+  DiskFilter(ConstImageView(bg_sensor, H, W, C), g, ImageView{detail.data(), H, W, C}, threads);
+  for (size_t k = 0; k < detail.size(); ++k) detail[k] = bg_sensor[k] - detail[k];
+  return detail;
+}
+
+constexpr double kTextureLevel = 1e-3;  // |D|^2 per channel at which the texture counts half
+
+// The Gaussian-windowed |D|^2 (H x W).
+cv::Mat WindowedDetailEnergy(const std::vector<float>& detail, int H, int W, int C) {
+  cv::Mat energy(H, W, CV_32F);
+  for (int i = 0; i < H * W; ++i) {
+    double sum = 0.0;
+    for (int c = 0; c < C; ++c) sum += double(detail[size_t(i) * C + c]) * detail[size_t(i) * C + c];
+    energy.at<float>(i) = static_cast<float>(sum);
+  }
+  cv::GaussianBlur(energy, energy, cv::Size(0, 0), 1.0);
+  return energy;
+}
+
 // InitialEstimate::kDefocus: I_P - I_F = (1 - alpha)(B - B (x) g), and the
-// background-focused sensor shows B - B (x) g as D = I_B - I_B (x) g: per
+// background-focused sensor shows B - B (x) g as D (BackgroundDetail): per
 // pixel, least squares over channels in a small window, trusted as far as D
-// has texture.
+// has texture (BackgroundTexture).
 void DefocusAlpha(const MattingInput& in, const SolveOptions& options, const StartFrame& f, Unknowns* u) {
   const int H = f.H, W = f.W, C = f.C;
   const size_t n = f.n;
   float* alpha = u->alpha();
-  const DiskKernel g = DiskKernel::Make(in.rig.sensors[f.roles.foreground_focused].bg_radius);
-  std::vector<float> blurred_b(n * C);
-  DiskFilter(ConstImageView(f.bg_sensor, H, W, C), g, ImageView{blurred_b.data(), H, W, C}, options.num_threads);
+  const std::vector<float> detail = BackgroundDetail(in, f.roles, options.num_threads);
   const float* fg_sensor = in.images[f.roles.foreground_focused];
-  cv::Mat num(H, W, CV_32F), den(H, W, CV_32F);
+  cv::Mat num(H, W, CV_32F);
   for (size_t i = 0; i < n; ++i) {
-    double a = 0, b = 0;
-    for (int c = 0; c < C; ++c) {
-      const double d = f.bg_sensor[i * C + c] - blurred_b[i * C + c];
-      a += (f.pinhole[i * C + c] - fg_sensor[i * C + c]) * d;
-      b += d * d;
-    }
+    double a = 0;
+    for (int c = 0; c < C; ++c) a += (f.pinhole[i * C + c] - fg_sensor[i * C + c]) * detail[i * C + c];
     num.at<float>(static_cast<int>(i)) = static_cast<float>(a);
-    den.at<float>(static_cast<int>(i)) = static_cast<float>(b);
   }
   cv::GaussianBlur(num, num, cv::Size(0, 0), 1.0);
-  cv::GaussianBlur(den, den, cv::Size(0, 0), 1.0);
-  const double texture = 1e-3 * C;  // |D|^2 at which the estimate gets half the say
+  const cv::Mat den = WindowedDetailEnergy(detail, H, W, C);
+  const double texture = kTextureLevel * C;
   // Where the background has no texture the data barely constrain alpha
   // (B can absorb it).  There the start is a neutral 1/2, or with
   // paint_untextured it continues the trusted estimates and the known
@@ -256,6 +275,21 @@ void AlternateAlphaAndBackground(const MattingInput& in, const SolveOptions& opt
 }
 
 }  // namespace
+
+std::vector<float> BackgroundTexture(const MattingInput& in, int threads) {
+  const SensorRoles roles = FindRoles(in.rig);
+  const size_t n = static_cast<size_t>(in.height) * in.width;
+  std::vector<float> texture(n, 0.0f);
+  if (roles.foreground_focused < 0 || roles.background_focused < 0) return texture;
+  const cv::Mat energy = WindowedDetailEnergy(BackgroundDetail(in, roles, threads), in.height, in.width,
+                                              in.channels);
+  const double level = kTextureLevel * in.channels;
+  for (size_t i = 0; i < n; ++i) {
+    const double d2 = energy.at<float>(static_cast<int>(i));
+    texture[i] = static_cast<float>(d2 / (d2 + level));
+  }
+  return texture;
+}
 
 Unknowns InitialUnknowns(const MattingInput& in, const SolveOptions& options) {
   const StartFrame f = MakeStartFrame(in);

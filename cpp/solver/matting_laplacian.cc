@@ -6,7 +6,7 @@
 
 namespace dm {
 
-void MattingLaplacian::Build(const float* image, const Unknowns& u, double epsilon) {
+void MattingLaplacian::Build(const float* image, const Unknowns& u, double epsilon, const float* window_scale) {
   const int H = u.layout.height, W = u.layout.width, C = u.layout.channels;
   const int window = 9;
   size_t windows = 0;  // reserved exactly: the estimate in memory.cc counts on it
@@ -38,10 +38,11 @@ void MattingLaplacian::Build(const float* image, const Unknowns& u, double epsil
       cov += Eigen::MatrixXd::Identity(C, C) * (epsilon / window);
       const Eigen::MatrixXd inv = cov.ldlt().solve(Eigen::MatrixXd::Identity(C, C));
       const Eigen::MatrixXd affinity = (centred * inv * centred.transpose()).array() + 1.0;
+      const double scale = window_scale ? double(window_scale[idx[4]]) : 1.0;
       for (int a = 0; a < window; ++a)
         for (int b = 0; b < window; ++b)
           triplets.emplace_back(idx[a], idx[b],
-                                static_cast<float>((a == b ? 1.0 : 0.0) - affinity(a, b) / window));
+                                static_cast<float>(scale * ((a == b ? 1.0 : 0.0) - affinity(a, b) / window)));
     }
   }
   L_.resize(static_cast<Eigen::Index>(u.layout.pixels()), static_cast<Eigen::Index>(u.layout.pixels()));

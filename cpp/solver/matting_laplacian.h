@@ -14,7 +14,9 @@ class MattingLaplacian {
  public:
   // L from the 3x3 windows of `image` (H x W x C, the pinhole image) that hold
   // at least one free alpha; epsilon regularises each window's covariance.
-  void Build(const float* image, const Unknowns& u, double epsilon);
+  // With `window_scale` (H x W, >= 0) each window's share of L is scaled by
+  // the value at its centre pixel (null: 1 everywhere).
+  void Build(const float* image, const Unknowns& u, double epsilon, const float* window_scale = nullptr);
   bool empty() const { return L_.nonZeros() == 0; }
 
   // 1/2 alpha^T L alpha

@@ -73,7 +73,7 @@ class LevelObjective {
   void RebuildRegularization(const Unknowns& u) {
     reg_.Build(u, pinhole_, target_.empty() ? nullptr : target_.data(), options_.regularization, threads_);
     if (laplacian_weight() > 0 && laplacian_.empty())
-      laplacian_.Build(pinhole_, u, options_.regularization.laplacian_epsilon);
+      laplacian_.Build(pinhole_, u, options_.regularization.laplacian_epsilon, LaplacianWindowScale());
   }
   // Called after each accepted step: every fifth one rebuilds the rows that
   // depend on the point (F coherence depends on |grad alpha|).  Returns true
@@ -86,6 +86,15 @@ class LevelObjective {
   }
   double laplacian_weight() const {
     return options_.regularization.matting_laplacian * options_.regularization.matting_laplacian;
+  }
+  // Each Laplacian window's share: 1 where the background shows no texture,
+  // laplacian_textured where it does (BackgroundTexture); null when uniform.
+  const float* LaplacianWindowScale() {
+    const double textured = options_.regularization.laplacian_textured;
+    if (textured >= 1.0) return nullptr;
+    window_scale_ = BackgroundTexture(in_, threads_);
+    for (float& t : window_scale_) t = static_cast<float>(1.0 - (1.0 - textured) * t);
+    return window_scale_.data();
   }
 
   // Sets the point and returns the total cost; per-term costs into `terms` if given.
@@ -250,6 +259,7 @@ class LevelObjective {
   std::vector<float> target_;
   Regularization reg_;
   MattingLaplacian laplacian_;
+  std::vector<float> window_scale_;  // LaplacianWindowScale's
   std::vector<std::vector<float>> residuals_, jp_;
   std::vector<float> reg_rows_, reg_jp_;
   int accepted_since_rebuild_ = 0;

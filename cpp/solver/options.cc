@@ -18,6 +18,8 @@ void SolveOptions::Check() const {
                    r.discrimination, r.background_frequency, r.matting_laplacian})
     DM_CHECK(finite_nonneg(w), "regularisation weights must be finite and >= 0");
   DM_CHECK(std::isfinite(r.laplacian_epsilon) && r.laplacian_epsilon > 0, "laplacian_epsilon must be > 0");
+  DM_CHECK(std::isfinite(r.laplacian_textured) && r.laplacian_textured >= 0 && r.laplacian_textured <= 1,
+           "laplacian_textured must lie in [0, 1]");
   DM_CHECK(std::isfinite(r.edge_scale) && r.edge_scale > 0, "edge_scale must be > 0");
   DM_CHECK(finite_nonneg(r.alpha_edge), "alpha_edge must be >= 0");
   DM_CHECK(max_iterations >= 0 && max_iterations <= 100000, "max_iterations out of range");
@@ -59,6 +61,7 @@ SolveOptions PresetOptions(SolvePreset preset) {
   SolveOptions options;
   if (preset == SolvePreset::kCamera) {
     options.regularization.matting_laplacian = 0.3;
+    options.regularization.laplacian_textured = 0.1;
     options.regularization.discrimination = 0.03;
     options.paint_untextured = true;
     options.backtracking_steps = 3;

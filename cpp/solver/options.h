@@ -20,6 +20,8 @@ struct RegularizationWeights {
   double background_frequency = 0.0;   // d B - d G, G = I_B - I_F (x) disk(r_F)
   double matting_laplacian = 0.0;      // 1/2 w^2 alpha^T L alpha, L of Levin et al. 2008 on I_P
   double laplacian_epsilon = 1e-7;     // window covariance regulariser of that L
+  double laplacian_textured = 1.0;     // share of that weight kept in windows where the background shows
+                                       // texture (BackgroundTexture; 1: the same weight everywhere)
   double edge_scale = 0.05;            // |grad I_P| at which alpha coherence is halved
   double alpha_edge = 0.1;             // |grad alpha| above which F coherence is x10
 };
@@ -91,9 +93,10 @@ enum class SolvePreset {
 };
 
 // The options of `preset`.  kCamera changes from the defaults: the matting
-// Laplacian prior (0.3, chosen on the tuning split: docs/tuning_history.md)
-// and discrimination (0.03) absorb sensor noise and the mismatch between a
-// real lens and Eq. 5; alpha over texture-less background
+// Laplacian prior (0.3, a tenth of its weight where the background shows
+// texture; chosen on the tuning split: docs/tuning_history.md) and
+// discrimination (0.03) absorb sensor noise and the mismatch between a real
+// lens and Eq. 5; alpha over texture-less background
 // starts painted in from its surroundings (paint_untextured) rather than at
 // 1/2; a failed step is halved up to 3 times before the damping grows, and a
 // variable within 0.01 of a bound, pushed towards it, is held for the step.

@@ -106,6 +106,14 @@ class RegularizationWeights:
     def foreground_coherence(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
+    def laplacian_textured(self) -> float:
+        """
+        share of that weight kept in windows where the background shows texture (BackgroundTexture; 1: the same weight everywhere) (default: 1.0)
+        """
+    @laplacian_textured.setter
+    def laplacian_textured(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
     def laplacian_epsilon(self) -> float:
         """
         window covariance regulariser of that L (default: 1e-7)

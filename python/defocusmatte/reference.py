@@ -188,10 +188,21 @@ def gradient(alpha, fg, bg, images, rig):
     return jacobian_transpose_times(alpha, fg, bg, rig, residuals(alpha, fg, bg, images, rig))
 
 
-def matting_laplacian(image, free, epsilon):
+def background_texture(background_focused, rb):
+    """How far the background shows texture (the solver's BackgroundTexture):
+    d2 / (d2 + 1e-3 C), d2 the Gaussian-windowed (sigma 1, reflected edges)
+    |D|^2, D = I_B - I_B (x) disk(r_B); H x W."""
+    image = np.asarray(background_focused, np.float64)
+    detail = image - convolve(image, rb)
+    energy = ndimage.gaussian_filter(np.sum(detail * detail, axis=2), 1.0, mode="mirror", truncate=4.0)
+    return energy / (energy + 1e-3 * image.shape[2])
+
+
+def matting_laplacian(image, free, epsilon, window_scale=None):
     """The closed-form matting Laplacian (Levin, Lischinski and Weiss 2008) of
     an H x W x C `image` over the 3 x 3 windows that hold a `free` pixel, as
-    the solver builds it: a SciPy CSR matrix, (H W) x (H W), row-major pixels."""
+    the solver builds it: a SciPy CSR matrix, (H W) x (H W), row-major pixels.
+    `window_scale` (H x W) scales each window's share by its centre's value."""
     from scipy import sparse
 
     image = np.asarray(image, np.float64)
@@ -208,7 +219,8 @@ def matting_laplacian(image, free, epsilon):
             affinity = centred @ np.linalg.solve(cov, centred.T) + 1.0
             rows.append(np.repeat(idx, 9))
             cols.append(np.tile(idx, 9))
-            vals.append((np.eye(9) - affinity / 9).ravel())
+            scale = 1.0 if window_scale is None else float(window_scale[cy, cx])
+            vals.append(scale * (np.eye(9) - affinity / 9).ravel())
     if not rows:
         return sparse.csr_matrix((H * W, H * W))
     return sparse.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
