@@ -2,10 +2,12 @@
 
 sigma(i) = min(cap, sqrt(sigma_n^2 [(H_i + ridge I)^-1]_alpha,alpha)), H_i the
 pixel's block of J^T J of the data rows only, sigma_n^2 the mean squared
-weighted data residual over the unknown region (cpp/solver/confidence.h)."""
+weighted data residual over the unknown region, then bounded: the standard
+deviation of N(alpha_i, sigma(i)^2) truncated to [0, 1] (cpp/solver/confidence.h)."""
 import cv2
 import numpy as np
 import pytest
+from scipy import stats
 
 from defocusmatte import _core, reference, simulate_sensors, solver, synth
 
@@ -21,6 +23,19 @@ def band_trimap(alpha, grow=4):
 def noisy(images, sigma, seed):
     rng = np.random.default_rng(seed)
     return [np.clip(i + rng.normal(0, sigma, i.shape), 0, 1).astype(np.float32) for i in images]
+
+
+def bounded(alpha, sigma):
+    """The standard deviation of N(alpha, sigma^2) truncated to [0, 1] (SciPy's truncnorm)."""
+    return float(stats.truncnorm.std(-alpha / sigma, (1.0 - alpha) / sigma, loc=alpha, scale=sigma))
+
+
+def test_bounded_sigma_is_the_truncated_normal_s_standard_deviation():
+    alpha = np.array([0.0, 0.02, 0.3, 0.5, 0.97, 1.0, 0.5, 0.0])
+    sigma = np.array([0.05, 0.1, 0.2, 0.01, 0.3, 0.5, 0.5, 1e-4])
+    for a, s in zip(alpha, sigma):
+        assert _core._testing.bounded_sigma(float(a), float(s)) == pytest.approx(bounded(a, s), rel=1e-6)
+    assert _core._testing.bounded_sigma(0.5, 1e-3) == pytest.approx(1e-3, rel=1e-6)  # far from the bounds: sigma
 
 
 def oracle_sigma(point, images, trimap, rig, pixels):
@@ -49,7 +64,7 @@ def oracle_sigma(point, images, trimap, rig, pixels):
             columns.append((moved[0] - moved[1]) / (2 * eps))
         J = np.stack(columns, axis=1)
         H = J.T @ J + RIDGE * np.eye(7)
-        out.append(min(CAP, np.sqrt(noise_variance * np.linalg.inv(H)[0, 0])))
+        out.append(bounded(alpha[y, x], min(CAP, np.sqrt(noise_variance * np.linalg.inv(H)[0, 0]))))
     return np.array(out), noise_variance
 
 

@@ -349,6 +349,8 @@ void RegisterSolver(py::module_& m) {
   testing.def("matrix_free_check", &MatrixFreeCheck, py::arg("pinhole"), py::arg("foreground"),
         py::arg("background"), py::arg("trimap"), py::arg("rf"), py::arg("rb"), py::arg("options"),
         py::arg("alpha"), py::arg("fg"), py::arg("bg"), py::arg("direction"));
+  testing.def("bounded_sigma", &BoundedSigma, py::arg("alpha"), py::arg("sigma"),
+              "The standard deviation of N(alpha, sigma^2) truncated to [0, 1] (solver/confidence.h).");
   testing.def("alpha_sigma_check", &AlphaSigmaCheck, py::arg("pinhole"), py::arg("foreground"),
         py::arg("background"), py::arg("trimap"), py::arg("rf"), py::arg("rb"), py::arg("options"),
         py::arg("alpha"), py::arg("fg"), py::arg("bg"), py::arg("ridge") = kAlphaSigmaRidge,

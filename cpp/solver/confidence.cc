@@ -10,6 +10,18 @@
 
 namespace dm {
 
+double BoundedSigma(double alpha, double sigma) {
+  if (!(sigma > 1e-12)) return sigma;
+  const double a = (0.0 - alpha) / sigma, b = (1.0 - alpha) / sigma;
+  const auto pdf = [](double x) { return std::exp(-0.5 * x * x) / std::sqrt(2.0 * M_PI); };
+  const auto cdf = [](double x) { return 0.5 * std::erfc(-x / std::sqrt(2.0)); };
+  const double mass = cdf(b) - cdf(a);
+  if (!(mass > 1e-300)) return sigma;
+  const double shift = (pdf(a) - pdf(b)) / mass;
+  const double variance = 1.0 + (a * pdf(a) - b * pdf(b)) / mass - shift * shift;
+  return sigma * std::sqrt(std::max(variance, 0.0));
+}
+
 AlphaSigma ComputeAlphaSigma(const MattingInput& input, const SolveOptions& options, const Unknowns& u,
                              double ridge, double cap) {
   DM_CHECK(ridge >= 0 && std::isfinite(ridge), "the ridge must be finite and >= 0");
@@ -62,7 +74,7 @@ AlphaSigma ComputeAlphaSigma(const MattingInput& input, const SolveOptions& opti
     const Eigen::LDLT<Eigen::MatrixXd> ldlt(H);
     double var = ldlt.info() == Eigen::Success ? ldlt.solve(e)(0) : 0.0;
     double sigma = !(var > 0) || !std::isfinite(var) ? cap : std::sqrt(out.noise_variance * var);
-    out.sigma[i] = static_cast<float>(std::min(sigma, cap));
+    out.sigma[i] = static_cast<float>(BoundedSigma(u.values[L.alpha(i)], std::min(sigma, cap)));
   }
   return out;
 }

@@ -16,6 +16,11 @@ namespace dm {
 constexpr double kAlphaSigmaRidge = 1e-6;
 constexpr double kAlphaSigmaCap = 0.5;
 
+// The standard deviation of N(alpha, sigma^2) truncated to [0, 1]: at most
+// sigma, and smaller as alpha nears a bound (sigma * sqrt(1 - 2 / pi) at one
+// as sigma -> 0; 1 / sqrt(12), the uniform's, as sigma -> infinity).
+double BoundedSigma(double alpha, double sigma);
+
 struct AlphaSigma {
   std::vector<float> sigma;     // H x W; 0 where the trimap is known or alpha is not free
   double noise_variance = 0.0;  // sigma_n^2 of the weighted data residuals
@@ -30,7 +35,8 @@ struct AlphaSigma {
 // regularisation) and
 //   sigma_n^2 = sum_s sum_{i unknown} sum_c r_s(i, c)^2 / (S * C * #unknown),
 // the mean squared weighted residual r_s = w_s (model_s - I_s) over the
-// unknown region (no degrees-of-freedom correction).
+// unknown region (no degrees-of-freedom correction).  That sigma is then
+// bounded (BoundedSigma) at the pixel's alpha: alpha cannot leave [0, 1].
 AlphaSigma ComputeAlphaSigma(const MattingInput& input, const SolveOptions& options, const Unknowns& u,
                              double ridge = kAlphaSigmaRidge, double cap = kAlphaSigmaCap);
 
