@@ -72,8 +72,10 @@ class LevelObjective {
 
   void RebuildRegularization(const Unknowns& u) {
     reg_.Build(u, pinhole_, target_.empty() ? nullptr : target_.data(), options_.regularization, threads_);
-    if (laplacian_weight() > 0 && laplacian_.empty())
-      laplacian_.Build(pinhole_, u, options_.regularization.laplacian_epsilon, LaplacianWindowScale());
+    if (laplacian_weight() > 0 && laplacian_.empty()) {
+      const std::vector<float> scale = LaplacianWindowScale();
+      laplacian_.Build(pinhole_, u, options_.regularization.laplacian_epsilon, scale.empty() ? nullptr : scale.data());
+    }
   }
   // Called after each accepted step: every fifth one rebuilds the rows that
   // depend on the point (F coherence depends on |grad alpha|).  Returns true
@@ -88,13 +90,13 @@ class LevelObjective {
     return options_.regularization.matting_laplacian * options_.regularization.matting_laplacian;
   }
   // Each Laplacian window's share: 1 where the background shows no texture,
-  // laplacian_textured where it does (BackgroundTexture); null when uniform.
-  const float* LaplacianWindowScale() {
+  // laplacian_textured where it does (BackgroundTexture); empty when uniform.
+  std::vector<float> LaplacianWindowScale() const {
     const double textured = options_.regularization.laplacian_textured;
-    if (textured >= 1.0) return nullptr;
-    window_scale_ = BackgroundTexture(in_, threads_);
-    for (float& t : window_scale_) t = static_cast<float>(1.0 - (1.0 - textured) * t);
-    return window_scale_.data();
+    if (textured >= 1.0) return {};
+    std::vector<float> scale = BackgroundTexture(in_, threads_);
+    for (float& t : scale) t = static_cast<float>(1.0 - (1.0 - textured) * t);
+    return scale;
   }
 
   // Sets the point and returns the total cost; per-term costs into `terms` if given.
@@ -259,7 +261,6 @@ class LevelObjective {
   std::vector<float> target_;
   Regularization reg_;
   MattingLaplacian laplacian_;
-  std::vector<float> window_scale_;  // LaplacianWindowScale's
   std::vector<std::vector<float>> residuals_, jp_;
   std::vector<float> reg_rows_, reg_jp_;
   int accepted_since_rebuild_ = 0;
