@@ -141,8 +141,8 @@ def pull_main(cache, names, option_sets):
         print(line, flush=True)
     for k, r in enumerate(ratios):
         for tag, label, v in _summary(json.dumps(option_sets[k]), r, names):
-            print(f"{tag} {label}: mean {v.mean():.2f} median {np.median(v):.2f} worst {v.max():.2f} "
-                  f"wins {int(np.sum(v < 1))} of {len(v)}")
+            print(f"{tag} {label}: mean {v.mean():.2f} geometric mean {np.exp(np.log(v).mean()):.3f} "
+                  f"median {np.median(v):.2f} worst {v.max():.2f} wins {int(np.sum(v < 1))} of {len(v)}")
 
 
 def _geodesic_start(images, tri, sigma=2.0, power=2.0, sharpness=8.0, image=0):
