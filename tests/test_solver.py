@@ -88,7 +88,8 @@ def test_bad_input_raises_value_error(change, message):
                                      dict(alpha_coherence=-1.0), dict(no_such_option=1),
                                      dict(initial="guess"), dict(pinhole_weight=float("nan")),
                                      dict(backtracking_steps=-1), dict(bound_margin=0.5),
-                                     dict(bound_margin=float("nan"))])
+                                     dict(bound_margin=float("nan")), dict(laplacian_textured=1.5),
+                                     dict(laplacian_textured=float("nan"))])
 def test_bad_options_raise_value_error(options):
     _, images, trimap, _ = own_data("noise", 3.0)
     with pytest.raises(ValueError):
