@@ -179,7 +179,9 @@ std::vector<float> BackgroundDetail(const MattingInput& in, const SensorRoles& r
   return detail;
 }
 
-constexpr double kTextureLevel = 1e-3;  // |D|^2 per channel at which the texture counts half
+// BackgroundTexture's value for a windowed |D|^2 of d2 over C channels: 1/2
+// at 1e-3 per channel.
+double TextureShare(double d2, int C) { return d2 / (d2 + 1e-3 * C); }
 
 // The Gaussian-windowed |D|^2 (H x W).
 cv::Mat WindowedDetailEnergy(const std::vector<float>& detail, int H, int W, int C) {
@@ -211,7 +213,6 @@ void DefocusAlpha(const MattingInput& in, const SolveOptions& options, const Sta
   }
   cv::GaussianBlur(num, num, cv::Size(0, 0), 1.0);
   const cv::Mat den = WindowedDetailEnergy(detail, H, W, C);
-  const double texture = kTextureLevel * C;
   // Where the background has no texture the data barely constrain alpha
   // (B can absorb it).  There the start is a neutral 1/2, or with
   // paint_untextured it continues the trusted estimates and the known
@@ -223,7 +224,7 @@ void DefocusAlpha(const MattingInput& in, const SolveOptions& options, const Sta
     if (!u->free[u->layout.alpha(i)]) continue;
     const double d2 = den.at<float>(static_cast<int>(i));
     const double open = std::clamp(num.at<float>(static_cast<int>(i)) / (d2 + 1e-12), 0.0, 1.0);
-    trust[i] = d2 / (d2 + texture);
+    trust[i] = TextureShare(d2, C);
     estimate[i] = 1.0 - open;
     trusted[i] = trust[i] >= 0.5;
   }
@@ -283,11 +284,8 @@ std::vector<float> BackgroundTexture(const MattingInput& in, int threads) {
   if (roles.foreground_focused < 0 || roles.background_focused < 0) return texture;
   const cv::Mat energy = WindowedDetailEnergy(BackgroundDetail(in, roles, threads), in.height, in.width,
                                               in.channels);
-  const double level = kTextureLevel * in.channels;
-  for (size_t i = 0; i < n; ++i) {
-    const double d2 = energy.at<float>(static_cast<int>(i));
-    texture[i] = static_cast<float>(d2 / (d2 + level));
-  }
+  for (size_t i = 0; i < n; ++i)
+    texture[i] = static_cast<float>(TextureShare(energy.at<float>(static_cast<int>(i)), in.channels));
   return texture;
 }
 
