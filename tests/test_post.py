@@ -231,8 +231,8 @@ def test_default_pipeline_cleans_a_noisy_matte():
 
 
 def test_pull_ships_the_post_processed_matte_unless_told_not_to():
-    # pull's alpha is post_process of its raw solve with its options and the
-    # trimap it solved with; --no-post (post_process=False) ships the raw solve.
+    # pull's alpha is post_process of its raw solve, snapped to the bounds (snap_to_bounds), with its options
+    # and the trimap it solved with; --no-post (post_process=False) ships the raw solve.
     from defocusmatte import pipeline, simulate_sensors, synth
 
     scene = synth.noise_scene(72, 96, seed=3)
@@ -244,7 +244,11 @@ def test_pull_ships_the_post_processed_matte_unless_told_not_to():
     post_options = PostOptions(clip_black=0.3)
     shipped = pipeline.pull(*images, rf=3.0, rb=3.0, trimap=tri,
                             options=pipeline.PullOptions(solve=solve, post=post_options))
-    expected = post_process(shipped.raw_alpha, tri, post_options, radius=3.0)
+    from defocusmatte.post import snap_to_bounds
+
+    snapped = snap_to_bounds(shipped.raw_alpha, shipped.solve.foreground, shipped.solve.background, images[0],
+                             images[1], tri, 3.0, 3.0, post_options.bound_evidence)
+    expected = post_process(snapped, tri, post_options, radius=3.0)
     np.testing.assert_array_equal(shipped.alpha, expected)
     assert np.abs(shipped.alpha - shipped.raw_alpha).max() > 0.05
     raw = pipeline.pull(*images, rf=3.0, rb=3.0, trimap=tri,
@@ -320,3 +324,75 @@ def test_pull_starts_untextured_alpha_from_its_automatic_trimap_only(monkeypatch
         with pytest.raises(ValueError, match="untextured_start"):
             pipeline.pull(*images, rf=3.0, rb=3.0, trimap=given,
                           options=pipeline.PullOptions(solve=solve, untextured_start="flat"))
+
+
+def _noisy_disc_scene(noise=0.01, seed=0):
+    """A soft disc of textured foreground over a textured background, the filter model's three images with
+    Gaussian noise, and a trimap whose unknown ring holds clear, mixed and opaque pixels."""
+    from defocusmatte import simulate_sensors, synth
+
+    H, W = 48, 64
+    yy, xx = np.mgrid[:H, :W]
+    d = np.hypot(yy - 24, xx - 32)
+    alpha = np.clip((16.0 - d) / 3.0, 0, 1).astype(np.float32)  # a 3 px soft edge
+    fg = (0.3 + 0.5 * synth.background_texture(H, W, seed=5, kind="texture")).astype(np.float32)
+    bg = synth.background_texture(H, W, seed=3, kind="texture").astype(np.float32)
+    images = simulate_sensors(alpha, fg, bg, 2.0, 2.0)
+    rng = np.random.default_rng(seed)
+    images = [np.clip(i + rng.normal(0, noise, i.shape), 0, 1).astype(np.float32) for i in images]
+    trimap = np.full((H, W), 128, np.uint8)
+    trimap[d > 22] = 0
+    trimap[d < 8] = 255
+    return alpha, fg, bg, images, trimap
+
+
+def test_snap_to_bounds_matches_a_numpy_computation_of_its_rule():
+    from defocusmatte import reference
+    from defocusmatte.post import snap_to_bounds
+
+    alpha_gt, fg, bg, images, trimap = _noisy_disc_scene()
+    rng = np.random.default_rng(3)
+    unknown = trimap == 128
+    # a solve's point: the truth disturbed (alpha off its bounds by up to 0.08, F and B by noise)
+    alpha = np.clip(alpha_gt + np.where(unknown, rng.uniform(-0.08, 0.08, alpha_gt.shape), 0), 0, 1).astype(np.float32)
+    F = np.clip(fg + rng.normal(0, 0.01, fg.shape), 0, 1).astype(np.float32)
+    B = np.clip(bg + rng.normal(0, 0.01, bg.shape), 0, 1).astype(np.float32)
+    ours = snap_to_bounds(alpha, F, B, images[0], images[1], trimap, 2.0, 2.0, 32.0)
+
+    a, F64, B64 = alpha.astype(np.float64), F.astype(np.float64), B.astype(np.float64)
+    model = reference.composite(a, F64, B64, reference.three_sensor_rig(2.0, 2.0))
+    spreads = [1.4826 * np.median(np.abs(images[k] - model[k])[unknown]) for k in (0, 1)]
+    blurred = reference.convolve(B64, 2.0)
+
+    def cost(level):
+        t = np.broadcast_to(level, a.shape)[..., None]
+        return (((images[0] - t * F64 - (1 - t) * B64) ** 2).sum(axis=2) / spreads[0] ** 2
+                + ((images[1] - t * F64 - (1 - t) * blurred) ** 2).sum(axis=2) / spreads[1] ** 2)
+
+    expected = a.copy()
+    expected[unknown & (a < 0.5) & (cost(0.0) - cost(a) < 32.0)] = 0.0
+    expected[unknown & (a >= 0.5) & (cost(1.0) - cost(a) < 32.0)] = 1.0
+    changed = expected != a
+    assert changed.sum() > 50 and (~changed & unknown).sum() > 50  # the rule both snaps and keeps here
+    np.testing.assert_array_equal(ours, expected.astype(np.float32))
+    assert np.array_equal(ours[~unknown], alpha[~unknown])  # known pixels never change
+    np.testing.assert_array_equal(snap_to_bounds(alpha, F, B, images[0], images[1], trimap, 2.0, 2.0, 0.0), alpha)
+
+
+def test_snapping_to_the_bounds_removes_the_solve_s_noise_bias_over_pure_pixels():
+    # issue 19 §4: with 2 % noise the raw solve leaves alpha a little off 0 over clear pixels and off 1
+    # over opaque ones (a free F or B fits the noise); the snap removes most of that and leaves the
+    # mixed ring no worse
+    from defocusmatte import pipeline, solver
+    from defocusmatte.post import snap_to_bounds
+
+    alpha_gt, fg, bg, images, trimap = _noisy_disc_scene(noise=0.02)
+    result = solver.solve(*images, trimap, 2.0, 2.0, pipeline.real_camera_solve_options())
+    snapped = snap_to_bounds(result.alpha, result.foreground, result.background, images[0], images[1], trimap,
+                             2.0, 2.0, PostOptions().bound_evidence)
+    unknown = trimap == 128
+    pure = unknown & ((alpha_gt == 0) | (alpha_gt == 1))
+    mixed = unknown & (alpha_gt > 0) & (alpha_gt < 1)
+    before, after = (np.abs(a - alpha_gt) for a in (result.alpha, snapped))
+    assert after[pure].mean() < 0.6 * before[pure].mean()  # measured 0.043 against 0.095
+    assert after[mixed].mean() <= before[mixed].mean() * 1.1  # measured 0.096 against 0.093

@@ -407,7 +407,10 @@ def finish_pull(images, rf, rb, tri, source, opts, solve_options, *, solve=None,
     alpha, foreground = result.alpha, result.foreground
     if opts.post_process:
         notify("post-process")
-        alpha = post_module.post_process(result.alpha, tri, opts.post, radius=max(rf, rb))
+        opts.post.check()
+        alpha = post_module.snap_to_bounds(result.alpha, result.foreground, result.background, images[0],
+                                           images[1], tri, rf, rb, opts.post.bound_evidence)
+        alpha = post_module.post_process(alpha, tri, opts.post, radius=max(rf, rb))
         # F to the alpha it ships with, so that the layers composite back to the photograph
         foreground = post_module.refit_foreground(alpha, result.alpha, result.foreground, result.background,
                                                   images[0], solver.make_options(solve_options).pinhole_bg_radius)

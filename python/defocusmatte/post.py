@@ -34,9 +34,10 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
+from .model import disk_filter, simulate_sensors
 from .trimap import distance_to
 
-__all__ = ["PostOptions", "post_process", "crop_box", "refit_foreground"]
+__all__ = ["PostOptions", "post_process", "snap_to_bounds", "crop_box", "refit_foreground"]
 
 
 @dataclass
@@ -57,6 +58,9 @@ class PostOptions:
     hole_level: float = 0.1  # objects are bounded by the alpha < hole_level isocurve
     hole_depth: float = 12.0  # ... and filled farther than this inside it
     crop: bool = False  # overwrite the border strip of width ceil(radius) (needs radius)
+    # `snap_to_bounds` before the rest (pull and video, which hold the solve's F and B): alpha becomes 0 (1)
+    # where the data prefer the solved alpha to 0 (1) by less than this, in units of the noise variance; 0: off
+    bound_evidence: float = 32.0
 
     def check(self) -> None:
         """Raise ValueError for unusable values."""
@@ -74,6 +78,8 @@ class PostOptions:
             raise ValueError("hole_level must lie in (0, 1]")
         if not self.hole_depth >= 0:
             raise ValueError("hole_depth must be non-negative")
+        if not (math.isfinite(self.bound_evidence) and self.bound_evidence >= 0):
+            raise ValueError("bound_evidence must be a finite number >= 0")
 
 
 def crop_box(shape, radius):
@@ -181,6 +187,56 @@ def post_process(alpha, trimap, options=None, radius=None):
     if opts.crop:
         a = _crop_border(a, t, radius)
     return a
+
+
+def snap_to_bounds(alpha, foreground, background, pinhole, focused, trimap, rf, rb, evidence):
+    """The solved alpha, set to 0 (1) over the unknown region where the data cannot tell it from 0 (1).
+
+    As soon as alpha leaves 0, the free F of a pixel can fit that pixel's noise (B likewise below 1), so least
+    squares pays for a small step off the bound wherever the background is truly clear (the foreground
+    truly opaque).  Per unknown pixel, with C(a) the local cost of the pinhole and foreground-focused rows
+    in units of each sensor's noise variance,
+
+        C(a) = sum_c (I_P - a F - (1 - a) B)^2 / s_P^2 + (I_F - a F - (1 - a) B (x) disk(r_B))^2 / s_F^2,
+
+    alpha becomes 0 where alpha < 1/2 and C(0) - C(alpha) < `evidence`, and 1 where alpha >= 1/2 and
+    C(1) - C(alpha) < `evidence`.  s_P, s_F: 1.4826 x the median absolute residual of the filter model
+    (`simulate_sensors` at alpha, F, B) over the unknown region, at least 1e-4.
+
+    Parameters
+    ----------
+    alpha : (H, W); foreground, background : (H, W, C), the solve's (straight colour, linear)
+    pinhole, focused : (H, W, C) the pinhole and foreground-focused images
+    trimap : (H, W) uint8; only its unknown pixels (128) change
+    rf, rb : the rig's blur radii (px)
+    evidence : float >= 0; 0 returns alpha unchanged
+
+    Returns
+    -------
+    (H, W) float32
+    """
+    a = np.asarray(alpha, np.float32)
+    unknown = np.asarray(trimap) == 128
+    if evidence <= 0 or not unknown.any():
+        return a.copy()
+    F = np.asarray(foreground, np.float64)
+    B = np.asarray(background, np.float64)
+    I_P, I_F = np.asarray(pinhole, np.float64), np.asarray(focused, np.float64)
+    model = simulate_sensors(a, np.asarray(foreground, np.float32), np.asarray(background, np.float32), rf, rb)
+    var_P, var_F = (max(1.4826 * float(np.median(np.abs(image - m)[unknown])), 1e-4) ** 2
+                    for image, m in ((I_P, model[0]), (I_F, model[1])))
+    B_blurred = np.asarray(disk_filter(np.asarray(background, np.float32), rb), np.float64)
+
+    def cost(level):
+        t = level[..., None]
+        return (np.sum((I_P - t * F - (1 - t) * B) ** 2, axis=2) / var_P
+                + np.sum((I_F - t * F - (1 - t) * B_blurred) ** 2, axis=2) / var_F)
+
+    here = cost(a.astype(np.float64))
+    out = a.copy()
+    out[unknown & (a < 0.5) & (cost(np.zeros_like(here)) - here < evidence)] = 0.0
+    out[unknown & (a >= 0.5) & (cost(np.ones_like(here)) - here < evidence)] = 1.0
+    return out
 
 
 def refit_foreground(alpha, solved_alpha, foreground, background, pinhole, pinhole_bg_radius=0.0):
