@@ -151,6 +151,30 @@ def test_pull_align_recovers_a_misaligned_rig(ideal_rig):
     assert np.all(aligned.trimap[:2] == 128)  # the border the registration moved in stays unknown
 
 
+def test_pull_align_drops_the_focused_sensors_rows_in_the_border_they_did_not_see(ideal_rig, monkeypatch):
+    # the border the registration warp moves in holds no measurement of the focused sensors (the warp
+    # replicates their edge): `pull` gives the solver pixel weights 0 there (pipeline.sensor_pixel_weights),
+    # so only the pinhole and the priors speak.  Measured here, SAD /1000 over that border (17 % of the
+    # frame): raw 0.18 with the weights, 1.15 without (ideal rig 0.11); shipped frame 0.70 against 0.84
+    # (ideal rig 0.54)
+    camera, scene, ideal = ideal_rig
+    f, _ = moved(ideal[1], *FOREGROUND_FAULT)
+    b, _ = moved(ideal[2], *BACKGROUND_FAULT)
+    from defocusmatte import metrics
+    options = pipeline.PullOptions(align=True)
+    weighted = pipeline.pull(ideal[0], f, b, camera=camera.to_dict(), options=options)
+    *_, valid = calibrate.apply_camera(ideal[0], f, b, weighted.registration)
+    weights = pipeline.sensor_pixel_weights(valid)
+    assert weights[0] is None and np.array_equal(weights[1], valid.astype(np.float32))
+    assert pipeline.sensor_pixel_weights(np.ones_like(valid)) is None
+    monkeypatch.setattr(pipeline, "sensor_pixel_weights", lambda valid: None)
+    blind = pipeline.pull(ideal[0], f, b, camera=camera.to_dict(), options=options)
+    border = ~valid
+    raw = [np.abs(r.raw_alpha - scene.alpha)[border].sum() for r in (weighted, blind)]
+    assert raw[0] < 0.4 * raw[1], raw
+    assert metrics.sad(weighted.alpha, scene.alpha) < metrics.sad(blind.alpha, scene.alpha)
+
+
 def test_apply_camera_checks_its_matrices():
     flat = np.zeros((H, W, 3), np.float32)
     with pytest.raises(ValueError, match="3x3"):

@@ -346,7 +346,10 @@ def _noisy_disc_scene(noise=0.01, seed=0):
     return alpha, fg, bg, images, trimap
 
 
-def test_snap_to_bounds_matches_a_numpy_computation_of_its_rule():
+@pytest.mark.parametrize("blind", [False, True])
+def test_snap_to_bounds_matches_a_numpy_computation_of_its_rule(blind):
+    # blind: the foreground-focused sensor did not see the left third (focused_weights 0 there, as
+    # `pull` passes for the border a registration warp moved in): its row drops out of C(a) there
     from defocusmatte import reference
     from defocusmatte.post import snap_to_bounds
 
@@ -357,17 +360,23 @@ def test_snap_to_bounds_matches_a_numpy_computation_of_its_rule():
     alpha = np.clip(alpha_gt + np.where(unknown, rng.uniform(-0.08, 0.08, alpha_gt.shape), 0), 0, 1).astype(np.float32)
     F = np.clip(fg + rng.normal(0, 0.01, fg.shape), 0, 1).astype(np.float32)
     B = np.clip(bg + rng.normal(0, 0.01, bg.shape), 0, 1).astype(np.float32)
-    ours = snap_to_bounds(alpha, F, B, images[0], images[1], trimap, 2.0, 2.0, 32.0)
+    seen = np.ones(alpha.shape, np.float32)
+    if blind:
+        seen[:, : alpha.shape[1] // 3] = 0.0
+        images = [images[0], np.where(seen[..., None] > 0, images[1], 0.5).astype(np.float32), images[2]]
+    ours = snap_to_bounds(alpha, F, B, images[0], images[1], trimap, 2.0, 2.0, 32.0,
+                          focused_weights=seen if blind else None)
 
     a, F64, B64 = alpha.astype(np.float64), F.astype(np.float64), B.astype(np.float64)
     model = reference.composite(a, F64, B64, reference.three_sensor_rig(2.0, 2.0))
-    spreads = [1.4826 * np.median(np.abs(images[k] - model[k])[unknown]) for k in (0, 1)]
+    spreads = [1.4826 * np.median(np.abs(images[k] - model[k])[unknown & (seen > 0 if k else True)])
+               for k in (0, 1)]
     blurred = reference.convolve(B64, 2.0)
 
     def cost(level):
         t = np.broadcast_to(level, a.shape)[..., None]
         return (((images[0] - t * F64 - (1 - t) * B64) ** 2).sum(axis=2) / spreads[0] ** 2
-                + ((images[1] - t * F64 - (1 - t) * blurred) ** 2).sum(axis=2) / spreads[1] ** 2)
+                + seen * ((images[1] - t * F64 - (1 - t) * blurred) ** 2).sum(axis=2) / spreads[1] ** 2)
 
     expected = a.copy()
     expected[unknown & (a < 0.5) & (cost(0.0) - cost(a) < 32.0)] = 0.0

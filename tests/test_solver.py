@@ -171,6 +171,105 @@ def test_normal_times_is_the_gauss_newton_product(rng, laplacian):
         np.testing.assert_allclose(ours, finite, rtol=0, atol=2e-3 * np.abs(finite).max())
 
 
+# --- per-pixel sensor weights (MattingInput::pixel_weights) -------------------
+
+def weighted_rig(rf, rb, options, weights):
+    """reference.three_sensor_rig with each sensor's weight times its pixel weights (H x W x 1 arrays)."""
+    rig = reference.three_sensor_rig(rf, rb, options.pinhole_weight)
+    return [(rh, rg, w if m is None else w * np.asarray(m, np.float64)[..., None])
+            for (rh, rg, w), m in zip(rig, weights)]
+
+
+def test_pixel_weights_scale_each_sensor_s_rows_as_the_numpy_reference(rng):
+    """Cost, gradient J^T e and J^T J d of the data rows with random per-pixel weights on two sensors, against
+    the reference's rows w_s m_s (C_s - I_s) (the reference takes an array for w_s)."""
+    scene, images, _ = small_problem()
+    H, W = scene.alpha.shape
+    trimap = np.full((H, W), 128, np.uint8)  # every entry free: the point is used as given everywhere
+    point = (rng.random((H, W)).astype(np.float32), rng.random((H, W, 3)).astype(np.float32),
+             rng.random((H, W, 3)).astype(np.float32))
+    direction = tuple(rng.standard_normal(a.shape).astype(np.float32) for a in point)
+    weights = (None, rng.random((H, W)).astype(np.float32), np.where(rng.random((H, W)) < 0.3, 0.0, 1.0)
+               .astype(np.float32))
+    options = solver.make_options(dict(TERMS_OFF))
+    cost, gradient, normal_times, _ = _core._testing.matrix_free_check(
+        *images, trimap, 2.5, 2.5, options, *point, direction=direction, pixel_weights=weights)
+    rig = weighted_rig(2.5, 2.5, options, weights)
+    assert cost == pytest.approx(reference.cost(*point, images, rig), rel=1e-4)
+    want_gradient = reference.gradient(*point, images, rig)
+    want_normal = reference.jacobian_transpose_times(*point, rig, reference.jacobian_times(*point, rig, *direction))
+    free = trimap == 128
+    for ours, want, got_normal, want_n in zip(gradient, want_gradient, normal_times, want_normal):
+        region = free if ours.ndim == 2 else np.repeat(free[..., None], 3, axis=2)
+        np.testing.assert_allclose(ours[region], want[region], rtol=1e-3, atol=1e-5 * np.abs(want).max())
+        np.testing.assert_allclose(got_normal[region], want_n[region], rtol=1e-3, atol=1e-5 * np.abs(want_n).max())
+    # the weights matter: without them the gradient is another
+    unweighted = _core._testing.matrix_free_check(*images, trimap, 2.5, 2.5, options, *point, direction=direction)[1]
+    assert np.abs(unweighted[0] - gradient[0])[free].max() > 1e-3 * np.abs(gradient[0]).max()
+
+
+def test_a_zero_pixel_weight_makes_the_solve_blind_to_that_sensor_s_pixels():
+    """What a sensor shows where its weight is 0 cannot change the solve (given its start: the solver's own
+    estimate reads the images); without the weights the same corruption moves alpha by up to 1."""
+    scene = synth.noise_scene(48, 64, seed=3)
+    images = simulate_sensors(scene.alpha, scene.foreground, scene.background, 2.5, 3.0)
+    trimap = np.full(scene.alpha.shape, 128, np.uint8)
+    trimap[:, :3] = 0
+    # no Laplacian: its windows' texture scale reads the background-focused image
+    options = dict(levels=2, max_iterations=15, matting_laplacian=0.0)
+    start = solver.solve(*images, trimap, 2.5, 3.0, dict(levels=1, max_iterations=0))
+    initial = (start.alpha, start.foreground, start.background)
+    seen = np.ones(trimap.shape, np.float32)
+    seen[:, 40:] = 0.0
+    corrupted = [np.array(i, copy=True) for i in images]
+    corrupted[1][:, 40:] = np.random.default_rng(0).random(corrupted[1][:, 40:].shape)
+    corrupted[2][:, 40:] = 0.3
+    clean = solver.solve(*images, trimap, 2.5, 3.0, options, initial=initial, pixel_weights=(None, seen, seen))
+    blind = solver.solve(*corrupted, trimap, 2.5, 3.0, options, initial=initial, pixel_weights=(None, seen, seen))
+    np.testing.assert_array_equal(blind.alpha, clean.alpha)
+    np.testing.assert_array_equal(blind.alpha_sigma, clean.alpha_sigma)
+    assert blind.noise_variance == clean.noise_variance
+    misled = solver.solve(*corrupted, trimap, 2.5, 3.0, options, initial=initial)
+    assert np.abs(misled.alpha - clean.alpha).max() > 0.3
+
+
+def test_a_uniform_pixel_weight_is_the_sensor_s_weight():
+    """Weight 1/2 on every pinhole pixel is pinhole_weight halved: the same solve, sigma and noise level."""
+    scene = synth.noise_scene(32, 40, seed=5)
+    images = simulate_sensors(scene.alpha, scene.foreground, scene.background, 2.0, 2.5)
+    trimap = np.full(scene.alpha.shape, 128, np.uint8)
+    trimap[:3] = 0
+    options = solver.make_options(dict(levels=1, max_iterations=10))
+    half = np.full(trimap.shape, 0.5, np.float32)
+    weighted = solver.solve(*images, trimap, 2.0, 2.5, options, pixel_weights=(half, None, None))
+    scaled = solver.solve(*images, trimap, 2.0, 2.5, dict(levels=1, max_iterations=10,
+                                                          pinhole_weight=0.5 * options.pinhole_weight))
+    np.testing.assert_allclose(weighted.alpha, scaled.alpha, atol=1e-6)
+    np.testing.assert_allclose(weighted.alpha_sigma, scaled.alpha_sigma, rtol=1e-5, atol=1e-7)
+    assert weighted.noise_variance == pytest.approx(scaled.noise_variance, rel=1e-5)
+
+
+@pytest.mark.parametrize("weights, message", [
+    ("bad length", "pixel_weights must be"),
+    ("out of range", r"\[0, 1\]"),
+    ("nan", "non-finite"),
+    ("wrong shape", "foreground pixel weights"),
+    ("ceres", "matrix-free"),
+])
+def test_bad_pixel_weights_are_a_value_error(weights, message):
+    scene, images, trimap = small_problem()
+    H, W = trimap.shape
+    ones = np.ones((H, W), np.float32)
+    options = dict(levels=1, max_iterations=1)
+    given = {"bad length": (ones, ones), "out of range": (None, ones * 1.5, None),
+             "nan": (None, None, np.full((H, W), np.nan, np.float32)),
+             "wrong shape": (None, np.ones((H, W + 1), np.float32), None), "ceres": (None, ones, ones)}[weights]
+    if weights == "ceres":
+        options["path"] = "ceres"
+    with pytest.raises(ValueError, match=message):
+        solver.solve(*images, trimap, 2.5, 2.5, options, pixel_weights=given)
+
+
 def test_log_iterations_writes_one_line_per_step(capfd):
     scene, images, trimap = small_problem()
     result = solver.solve(*images, trimap, 2.5, 2.5, dict(log_iterations=True, max_iterations=3, levels=1,

@@ -2,7 +2,7 @@
 loses to the ideal rig.  `pull` given the TRUE registration (synth.sensor_registration in CAMERA.json) of the
 scene's sensors degraded by: the faults' gains and cross-talk only; the full faults (shift, rotation, scale:
 synth.degrade's bilinear warp); the full faults with a Lanczos warp in synth.degrade instead.  Frame SAD /1000, and its part in the border
-the registration moves in (left unknown by `pull`).
+the registration moves in (left unknown by `pull`); first the ideal rig (the same noise, no faults).
 
     .venv/bin/python benchmarks/adhoc/align_border.py 1
 """
@@ -36,6 +36,10 @@ def main(argv):
         camera = spec.camera()
         ideal = common.render_thin_lens(scene, camera, seed=spec.seed)
         faults = bench_calibrate.rig_faults(spec)
+        noisy_ideal = [np.ascontiguousarray(s, np.float32)
+                       for s in synth.degrade(tuple(ideal), spec.degrade_options(), seed=spec.seed)]
+        result = pipeline.pull(*noisy_ideal, camera=camera.to_dict())
+        print(f"{spec.label:30s} {'ideal rig':28s} SAD {metrics.sad(result.alpha, scene.alpha):.3f}", flush=True)
         variants = (("gains and cross-talk only", {n: faults[n] for n in ("random_gain", "random_colour")}, False),
                     ("full faults, bilinear warp", faults, False), ("full faults, Lanczos warp", faults, True))
         for name, fault, lanczos in variants:

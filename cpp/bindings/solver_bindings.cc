@@ -58,9 +58,36 @@ void SolveWithoutGil(const std::function<void()>& solve) {
   if (raised) throw std::move(*raised);
 }
 
+// The three sensors' pixel weights (pinhole, foreground-focused,
+// background-focused), each None or H x W; MattingInput::Check checks the values.
+struct PixelWeights {
+  std::vector<FloatArray> arrays = std::vector<FloatArray>(3);
+  std::vector<bool> given = std::vector<bool>(3, false);
+  void Bind(MattingInput* input) const {
+    input->pixel_weights.clear();
+    if (given[0] || given[1] || given[2])
+      for (int k = 0; k < 3; ++k) input->pixel_weights.push_back(given[k] ? arrays[k].data() : nullptr);
+  }
+};
+
+PixelWeights ReadPixelWeights(const py::object& pixel_weights, py::ssize_t H, py::ssize_t W) {
+  PixelWeights out;
+  if (pixel_weights.is_none()) return out;
+  py::sequence given = pixel_weights.cast<py::sequence>();
+  if (py::len(given) != 3) throw py::value_error("pixel_weights must be (pinhole, foreground, background) weights");
+  static const char* names[3] = {"pinhole pixel weights", "foreground pixel weights", "background pixel weights"};
+  for (int k = 0; k < 3; ++k)
+    if (!given[k].is_none()) {
+      out.arrays[k] = CheckedArray(given[k], names[k], 2, {H, W});
+      out.given[k] = true;
+    }
+  return out;
+}
+
 py::dict Solve(const py::handle& pinhole, const py::handle& foreground, const py::handle& background,
                const py::handle& trimap, double rf, double rb, const SolveOptions& options,
-               const py::object& initial, const py::object& untextured_alpha) {
+               const py::object& initial, const py::object& untextured_alpha,
+               const py::object& pixel_weights) {
   FloatArray p = CheckedArray(pinhole, "pinhole", 3, {});
   const py::ssize_t H = p.shape(0), W = p.shape(1), C = p.shape(2);
   FloatArray f = CheckedArray(foreground, "foreground", 3, {H, W, C});
@@ -82,6 +109,7 @@ py::dict Solve(const py::handle& pinhole, const py::handle& foreground, const py
   }
   FloatArray ua;
   if (!untextured_alpha.is_none()) ua = CheckedArray(untextured_alpha, "untextured alpha", 2, {H, W});
+  const PixelWeights weights = ReadPixelWeights(pixel_weights, H, W);
   MattingResult result;
   SolveWithoutGil([&] {
     MattingInput input = ThreeSensorInput(p.data(), f.data(), b.data(), t.data(), static_cast<int>(H),
@@ -92,6 +120,7 @@ py::dict Solve(const py::handle& pinhole, const py::handle& foreground, const py
       input.initial_bg = ibg.data();
     }
     if (!untextured_alpha.is_none()) input.untextured_alpha = ua.data();
+    weights.Bind(&input);
     result = SolveMatte(input, options);
   });
   FloatArray alpha = NewArray({H, W}), fg = NewArray({H, W, C}), bg = NewArray({H, W, C});
@@ -200,9 +229,12 @@ py::tuple CeresCheck(const py::handle& pinhole, const py::handle& foreground, co
 py::tuple MatrixFreeCheck(const py::handle& pinhole, const py::handle& foreground, const py::handle& background,
                           const py::handle& trimap, double rf, double rb, const SolveOptions& options,
                           const py::handle& alpha, const py::handle& fg, const py::handle& bg,
-                          const py::sequence& direction) {
+                          const py::sequence& direction, const py::object& pixel_weights) {
   CheckProblem problem = MakeCheckProblem(pinhole, foreground, background, trimap, rf, rb, options,
                                           alpha, fg, bg);
+  const PixelWeights weights = ReadPixelWeights(pixel_weights, problem.H, problem.W);
+  weights.Bind(&problem.input);
+  problem.input.Check();
   if (py::len(direction) != 3) throw py::value_error("direction must be (alpha, foreground, background)");
   const py::ssize_t H = problem.H, W = problem.W, C = problem.C;
   FloatArray da = CheckedArray(direction[0], "direction alpha", 2, {H, W});
@@ -348,7 +380,8 @@ void RegisterSolver(py::module_& m) {
         py::arg("fg"), py::arg("bg"), py::arg("max_blocks") = 50);
   testing.def("matrix_free_check", &MatrixFreeCheck, py::arg("pinhole"), py::arg("foreground"),
         py::arg("background"), py::arg("trimap"), py::arg("rf"), py::arg("rb"), py::arg("options"),
-        py::arg("alpha"), py::arg("fg"), py::arg("bg"), py::arg("direction"));
+        py::arg("alpha"), py::arg("fg"), py::arg("bg"), py::arg("direction"),
+        py::arg("pixel_weights") = py::none());
   testing.def("bounded_sigma", &BoundedSigma, py::arg("alpha"), py::arg("sigma"),
               "The standard deviation of N(alpha, sigma^2) truncated to [0, 1] (solver/confidence.h).");
   testing.def("alpha_sigma_check", &AlphaSigmaCheck, py::arg("pinhole"), py::arg("foreground"),
@@ -357,7 +390,8 @@ void RegisterSolver(py::module_& m) {
         py::arg("cap") = kAlphaSigmaCap);
   m.def("solve", &Solve, py::arg("pinhole"), py::arg("foreground"), py::arg("background"),
         py::arg("trimap"), py::arg("rf"), py::arg("rb"), py::arg("options"),
-        py::arg("initial") = py::none(), py::arg("untextured_alpha") = py::none());
+        py::arg("initial") = py::none(), py::arg("untextured_alpha") = py::none(),
+        py::arg("pixel_weights") = py::none());
 }
 
 }  // namespace dm::py_bind

@@ -61,6 +61,16 @@ void CompositeModel::SetScene(const float* alpha, const float* fg, const float* 
   }
 }
 
+void CompositeModel::SetPixelWeights(const std::vector<const float*>& weights) {
+  DM_CHECK(weights.empty() || weights.size() == rig_.sensors.size(),
+           "pixel weights must be given for every sensor or none, got " << weights.size() << " for "
+                                                                         << rig_.sensors.size() << " sensors");
+  pixel_weights_ = weights;
+  bool any = false;
+  for (const float* m : pixel_weights_) any = any || m != nullptr;
+  if (!any) pixel_weights_.clear();
+}
+
 void CompositeModel::Composite(int sensor, float* out) const {
   DM_CHECK(sensor >= 0 && sensor < num_sensors(), "sensor index out of range");
   DM_CHECK(!alpha_.empty(), "SetScene must be called first");
@@ -84,13 +94,14 @@ double CompositeModel::Residuals(const float* const* images, float* const* resid
     const float* ph = fg_blurs_[fg_index_[s]].filtered.data();
     const float* bgf = bg_blurs_[bg_index_[s]].filtered.data();
     const float* image = images[s];
+    const float* m = PixelWeights(s);
     float* res = residuals ? residuals[s] : nullptr;
     double sum = 0.0;
 #pragma omp parallel for num_threads(threads_) schedule(static) if (ParallelWorth(n, C)) reduction(+ : sum)
     for (long long i = 0; i < static_cast<long long>(n); ++i) {
-      const float coverage = ph[i * P + C];
+      const float coverage = ph[i * P + C], wi = m ? w * m[i] : w;
       for (size_t c = 0; c < C; ++c) {
-        const float e = w * (ph[i * P + c] + (1.0f - coverage) * bgf[i * C + c] - image[i * C + c]);
+        const float e = wi * (ph[i * P + c] + (1.0f - coverage) * bgf[i * C + c] - image[i * C + c]);
         if (res) res[i * C + c] = e;
         sum += static_cast<double>(e) * e;
       }
@@ -143,12 +154,13 @@ void CompositeModel::JacobianTimes(const float* d_alpha, const float* d_fg, cons
     const float* bgf = bg_blurs_[bg_index_[s]].filtered.data();
     const float* dps = dp[fg_index_[s]];
     const float* dbs = db[bg_index_[s]];
+    const float* m = PixelWeights(s);
     float* o = out[s];
 #pragma omp parallel for num_threads(threads_) schedule(static) if (ParallelWorth(n, C))
     for (long long i = 0; i < static_cast<long long>(n); ++i) {
-      const float coverage = ph[i * P + C], d_coverage = dps[i * P + C];
+      const float coverage = ph[i * P + C], d_coverage = dps[i * P + C], wi = m ? w * m[i] : w;
       for (size_t c = 0; c < C; ++c)
-        o[i * C + c] = w * (dps[i * P + c] - d_coverage * bgf[i * C + c] +
+        o[i * C + c] = wi * (dps[i * P + c] - d_coverage * bgf[i * C + c] +
                             (1.0f - coverage) * dbs[i * C + c]);
     }
   }
@@ -174,12 +186,13 @@ void CompositeModel::JacobianTransposeTimes(const float* const* y, float* g_alph
     float* ah = acc_h_[fg_index_[s]].data();
     float* ag = acc_g_[bg_index_[s]].data();
     const float* ys = y[s];
+    const float* m = PixelWeights(s);
 #pragma omp parallel for num_threads(threads_) schedule(static) if (ParallelWorth(n, C))
     for (long long i = 0; i < static_cast<long long>(n); ++i) {
-      const float open = 1.0f - ph[i * P + C];
+      const float open = 1.0f - ph[i * P + C], wi = m ? w * m[i] : w;
       float dot = 0.0f;
       for (size_t c = 0; c < C; ++c) {
-        const float v = w * ys[i * C + c];
+        const float v = wi * ys[i * C + c];
         ah[i * P + c] += v;
         dot += v * bgf[i * C + c];
         ag[i * C + c] += v * open;
@@ -203,14 +216,14 @@ void CompositeModel::NormalTimes(const float* d_alpha, const float* d_fg, const 
   const int S = num_sensors();
   struct SensorPlanes {
     float w2;
-    const float *ph, *bgf, *dp, *db;
+    const float *ph, *bgf, *dp, *db, *m;
     float *ah, *ag;
   };
   std::vector<SensorPlanes> planes(S);
   for (int s = 0; s < S; ++s) {
     const double w = rig_.sensors[s].weight;
     planes[s] = {static_cast<float>(w * w), fg_blurs_[fg_index_[s]].filtered.data(),
-                 bg_blurs_[bg_index_[s]].filtered.data(), dp[fg_index_[s]], db[bg_index_[s]],
+                 bg_blurs_[bg_index_[s]].filtered.data(), dp[fg_index_[s]], db[bg_index_[s]], PixelWeights(s),
                  acc_h_[fg_index_[s]].data(), acc_g_[bg_index_[s]].data()};
   }
   const SensorPlanes* sp = planes.data();
@@ -228,7 +241,7 @@ void CompositeModel::NormalTimes(const float* d_alpha, const float* d_fg, const 
     for (size_t k = 0; k < AG; ++k)
       for (size_t c = 0; c < C; ++c) ag_all[k][i * C + c] = 0.0f;
     for (int s = 0; s < S; ++s) {
-      const float w2 = sp[s].w2;
+      const float w2 = sp[s].m ? sp[s].w2 * sp[s].m[i] * sp[s].m[i] : sp[s].w2;
       const float* ph = sp[s].ph + i * P;
       const float* bgf = sp[s].bgf + i * C;
       const float* dps = sp[s].dp + i * P;

@@ -41,9 +41,20 @@ class CompositeModel {
   const DiskKernel& BackgroundKernel(int sensor) const { return bg_blurs_[bg_index_[sensor]].kernel; }
   int num_threads() const { return threads_; }
 
+  // Per-pixel weights on the data rows: one H x W array per sensor (null:
+  // 1 everywhere), values in [0, 1], e.g. 0 where a sensor did not see the
+  // pinhole's pixel.  Every row of sensor s at pixel i is then scaled by
+  // w_s m_s(i) in the residuals and in all products below.  An empty vector
+  // (the default) is no weights.  The arrays must outlive the model's use.
+  void SetPixelWeights(const std::vector<const float*>& weights);
+  // Sensor s's weight array, or null (1 everywhere).
+  const float* PixelWeights(int sensor) const {
+    return pixel_weights_.empty() ? nullptr : pixel_weights_[sensor];
+  }
+
   // The composite of sensor s (H x W x C).
   void Composite(int sensor, float* out) const;
-  // Writes e_s = w_s (C_s - I_s) for every sensor and returns Q = 1/2 |e|^2.
+  // Writes e_s = w_s m_s (C_s - I_s) for every sensor and returns Q = 1/2 |e|^2.
   // `residuals` may be null to get the cost only.
   double Residuals(const float* const* images, float* const* residuals) const;
   // out_s = J_s v for a step v = (d_alpha, d_fg, d_bg); out_s includes w_s.
@@ -81,6 +92,7 @@ class CompositeModel {
   std::vector<Blur> fg_blurs_;  // packed [alpha F_0 .. alpha F_(C-1), alpha] (x) h
   std::vector<Blur> bg_blurs_;  // B (x) g
   std::vector<int> fg_index_, bg_index_;  // per sensor
+  std::vector<const float*> pixel_weights_;  // empty, or one per sensor (null: 1)
   std::vector<float> alpha_, fg_, bg_;
   // Workspace reused across calls (allocating it each time costs page faults).
   mutable std::vector<float> packed_;

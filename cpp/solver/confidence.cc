@@ -46,13 +46,18 @@ AlphaSigma ComputeAlphaSigma(const MattingInput& input, const SolveOptions& opti
     count += unknown[i];
   }
   if (count == 0) return out;
-  double sum = 0.0;
+  double sum = 0.0, rows = 0.0;  // rows: the data rows counted (not those a pixel weight of 0 drops)
   const auto& residuals = objective.data_residuals();
-  for (const auto& r : residuals)
+  for (size_t s = 0; s < residuals.size(); ++s) {
+    const auto& r = residuals[s];
+    const float* m = input.pixel_weights.empty() ? nullptr : input.pixel_weights[s];
     for (size_t i = 0; i < n; ++i)
-      if (unknown[i])
+      if (unknown[i]) {
         for (int c = 0; c < C; ++c) sum += double(r[i * C + c]) * r[i * C + c];
-  out.noise_variance = sum / (double(residuals.size()) * C * count);
+        rows += (m && !(m[i] > 0.0f)) ? 0.0 : double(C);
+      }
+  }
+  out.noise_variance = rows > 0 ? sum / rows : 0.0;
 
   std::vector<float> blocks;
   objective.BlockDiagonal(u.values, &blocks, /*regularization=*/false, /*exact_kernels=*/true);

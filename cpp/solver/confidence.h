@@ -33,9 +33,10 @@ struct AlphaSigma {
 // free variables among alpha, F_c, B_c; the rows of every sensor, weights
 // included; LevelObjective::BlockDiagonal with exact kernels, no
 // regularisation) and
-//   sigma_n^2 = sum_s sum_{i unknown} sum_c r_s(i, c)^2 / (S * C * #unknown),
-// the mean squared weighted residual r_s = w_s (model_s - I_s) over the
-// unknown region (no degrees-of-freedom correction).  That sigma is then
+//   sigma_n^2 = sum_s sum_{i unknown} sum_c r_s(i, c)^2 / (number of those rows),
+// the mean squared weighted residual r_s = w_s m_s (model_s - I_s) over the
+// unknown region (m_s the input's pixel weights, 1 without them; rows a
+// weight of 0 drops are not counted; no degrees-of-freedom correction).  That sigma is then
 // bounded (BoundedSigma) at the pixel's alpha: alpha cannot leave [0, 1].
 AlphaSigma ComputeAlphaSigma(const MattingInput& input, const SolveOptions& options, const Unknowns& u,
                              double ridge = kAlphaSigmaRidge, double cap = kAlphaSigmaCap);

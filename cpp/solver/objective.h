@@ -60,6 +60,7 @@ class LevelObjective {
       : in_(in), options_(options), layout_(u.layout),
         threads_(ResolveThreads(options.num_threads)),
         model_(in.rig, in.height, in.width, in.channels, threads_) {
+    model_.SetPixelWeights(in.pixel_weights);
     roles_ = FindRoles(in.rig);
     pinhole_ = in.images[roles_.pinhole >= 0 ? roles_.pinhole : 0];
     if (options.regularization.background_frequency > 0) target_ = BackgroundFrequencyTarget(in, roles_, threads_);
@@ -154,7 +155,8 @@ class LevelObjective {
   const std::vector<std::vector<float>>& data_residuals() const { return residuals_; }
 
   // Block-diagonal of J^T J per pixel, (1 + 2C)^2 entries each, approximating
-  // sum_x h^2[x - i] f(x) by |h|^2 (f (x) h)(i).  `regularization` false:
+  // sum_x h^2[x - i] f(x) by |h|^2 (f (x) h)(i); with pixel weights, each
+  // sensor's contribution is scaled by its weight squared at the pixel itself.  `regularization` false:
   // the data rows alone (no regularisation or Laplacian diagonal).
   // `exact_kernels`: filter with h^2 / |h|^2 (and g^2 / |g|^2) instead, which
   // makes each sensor's block exact away from the border when one of its
@@ -169,7 +171,7 @@ class LevelObjective {
     const float* F = values.data() + n;
     std::vector<float> packed(n * (C + 1)), filtered(n * (C + 1)), open2(n), open2_filtered(n);
     for (int s = 0; s < model_.num_sensors(); ++s) {
-      const double w2 = in_.rig.sensors[s].weight * in_.rig.sensors[s].weight;
+      const double w2_sensor = in_.rig.sensors[s].weight * in_.rig.sensors[s].weight;
       const DiskKernel& h = model_.ForegroundKernel(s);
       const DiskKernel& g = model_.BackgroundKernel(s);
       const DiskKernel h_filter = exact_kernels ? SquaredKernel(h) : h;
@@ -186,6 +188,7 @@ class LevelObjective {
       }
       const float* P = model_.FilteredForeground(s);  // stride C + 1, last = alpha (x) h
       const float* Bg = model_.FilteredBackground(s);
+      const float* m = model_.PixelWeights(s);
       // [Bg_c (x) h, sum_c Bg_c^2 (x) h] and (1 - A)^2 (x) g
       for (size_t i = 0; i < n; ++i) {
         double sq = 0.0;
@@ -204,6 +207,9 @@ class LevelObjective {
       const long long nn = static_cast<long long>(n);
       for (long long i = 0; i < nn; ++i) {
         float* blk = blocks->data() + i * K * K;
+        // the pixel's own weight on the whole contribution: exact through an
+        // identity kernel, an approximation within a radius of a weight's change
+        const double w2 = m ? w2_sensor * m[i] * m[i] : w2_sensor;
         const double a = alpha[i], open = 1.0 - P[i * (C + 1) + C];
         double aa = filtered[i * (C + 1) + C];
         for (int c = 0; c < C; ++c) {

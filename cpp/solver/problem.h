@@ -36,10 +36,18 @@ struct MattingInput {
   // so the start decides (e.g. a colour model's P(foreground | I_P)).
   // Averaged down the pyramid; values in [0, 1].
   const float* untextured_alpha = nullptr;
+  // Optional per-pixel weights on each sensor's data rows: empty, or one
+  // H x W array per sensor in the rig's order (null: 1 everywhere), values in
+  // [0, 1] (CompositeModel::SetPixelWeights).  0 drops the sensor's rows at a
+  // pixel it did not see (the border a registration warp moved in, a
+  // saturated pixel).  Averaged down the pyramid.  The matrix-free and
+  // projected-gradient paths only: SolveMatte refuses path kCeres with them
+  // and never picks Ceres itself then.
+  std::vector<const float*> pixel_weights;
 
   // Throws std::invalid_argument for a bad rig, a radius CheckBlurRadius
-  // refuses, sizes, non-finite pixel values, or a trimap without unknown
-  // pixels.
+  // refuses, sizes, non-finite pixel values, pixel weights outside [0, 1] or
+  // not one per sensor, or a trimap without unknown pixels.
   void Check() const;
 };
 

@@ -30,6 +30,7 @@ struct Level {
   std::vector<uint8_t> trimap;
   std::vector<float> start[3];  // alpha, F, B averaged down from a given start (else empty)
   std::vector<float> untextured_alpha;  // averaged down (else empty)
+  std::vector<std::vector<float>> pixel_weights;  // per sensor, averaged down (empty: 1 everywhere)
 
   void Bind() {
     input.images.clear();
@@ -39,6 +40,9 @@ struct Level {
     input.initial_fg = start[1].empty() ? nullptr : start[1].data();
     input.initial_bg = start[2].empty() ? nullptr : start[2].data();
     input.untextured_alpha = untextured_alpha.empty() ? nullptr : untextured_alpha.data();
+    if (!input.pixel_weights.empty())
+      for (size_t s = 0; s < pixel_weights.size(); ++s)
+        input.pixel_weights[s] = pixel_weights[s].empty() ? nullptr : pixel_weights[s].data();
   }
 };
 
@@ -72,6 +76,9 @@ Level Downsample(const MattingInput& in, const Unknowns* start) {
     out.start[2] = half(start->bg(), C);
   }
   if (in.untextured_alpha) out.untextured_alpha = half(in.untextured_alpha, 1);
+  out.pixel_weights.resize(in.pixel_weights.size());
+  for (size_t s = 0; s < in.pixel_weights.size(); ++s)
+    if (in.pixel_weights[s]) out.pixel_weights[s] = half(in.pixel_weights[s], 1);
   out.trimap.resize(static_cast<size_t>(H) * W);
   for (int y = 0; y < H; ++y)
     for (int x = 0; x < W; ++x) {
@@ -131,8 +138,8 @@ Unknowns StartOf(const MattingInput& level, const SolveOptions& options) {
 }
 
 bool UseCeres(const MattingInput& level, const SolveOptions& options, const Unknowns& u) {
+  if (options.path == SolverPath::kMatrixFree || !level.pixel_weights.empty()) return false;
   const double bytes = EstimatedJacobianBytes(level, u);
-  if (options.path == SolverPath::kMatrixFree) return false;
   if (options.path == SolverPath::kCeres) {
     DM_CHECK(bytes <= options.ceres_memory_limit_mb * 1e6,
              "the Ceres path would need about " << static_cast<long long>(bytes / 1e6)
@@ -173,6 +180,13 @@ void MattingInput::Check() const {
     DM_CHECK(image != nullptr, "image data must not be null");
     for (size_t k = 0; k < n * channels; ++k) DM_CHECK(std::isfinite(image[k]), "images hold non-finite values");
   }
+  DM_CHECK(pixel_weights.empty() || pixel_weights.size() == rig.sensors.size(),
+           "pixel weights must be given for every sensor or none (" << rig.sensors.size() << " sensors), got "
+                                                                    << pixel_weights.size());
+  for (const float* m : pixel_weights)
+    if (m)
+      for (size_t k = 0; k < n; ++k)
+        DM_CHECK(m[k] >= 0.0f && m[k] <= 1.0f, "pixel weights must lie in [0, 1] (and be finite)");
   if (untextured_alpha)
     for (size_t k = 0; k < n; ++k)
       DM_CHECK(untextured_alpha[k] >= 0.0f && untextured_alpha[k] <= 1.0f,
@@ -208,6 +222,8 @@ MattingInput ThreeSensorInput(const float* pinhole, const float* foreground_focu
 MattingResult SolveMatte(const MattingInput& input, const SolveOptions& options) {
   options.Check();
   input.Check();
+  DM_CHECK(input.pixel_weights.empty() || options.path != SolverPath::kCeres,
+           "per-pixel sensor weights need the matrix-free path, not path 'ceres'");
   {
     const size_t n = static_cast<size_t>(input.height) * input.width;
     size_t unknown = 0;

@@ -605,7 +605,7 @@ def read_image(path: str, encoding: str = 'auto') -> numpy.typing.NDArray[numpy.
     """
 def simulate_sensors(alpha: typing.Any, foreground: typing.Any, background: typing.Any, rf: typing.SupportsFloat | typing.SupportsIndex, rb: typing.SupportsFloat | typing.SupportsIndex, num_threads: typing.SupportsInt | typing.SupportsIndex = 0) -> tuple:
     ...
-def solve(pinhole: typing.Any, foreground: typing.Any, background: typing.Any, trimap: typing.Any, rf: typing.SupportsFloat | typing.SupportsIndex, rb: typing.SupportsFloat | typing.SupportsIndex, options: SolveOptions, initial: typing.Any = None, untextured_alpha: typing.Any = None) -> dict:
+def solve(pinhole: typing.Any, foreground: typing.Any, background: typing.Any, trimap: typing.Any, rf: typing.SupportsFloat | typing.SupportsIndex, rb: typing.SupportsFloat | typing.SupportsIndex, options: SolveOptions, initial: typing.Any = None, untextured_alpha: typing.Any = None, pixel_weights: typing.Any = None) -> dict:
     ...
 def write_image(path: str, image: typing.Any, bits: typing.SupportsInt | typing.SupportsIndex = 16, encoding: str = 'auto') -> None:
     """

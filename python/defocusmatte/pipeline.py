@@ -19,7 +19,7 @@ from .model import camera_radii
 
 __all__ = ["PullOptions", "PullResult", "pull", "check_sensor_images", "radii_from_camera",
            "pinhole_background_radius", "real_camera_solve_options", "trimap_options_for", "check_radii",
-           "resolve_radii", "finish_pull", "registered_images",
+           "resolve_radii", "finish_pull", "registered_images", "sensor_pixel_weights",
            "CAMERA_KEYS", "camera_values"]
 
 CAMERA_KEYS = ("focal_mm", "pixel_um", "fg_depth_m", "bg_depth_m", "lens_fnumber")
@@ -288,7 +288,7 @@ def pull(pinhole, foreground, background, *, rf=None, rb=None, camera=None, trim
     seconds["trimap"] = time.perf_counter() - t0
 
     result = finish_pull(images, rf, rb, tri, source, opts, solve_options, seconds=seconds,
-                         trimap_options=trimap_options)
+                         trimap_options=trimap_options, valid=valid)
     result.calibration = calibration
     result.registration = registration
     return result
@@ -309,7 +309,8 @@ def automatic_trimap(images, rf, rb, trimap_options, valid):
 
 def _unknown_outside(tri, valid):
     """`tri` unknown outside `valid` (the border a registration moved in: no
-    sensor saw it as the pinhole did), validated."""
+    sensor saw it as the pinhole did; the solve drops the focused sensors'
+    rows there, `sensor_pixel_weights`), validated."""
     if not valid.all():
         tri = np.where(valid, tri, trimap_module.UNKNOWN).astype(np.uint8)
     return trimap_module.validate_trimap(tri, valid.shape)
@@ -368,15 +369,26 @@ def solver_untextured_start(images, tri, source, opts, solve_options):
     return untextured_alpha_start(images[0], tri, opts.untextured_start)
 
 
+def sensor_pixel_weights(valid):
+    """`solver.solve`'s ``pixel_weights`` for registered images: the focused sensors' rows dropped outside
+    `valid` (the border the registration warp moved in, where they saw nothing); None when all is valid."""
+    if valid is None or np.all(valid):
+        return None
+    seen = np.ascontiguousarray(valid, np.float32)
+    return (None, seen, seen)
+
+
 def finish_pull(images, rf, rb, tri, source, opts, solve_options, *, solve=None, seconds=None,
-                trimap_options=None):
+                trimap_options=None, valid=None):
     """The stages of `pull` after its trimap, for callers that made the
     trimap themselves (`video`): the solve (``solve()``, by default
     `solver.solve` on the images and `tri`), the second pass where
     ``opts.second_pass`` asks for it and the trimap is not the user's
     (`source` != "user"), post-processing; a PullResult whose seconds add
     to `seconds` (the stages before).  `trimap_options` (default
-    ``opts.trimap``) refine the trimap in the second pass."""
+    ``opts.trimap``) refine the trimap in the second pass; `valid` (default
+    all) is where the registered focused sensors saw the pinhole's pixels
+    (`sensor_pixel_weights`)."""
     check_untextured_start(opts.untextured_start)  # before any solve
     notify = opts.progress or (lambda stage: None)
     seconds = dict(seconds or {})
@@ -384,7 +396,8 @@ def finish_pull(images, rf, rb, tri, source, opts, solve_options, *, solve=None,
     notify("solve")
     if solve is None:
         result = solver.solve(*images, tri, rf, rb, solve_options,
-                              untextured_alpha=solver_untextured_start(images, tri, source, opts, solve_options))
+                              untextured_alpha=solver_untextured_start(images, tri, source, opts, solve_options),
+                              pixel_weights=sensor_pixel_weights(valid))
     else:
         result = solve()
     seconds["solve"] = time.perf_counter() - t0
@@ -397,7 +410,8 @@ def finish_pull(images, rf, rb, tri, source, opts, solve_options, *, solve=None,
         try:
             trimap_module.validate_trimap(refined, images[0].shape[:2])
             result = solver.solve(*images, refined, rf, rb, solve_options,
-                                  initial=(result.alpha, result.foreground, result.background))
+                                  initial=(result.alpha, result.foreground, result.background),
+                                  pixel_weights=sensor_pixel_weights(valid))
             tri = refined
         except ValueError:
             pass  # nothing left unknown: keep the first solve
@@ -408,8 +422,10 @@ def finish_pull(images, rf, rb, tri, source, opts, solve_options, *, solve=None,
     if opts.post_process:
         notify("post-process")
         opts.post.check()
+        weights = sensor_pixel_weights(valid)
         alpha = post_module.snap_to_bounds(result.alpha, result.foreground, result.background, images[0],
-                                           images[1], tri, rf, rb, opts.post.bound_evidence)
+                                           images[1], tri, rf, rb, opts.post.bound_evidence,
+                                           focused_weights=None if weights is None else weights[1])
         alpha = post_module.post_process(alpha, tri, opts.post, radius=max(rf, rb))
         # F to the alpha it ships with, so that the layers composite back to the photograph
         foreground = post_module.refit_foreground(alpha, result.alpha, result.foreground, result.background,

@@ -189,7 +189,7 @@ def post_process(alpha, trimap, options=None, radius=None):
     return a
 
 
-def snap_to_bounds(alpha, foreground, background, pinhole, focused, trimap, rf, rb, evidence):
+def snap_to_bounds(alpha, foreground, background, pinhole, focused, trimap, rf, rb, evidence, focused_weights=None):
     """The solved alpha, set to 0 (1) over the unknown region where the data cannot tell it from 0 (1).
 
     As soon as alpha leaves 0, the free F of a pixel can fit that pixel's noise (B likewise below 1), so least
@@ -210,6 +210,10 @@ def snap_to_bounds(alpha, foreground, background, pinhole, focused, trimap, rf, 
     trimap : (H, W) uint8; only its unknown pixels (128) change
     rf, rb : the rig's blur radii (px)
     evidence : float >= 0; 0 returns alpha unchanged
+    focused_weights : (H, W) in [0, 1], optional
+        The solver's pixel weights on the foreground-focused sensor (`pipeline.sensor_pixel_weights`): its
+        row of C(a) is scaled by their square (0: the sensor did not see the pixel) and s_F is taken where
+        they are > 0.
 
     Returns
     -------
@@ -222,15 +226,18 @@ def snap_to_bounds(alpha, foreground, background, pinhole, focused, trimap, rf, 
     F = np.asarray(foreground, np.float64)
     B = np.asarray(background, np.float64)
     I_P, I_F = np.asarray(pinhole, np.float64), np.asarray(focused, np.float64)
+    seen = np.ones(a.shape) if focused_weights is None else np.asarray(focused_weights, np.float64)
     model = simulate_sensors(a, np.asarray(foreground, np.float32), np.asarray(background, np.float32), rf, rb)
-    var_P, var_F = (max(1.4826 * float(np.median(np.abs(image - m)[unknown])), 1e-4) ** 2
-                    for image, m in ((I_P, model[0]), (I_F, model[1])))
+    spread = (lambda image, m, where: max(1.4826 * float(np.median(np.abs(image - m)[where])), 1e-4) ** 2
+              if where.any() else 1.0)
+    var_P = spread(I_P, model[0], unknown)
+    var_F = spread(I_F, model[1], unknown & (seen > 0))
     B_blurred = np.asarray(disk_filter(np.asarray(background, np.float32), rb), np.float64)
 
     def cost(level):
         t = level[..., None]
         return (np.sum((I_P - t * F - (1 - t) * B) ** 2, axis=2) / var_P
-                + np.sum((I_F - t * F - (1 - t) * B_blurred) ** 2, axis=2) / var_F)
+                + seen ** 2 * np.sum((I_F - t * F - (1 - t) * B_blurred) ** 2, axis=2) / var_F)
 
     here = cost(a.astype(np.float64))
     out = a.copy()

@@ -185,7 +185,7 @@ def available_memory():
 
 
 def solve(pinhole, foreground, background, trimap, rf, rb, options=None, *, initial=None,
-          untextured_alpha=None):
+          untextured_alpha=None, pixel_weights=None):
     """Solve for alpha, F and B (paper §7) from the three sensor images.
 
     Parameters
@@ -206,13 +206,18 @@ def solve(pinhole, foreground, background, trimap, rf, rb, options=None, *, init
         With ``paint_untextured``: alpha's start where the background shows
         no texture (the data barely move alpha there), in place of painting
         the trusted estimates in; e.g. `trimap.colour_foreground_probability`.
+    pixel_weights : None or (pinhole, foreground, background), each None or (H, W) in [0, 1]
+        Per-pixel weights on each sensor's data rows (None: 1): 0 drops a
+        sensor's rows where it did not see the pinhole's pixel (the border a
+        registration warp moved in).  Not with ``path="ceres"``; the automatic
+        path then stays matrix-free.
 
     Returns
     -------
     SolveResult
     """
     out = _core.solve(pinhole, foreground, background, read_trimap(trimap), float(rf), float(rb),
-                      make_options(options), initial, untextured_alpha)
+                      make_options(options), initial, untextured_alpha, pixel_weights)
     s = out["summary"]
     return SolveResult(alpha=out["alpha"], foreground=out["foreground"], background=out["background"],
                        iterations=s["iterations"], cg_iterations=s["cg_iterations"],

@@ -136,7 +136,7 @@ def propagated_trimap(previous_alpha, own_trimap, rf, rb, temporal=None, trimap_
 
 
 def solve_from(images, tri, rf, rb, solve_options=None, start=None, *, fill=None, coarse_to_fine=True,
-               untextured_alpha=None):
+               untextured_alpha=None, pixel_weights=None):
     """`defocusmatte.solver.solve` from a given start, keeping coarse-to-fine.
 
     The start (None: the solver's own estimate at full size) with ``fill``
@@ -159,6 +159,8 @@ def solve_from(images, tri, rf, rb, solve_options=None, start=None, *, fill=None
     untextured_alpha : (H, W) array, optional
         As `defocusmatte.solver.solve`: the solver's own start (no `start`
         given) takes it.
+    pixel_weights : optional
+        As `defocusmatte.solver.solve` (`pipeline.sensor_pixel_weights`).
 
     Returns
     -------
@@ -166,7 +168,8 @@ def solve_from(images, tri, rf, rb, solve_options=None, start=None, *, fill=None
         With iterations summed over the levels.
     """
     if start is None and fill is None:
-        return solver.solve(*images, tri, rf, rb, solve_options, untextured_alpha=untextured_alpha)
+        return solver.solve(*images, tri, rf, rb, solve_options, untextured_alpha=untextured_alpha,
+                            pixel_weights=pixel_weights)
     own = start if start is not None else estimate(images, tri, rf, rb, solve_options, untextured_alpha)
     own = tuple(np.array(a, np.float32, copy=True) for a in own)
     if fill is not None:
@@ -174,7 +177,7 @@ def solve_from(images, tri, rf, rb, solve_options=None, start=None, *, fill=None
         own[2][mask] = np.asarray(fill[1], np.float32)[mask]
     options = solver.SolveOptions(solver.make_options(solve_options))  # a copy: the caller's stays as it was
     options.start_at_every_level = bool(coarse_to_fine)
-    return solver.solve(*images, tri, rf, rb, options, initial=own)
+    return solver.solve(*images, tri, rf, rb, options, initial=own, pixel_weights=pixel_weights)
 
 
 def pull_frame(pinhole, foreground, background, *, rf, rb, camera=None, options=None, temporal=None,
@@ -246,10 +249,11 @@ def pull_frame(pinhole, foreground, background, *, rf, rb, camera=None, options=
         info["start"] = info["start"] + "+background from neighbours"
         extra["background_fill"] = time.perf_counter() - t0
     result = pipeline.finish_pull(
-        images, rf, rb, tri, source, opts, solve_options, seconds=extra,
+        images, rf, rb, tri, source, opts, solve_options, seconds=extra, valid=valid,
         solve=lambda: solve_from(
             images, tri, rf, rb, solve_options, start, fill=fill, coarse_to_fine=temporal.coarse_to_fine,
-            untextured_alpha=pipeline.solver_untextured_start(images, tri, source, opts, solve_options)))
+            untextured_alpha=pipeline.solver_untextured_start(images, tri, source, opts, solve_options),
+            pixel_weights=pipeline.sensor_pixel_weights(valid)))
     info["trimap_source"] = source
     info["unknown_share"] = float(np.mean(tri == trimap_module.UNKNOWN))
     return FrameResult(result, info)

@@ -1,0 +1,56 @@
+"""Tuning scenes only (issue 15, session 17): `pull --align` on `bench_calibrate.rig_faults`'s misregistered rig
+with the focused sensors' rows dropped in the border the registration warp moved in (`pipeline.
+sensor_pixel_weights`, what `pull` does) and without (the weights None: what `pull` did before).  Per tuning
+scene, as bench_calibrate.py renders it (faults before the sensors' noise, the true camera's radii): frame
+SAD /1000 of the ideal rig, of --align with and without the weights, the part of each in that border, and
+the ratios to the ideal rig; then the mean and median ratio.
+
+    .venv/bin/python benchmarks/adhoc/align_pixel_weights.py 0,1,2,3,4,5,6,7,8,9
+
+Never run on the validation split.
+"""
+import dataclasses
+import os
+import sys
+
+import numpy as np
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+
+import bench_calibrate  # noqa: E402
+import common  # noqa: E402
+import validation_split  # noqa: E402
+from bench_validation import _render  # noqa: E402
+from defocusmatte import calibrate, metrics, pipeline, synth  # noqa: E402
+
+
+def main(argv):
+    ratios = {"weights": [], "none": []}
+    with_weights = pipeline.sensor_pixel_weights
+    for k in (int(a) for a in argv[0].split(",")):
+        spec = validation_split.scene_specs("tuning")[k]
+        scene, _ = validation_split.build_scene(spec)
+        sensors, camera = _render(scene, spec)
+        ideal = common.render_thin_lens(scene, camera, seed=spec.seed)
+        faults = dataclasses.replace(spec.degrade_options(), **bench_calibrate.rig_faults(spec))
+        faulty = tuple(np.ascontiguousarray(s, np.float32) for s in synth.degrade(tuple(ideal), faults, seed=spec.seed))
+        given = metrics.sad(pipeline.pull(*sensors, camera=camera.to_dict()).alpha, scene.alpha)
+        line = f"{spec.label:30s} ideal {given:6.3f}"
+        for name, weights in (("weights", with_weights), ("none", lambda valid: None)):
+            pipeline.sensor_pixel_weights = weights
+            try:
+                result = pipeline.pull(*faulty, camera=camera.to_dict(), options=pipeline.PullOptions(align=True))
+            finally:
+                pipeline.sensor_pixel_weights = with_weights
+            *_, valid = calibrate.apply_camera(*faulty, result.registration)
+            sad = metrics.sad(result.alpha, scene.alpha)
+            border = float(np.abs(result.alpha - scene.alpha)[~valid].sum()) / 1000
+            ratios[name].append(sad / given)
+            line += f" | {name}: {sad:6.3f} (border {border:6.3f}) ratio {sad / given:5.2f}"
+        print(line, flush=True)
+    for name, r in ratios.items():
+        print(f"{name}: mean ratio {np.mean(r):.2f}, median {np.median(r):.2f}, worst {np.max(r):.2f}")
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])
