@@ -29,12 +29,17 @@ def _lanczos(image, matrix, size, flags=None, borderMode=None):
     return _warp_affine(image, matrix, size, flags=cv2.INTER_LANCZOS4, borderMode=borderMode)
 
 
+def tuning_scene(k):
+    """(spec, scene, camera, the ideal rig's noise-free ray-traced images) of tuning scene k."""
+    spec = validation_split.scene_specs("tuning")[k]
+    scene, _ = validation_split.build_scene(spec)
+    camera = spec.camera()
+    return spec, scene, camera, common.render_thin_lens(scene, camera, seed=spec.seed)
+
+
 def main(argv):
     for k in (int(a) for a in argv[0].split(",")):
-        spec = validation_split.scene_specs("tuning")[k]
-        scene, _ = validation_split.build_scene(spec)
-        camera = spec.camera()
-        ideal = common.render_thin_lens(scene, camera, seed=spec.seed)
+        spec, scene, camera, ideal = tuning_scene(k)
         faults = bench_calibrate.rig_faults(spec)
         noisy_ideal = [np.ascontiguousarray(s, np.float32)
                        for s in synth.degrade(tuple(ideal), spec.degrade_options(), seed=spec.seed)]

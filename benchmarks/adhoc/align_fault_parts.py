@@ -15,10 +15,10 @@ import sys
 import numpy as np
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
+import align_border  # noqa: E402
 import bench_calibrate  # noqa: E402
-import common  # noqa: E402
-import validation_split  # noqa: E402
 from defocusmatte import metrics, pipeline, synth  # noqa: E402
 
 
@@ -32,10 +32,7 @@ def variants(full):
 
 def main(argv):
     for k in (int(a) for a in argv[0].split(",")):
-        spec = validation_split.scene_specs("tuning")[k]
-        scene, _ = validation_split.build_scene(spec)
-        camera = spec.camera()
-        ideal = common.render_thin_lens(scene, camera, seed=spec.seed)
+        spec, scene, camera, ideal = align_border.tuning_scene(k)
         for label, fault in variants(bench_calibrate.rig_faults(spec)):
             options = dataclasses.replace(spec.degrade_options(), **fault)
             sensors = tuple(np.ascontiguousarray(s, np.float32) for s in synth.degrade(tuple(ideal), options, seed=spec.seed))
