@@ -390,6 +390,7 @@ def finish_pull(images, rf, rb, tri, source, opts, solve_options, *, solve=None,
     all) is where the registered focused sensors saw the pinhole's pixels
     (`sensor_pixel_weights`)."""
     check_untextured_start(opts.untextured_start)  # before any solve
+    weights = sensor_pixel_weights(valid)
     notify = opts.progress or (lambda stage: None)
     seconds = dict(seconds or {})
     t0 = time.perf_counter()
@@ -397,7 +398,7 @@ def finish_pull(images, rf, rb, tri, source, opts, solve_options, *, solve=None,
     if solve is None:
         result = solver.solve(*images, tri, rf, rb, solve_options,
                               untextured_alpha=solver_untextured_start(images, tri, source, opts, solve_options),
-                              pixel_weights=sensor_pixel_weights(valid))
+                              pixel_weights=weights)
     else:
         result = solve()
     seconds["solve"] = time.perf_counter() - t0
@@ -411,7 +412,7 @@ def finish_pull(images, rf, rb, tri, source, opts, solve_options, *, solve=None,
             trimap_module.validate_trimap(refined, images[0].shape[:2])
             result = solver.solve(*images, refined, rf, rb, solve_options,
                                   initial=(result.alpha, result.foreground, result.background),
-                                  pixel_weights=sensor_pixel_weights(valid))
+                                  pixel_weights=weights)
             tri = refined
         except ValueError:
             pass  # nothing left unknown: keep the first solve
@@ -422,7 +423,6 @@ def finish_pull(images, rf, rb, tri, source, opts, solve_options, *, solve=None,
     if opts.post_process:
         notify("post-process")
         opts.post.check()
-        weights = sensor_pixel_weights(valid)
         alpha = post_module.snap_to_bounds(result.alpha, result.foreground, result.background, images[0],
                                            images[1], tri, rf, rb, opts.post.bound_evidence,
                                            focused_weights=None if weights is None else weights[1])
