@@ -376,14 +376,49 @@ def test_bg_colour_keeps_translucent_strands_over_a_smooth_background_unknown():
     images = render(alpha, fg, bg, 6.7, rng, 0.005)
     strands = np.zeros((SIZE, SIZE), bool)
     strands[16:112, 41:76] = True
-    plain = trimap_from_defocus(*images, 6.7, 6.7, TrimapOptions(bg_colour_snr=0.0))
-    coloured = trimap_from_defocus(*images, 6.7, 6.7, TrimapOptions(bg_colour_snr=4.0))
+    # (the mixed-colour test off in both: it sees some of the same strands, 499 of 1620 pixels left foreground)
+    plain = trimap_from_defocus(*images, 6.7, 6.7, TrimapOptions(bg_colour_snr=0.0, mixed_alpha=0.0))
+    coloured = trimap_from_defocus(*images, 6.7, 6.7, TrimapOptions(bg_colour_snr=4.0, mixed_alpha=0.0))
     assert np.count_nonzero(plain[strands] == FOREGROUND) > 0.3 * strands.sum()
     assert np.count_nonzero(coloured[strands] == FOREGROUND) < 0.25 * np.count_nonzero(plain[strands] == FOREGROUND)
     assert known_wrong(coloured, alpha) < 0.6 * known_wrong(plain, alpha)
     # the opaque block stays, less its eroded margins (fg_erosion against the
     # background, smooth_erosion against the strands: at most (32 - 7 - 11) / 32)
     assert np.count_nonzero(coloured[16:112, 8:40] == FOREGROUND) > 0.4 * 96 * 32
+
+
+def test_mixed_colour_test_makes_foreground_whose_colour_is_a_mix_with_the_smooth_background_unknown():
+    # Columns: smooth background (blue) | a band labelled foreground whose
+    # colour is a mix, alpha 0.5, of blue and orange | a band of the mix at
+    # 0.95 | the foreground body (orange).  The first band becomes unknown
+    # (and the foreground within fg_erosion of it); the 0.95 band is one of
+    # the body's own colours (its palette), so the rest stays.
+    import types
+    from defocusmatte.trimap.robust import _mixed_colour_test
+    height, width = 48, 160
+    blue, orange = np.array([0.15, 0.25, 0.6]), np.array([0.8, 0.4, 0.1])
+    share = np.zeros(width)
+    share[40:60] = 0.5   # a mix, well below the bar
+    share[60:80] = 0.95  # nearly the foreground's colour
+    share[80:] = 1.0
+    image = (share[:, None] * orange + (1 - share[:, None]) * blue)[None].repeat(height, 0)
+    tri = np.full((height, width), FOREGROUND, np.uint8)
+    tri[:, :30] = BACKGROUND
+    tri[:, 30:40] = UNKNOWN
+    cues = types.SimpleNamespace(P=image, b=np.zeros((height, width)), noise=np.full((height, width), 6 * 0.005 ** 2))
+    options = TrimapOptions()
+    out = _mixed_colour_test(cues, tri, options)
+    assert np.all(out[:, 40:60] == UNKNOWN)
+    erosion = int(math.ceil(options.fg_erosion))
+    # (the colour is read through a Gaussian of sigma window_sigma = 2: the mix reaches a few px past column 60)
+    assert np.all(out[:, 60:60 + erosion] == UNKNOWN) and np.all(out[:, 60 + erosion + 4:] == FOREGROUND)
+    assert np.array_equal(out[:, :40], tri[:, :40])
+    # a textured background (its cue present) shows translucency itself: no test there
+    textured = types.SimpleNamespace(P=image, b=np.full((height, width), 10.0), noise=cues.noise)
+    assert np.array_equal(_mixed_colour_test(textured, tri, options), tri)
+    # two colours closer than bg_colour_snr x the noise: undecidable, nothing changes
+    faint = types.SimpleNamespace(P=image, b=cues.b, noise=np.full((height, width), 10.0))
+    assert np.array_equal(_mixed_colour_test(faint, tri, options), tri)
 
 
 def test_grow_bg_ratio_keeps_background_growth_out_of_a_dark_faintly_textured_body():
@@ -831,6 +866,8 @@ STAGES = [
     ({"grow_fg": 0.0}, ("dark_base", "texture", 6.7, 0.01), "known_wrong", 0.01),  # 0 / 0.041
     # definite bg kept away from faint fg: hair (seed 4) over a smooth background at a wide blur
     ({"cross_margin": 0.0}, ("hair", "smooth", 12.0, 0.002, 4), "known_wrong", 0.02),  # 0.0045 / 0.364
+    # definite fg whose colour is a mix with the smooth background's: hair over it, 1 % noise
+    ({"mixed_alpha": 0.0}, ("hair", "smooth", 10.0, 0.01, 4), "known_wrong", 0.15),  # 0.090 / 0.218
 ]
 
 

@@ -23,7 +23,11 @@ starts (``sigma`` of `geodesic.edge_cost`, ``power`` the exponent of the
 gradient norm in the step cost (2: the product's), ``sharpness``, ``image``
 the sensor the cost is read from: 0 pinhole, 1 foreground-focused).
 ``trimap``: wrong known pixels and the unknown share (%, `metrics.trimap_errors`)
-per TrimapOptions override set.  ``pull``: shipped and raw frame SAD over
+and the SAD (/1000) of the wrong foreground labels, per TrimapOptions override set.
+``oracle``: `pull` (shipped, over closed form given the user trimap) with the
+automatic trimap as it is, and with its wrong known pixels (dilated by 3 px)
+made unknown, the same solve options and start (of the option sets, only the
+first one's ``"trimap"`` overrides are read).  ``pull``: shipped and raw frame SAD over
 pymatting closed form given the benchmark's user trimap, per option set as in
 pull_options_tuning.py (``{"pull": {...}, "trimap": {...}, "solve": {...}}``, and
 ``"user_trimap": true`` for the benchmark's user trimap instead of the automatic one);
@@ -38,6 +42,7 @@ import json
 import os
 import sys
 
+import cv2
 import numpy as np
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
@@ -105,15 +110,18 @@ def trimap_main(cache, names, option_sets):
         label, sensors, camera, gt, _ = load(name, cache)
         line = f"{name:4s} {label:30s}"
         for k, overrides in enumerate(option_sets):
-            e = metrics.trimap_errors(automatic_trimap(sensors, camera, overrides), gt)
-            rows[k].append((100 * e["known_wrong"], 100 * e["unknown_share"]))
-            line += f" | {100 * e['known_wrong']:5.2f} {100 * e['unknown_share']:4.1f}"
+            tri = automatic_trimap(sensors, camera, overrides)
+            e = metrics.trimap_errors(tri, gt)
+            fg_cost = float(np.sum((tri == 255) * (1.0 - gt))) / 1000  # SAD of the wrong foreground labels
+            rows[k].append((100 * e["known_wrong"], 100 * e["unknown_share"], fg_cost))
+            line += f" | {100 * e['known_wrong']:5.2f} {100 * e['unknown_share']:4.1f} {fg_cost:6.3f}"
         print(line, flush=True)
     for k, r in enumerate(rows):
         r = np.array(r)
         for tag, label, v in _summary(json.dumps(option_sets[k]), r, names):
             print(f"{tag} {label}: wrong mean {v[:, 0].mean():.3f} worst {v[:, 0].max():.2f} "
-                  f"over 2 %: {int(np.sum(v[:, 0] > 2))} of {len(v)}, unknown mean {v[:, 1].mean():.1f}")
+                  f"over 2 %: {int(np.sum(v[:, 0] > 2))} of {len(v)}, unknown mean {v[:, 1].mean():.1f}, "
+                  f"wrong-foreground SAD sum {v[:, 2].sum():.2f}")
 
 
 def pull_main(cache, names, option_sets):
@@ -168,11 +176,29 @@ def start_main(cache, names, option_sets):
         print(f"{tag}: sum {np.sum(v):.1f} mean {np.mean(v):.2f} worst {np.max(v):.2f}")
 
 
+def oracle_main(cache, names, option_sets):
+    for name in names:
+        label, sensors, camera, gt, user = load(name, cache)
+        closed_form, _ = peers.PEERS["closed_form"](sensors[0], user)
+        peer = metrics.sad(closed_form, gt)
+        opts = pipeline.PullOptions()
+        opts.trimap = dataclasses.replace(opts.trimap, **option_sets[0].get("trimap", {}))
+        result = pipeline.pull(*sensors, camera=camera, options=opts)
+        tri = result.trimap.copy()
+        wrong = ((tri == 255) & (gt < 0.999)) | ((tri == 0) & (gt > 0.001))
+        tri[cv2.dilate(wrong.astype(np.uint8), np.ones((7, 7), np.uint8)) > 0] = 128
+        oracle = pipeline.finish_pull(sensors, result.rf, result.rb, tri, "auto", opts,
+                                      pipeline.real_camera_solve_options(None, camera))
+        print(f"{name:4s} {label:30s} closed form {peer:6.3f} | automatic {metrics.sad(result.alpha, gt) / peer:6.2f} "
+              f"(unknown {np.mean(result.trimap == 128):.2f}) | wrong known made unknown "
+              f"{metrics.sad(oracle.alpha, gt) / peer:6.2f} (unknown {np.mean(tri == 128):.2f})", flush=True)
+
+
 def main(argv):
     mode, cache, which = argv[:3]
     os.makedirs(cache, exist_ok=True)
     option_sets = [json.loads(a) for a in argv[3:]] or [{}]
-    {"trimap": trimap_main, "pull": pull_main, "start": start_main}[mode](cache, scene_names(which), option_sets)
+    {"trimap": trimap_main, "pull": pull_main, "start": start_main, "oracle": oracle_main}[mode](cache, scene_names(which), option_sets)
 
 
 if __name__ == "__main__":

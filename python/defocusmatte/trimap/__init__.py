@@ -65,6 +65,12 @@ that hold no evidence of their own layer.  Without it a smooth background
 stays unknown as a whole and the solver has nothing to hold its alpha
 (BENCHMARKS.md, validation split; ``docs/tuning_history.md``).
 
+Then (``mixed_alpha``) definite foreground near a smooth background
+becomes unknown where its colour is a mix of that background's and the
+foreground body's: over a background with no texture, defocus cannot tell
+translucent hair from opaque foreground of the same colour (both give
+``I_P = I_F`` and ``I_B = I_P (x) disk(r_F)``), so only colour can.
+
 `refine_trimap` derives a second, tighter trimap from the alpha of a first
 solve (the second pass of an iterative trimap, paper Section 8.3).
 

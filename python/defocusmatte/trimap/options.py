@@ -70,6 +70,10 @@ class TrimapOptions:
                                      # both cues are silent
     segment_colour_start: bool = True  # GrabCut starts an undecided pixel as probable foreground where the
                                        # definite foreground's colours explain it better than the background's
+    # --- "robust" method: the mixed-colour test of the definite foreground (robust.py) ---
+    mixed_alpha: float = 0.95  # definite fg near smooth bg whose colour a mix a f + (1 - a) b (f a colour of the
+                               # fg body, b the bg's) with a below this explains best becomes unknown; 0: off
+    mixed_scale: float = 15.0  # the bg's local colour b (Gaussian sigma, px); the body lies this far inside the fg
     # --- refine_trimap (refine.py) ---
     refine_low: float = 0.02  # alpha below this is background-ish
     refine_high: float = 0.98  # alpha above this is foreground-ish
@@ -95,7 +99,7 @@ class TrimapOptions:
             if not isinstance(value, (int, float)) or not math.isfinite(value):
                 raise ValueError(f"{name} must be a finite number")
         for name in ("window_sigma", "energy_clip", "highpass_sigma", "sharp_sigma", "sharp_window", "cross_window",
-                     "grow_sigma", "grow_ratio_sigma", "absent_snr", "min_noise_sigma"):
+                     "grow_sigma", "grow_ratio_sigma", "absent_snr", "min_noise_sigma", "mixed_scale"):
             if not getattr(self, name) > 0:
                 raise ValueError(f"{name} must be positive")
         for name in ("fg_snr", "hf_snr", "bg_snr"):
@@ -105,7 +109,7 @@ class TrimapOptions:
                      "translucency_excess", "cross_snr", "cross_margin", "fill_radius",
                      "grow_fg", "grow_bg", "grow_reach", "grow_bg_ratio", "bg_colour_snr", "bg_colour_reach",
                      "bg_colour_hf", "bg_colour_window", "fg_erosion", "smooth_erosion", "bg_margin",
-                     "refine_margin", "segment_band"):
+                     "refine_margin", "segment_band", "mixed_alpha"):
             value = getattr(self, name)
             if value is not None and not value >= 0:
                 raise ValueError(f"{name} must be non-negative")

@@ -8,7 +8,7 @@ import numpy as np
 
 from .cues import _faint_foreground, _noise_floor
 from .helpers import _blur, _channels, _disk, _highpass, _highpass_noise_gain, _luminance, _sq, distance_to
-from .labels import _compose
+from .labels import BACKGROUND, FOREGROUND, UNKNOWN, _compose
 from .regions import _disk_close, _drop_small, _grow, _like_nearest_seed
 from .segmentation import _segment_undecided
 
@@ -66,6 +66,8 @@ def _robust_trimap(pinhole, foreground_focused, background_focused, rf, rb, opts
         # (the background label also where no cue sees foreground structure near: the rules of `bg` above)
         no_fg_structure = clear if opts.segment_visible_bg else silent
         tri = _segment_undecided(c.P, tri, silent, r, opts, may_be_bg, no_fg_structure)
+    if opts.mixed_alpha > 0:
+        tri = _mixed_colour_test(c, tri, opts)
     return tri, r
 
 
@@ -200,6 +202,85 @@ def _background_colour_test(c, fg_seed, colour_b, opts):
             like_bg &= c.hf > opts.bg_colour_hf
             fg_seed &= ~like_bg
     return fg_seed, like_bg
+
+
+def _mixed_colour_test(c, tri, opts):
+    """The trimap with definite foreground made unknown where its colour is a
+    mix of the nearby smooth background's and one of the foreground's.
+
+    Over a background with no texture, defocus cannot tell translucent hair
+    from opaque foreground of the same colour: both give I_P = I_F and
+    I_B = I_P (x) disk(r_F).  Only colour can.  Each definite foreground
+    pixel within `bg_colour_reach` of that background (the background labels
+    with no bg cue on average over `bg_colour_window`) is explained by each
+    colour k of the foreground body's palette (``MIX_PALETTE`` k-means
+    colours of the labels farther than ``mixed_scale`` from any other and
+    out of that reach) as
+    the mix a_k f_k + (1 - a_k) b, b the background's local colour (its
+    Gaussian mean over ``mixed_scale``), a_k in [0, 1].  The pixel
+    (colour: Gaussian sigma `window_sigma`) is a mix where the colour that
+    explains it best has a_k < ``mixed_alpha`` and that mix explains it
+    better, by one noise unit, than any body colour in shadow or light
+    (s f_k, s >= 0: over a dark background a mix and a shadow look alike,
+    and a shadow is what the body shows); a body colour within
+    `bg_colour_snr` x the noise of b explains nothing.  Definite foreground
+    within `fg_erosion` of a mix becomes unknown as well.
+    """
+    fg = tri == FOREGROUND
+    smooth_bg = (tri == BACKGROUND) & (_blur(c.b, opts.bg_colour_window) < opts.absent_snr)
+    if not fg.any() or not smooth_bg.any():
+        return tri
+    near = fg & (distance_to(smooth_bg) <= opts.bg_colour_reach)
+    body = fg & ~near & (distance_to(~fg) > opts.mixed_scale)  # (no translucent margin of its own)
+    if not near.any() or np.count_nonzero(body) < 10 * MIX_PALETTE:
+        return tri
+    bg_colour, bg_weight = _local_mean(c.P, smooth_bg, opts.mixed_scale)
+    colour = np.stack([_blur(c.P[..., k], opts.window_sigma) for k in range(c.P.shape[2])], axis=-1)
+    ys, xs = np.nonzero(near & (bg_weight > 1e-3))
+    pixel, b, noise = colour[ys, xs], bg_colour[ys, xs], c.noise[ys, xs]
+    best_residual = np.full(len(ys), np.inf)
+    best_share = np.ones(len(ys))
+    best_shading = np.full(len(ys), np.inf)
+    for f in _palette(c.P[body], MIX_PALETTE):
+        span = f - b
+        span2 = np.sum(span * span, axis=1)
+        usable = span2 > opts.bg_colour_snr * noise
+        share = np.clip(np.sum((pixel - b) * span, axis=1) / np.maximum(span2, 1e-30), 0.0, 1.0)
+        residual = np.sum((pixel - b - share[:, None] * span) ** 2, axis=1)
+        better = usable & (residual < best_residual)
+        best_residual[better], best_share[better] = residual[better], share[better]
+        # the same colour in shadow or light: s f, any s >= 0
+        shade = max(float(f @ f), 1e-30)
+        s = np.maximum(pixel @ f / shade, 0.0)
+        best_shading = np.minimum(best_shading, np.sum((pixel - s[:, None] * f) ** 2, axis=1))
+    mixed = np.zeros(tri.shape, bool)
+    # a mix only where it explains the colour better, by a noise unit, than any body colour's shading
+    mixed[ys, xs] = (best_share < opts.mixed_alpha) & (best_residual + noise < best_shading)
+    out = tri.copy()
+    if mixed.any():
+        # (eroded again, as the definite foreground was: what borders a mix is no safer)
+        out[fg & (distance_to(mixed) <= opts.fg_erosion)] = UNKNOWN
+    return out
+
+
+MIX_PALETTE = 8  # colours of the foreground body's palette in `_mixed_colour_test`
+
+
+def _palette(colours, k):
+    """`k` k-means centres of an N x C array of colours (seeded: reproducible)."""
+    samples = np.ascontiguousarray(colours[:: max(1, len(colours) // 20000)], np.float32)
+    cv2.setRNGSeed(0)
+    criteria = (cv2.TERM_CRITERIA_EPS + cv2.TERM_CRITERIA_MAX_ITER, 20, 1e-4)
+    _, _, centres = cv2.kmeans(samples, k, None, criteria, 1, cv2.KMEANS_PP_CENTERS)
+    return centres.astype(np.float64)
+
+
+def _local_mean(image, mask, sigma):
+    """(the Gaussian-weighted mean of `image` over `mask`, channels last; the weight of the mask there)."""
+    m = mask.astype(np.float64)
+    weight = _blur(m, sigma)
+    mean = np.stack([_blur(image[..., k] * m, sigma) for k in range(image.shape[2])], axis=-1)
+    return mean / np.maximum(weight, 1e-12)[..., None], weight
 
 
 def _definite_labels(c, fg_seed, bg_seed, like_bg, opts):
