@@ -678,6 +678,11 @@ def test_bad_inputs_raise_value_error():
         TrimapOptions(cross_margin=-1.0).check()
     with pytest.raises(ValueError, match="cross_snr"):
         TrimapOptions(cross_snr=None).check()
+    for value in (-0.1, 1.5, float("nan")):
+        with pytest.raises(ValueError, match="mixed_alpha"):
+            TrimapOptions(mixed_alpha=value).check()
+    with pytest.raises(ValueError, match="mixed_scale"):
+        TrimapOptions(mixed_scale=0.0).check()
 
 
 # ----------------------------------------------------------------------------

@@ -113,5 +113,7 @@ class TrimapOptions:
             value = getattr(self, name)
             if value is not None and not value >= 0:
                 raise ValueError(f"{name} must be non-negative")
+        if not self.mixed_alpha <= 1.0:
+            raise ValueError("mixed_alpha must lie in [0, 1]")
         if not 0.0 <= self.refine_low < self.refine_high <= 1.0:
             raise ValueError("need 0 <= refine_low < refine_high <= 1")
