@@ -10,7 +10,7 @@ from .cues import _faint_foreground, _noise_floor
 from .helpers import _blur, _channels, _disk, _highpass, _highpass_noise_gain, _luminance, _sq, distance_to
 from .labels import BACKGROUND, FOREGROUND, UNKNOWN, _compose
 from .regions import _disk_close, _drop_small, _grow, _like_nearest_seed
-from .segmentation import _segment_undecided
+from .segmentation import COLOUR_SAMPLES, _segment_undecided
 
 
 @dataclass
@@ -267,8 +267,9 @@ MIX_PALETTE = 8  # colours of the foreground body's palette in `_mixed_colour_te
 
 
 def _palette(colours, k):
-    """`k` k-means centres of an N x C array of colours (seeded: reproducible)."""
-    samples = np.ascontiguousarray(colours[:: max(1, len(colours) // 20000)], np.float32)
+    """`k` k-means centres of an N x C array of colours, fitted to at most about COLOUR_SAMPLES of them
+    (as the segmentation's colour mixtures are; seeded: reproducible)."""
+    samples = np.ascontiguousarray(colours[:: max(1, len(colours) // COLOUR_SAMPLES)], np.float32)
     cv2.setRNGSeed(0)
     criteria = (cv2.TERM_CRITERIA_EPS + cv2.TERM_CRITERIA_MAX_ITER, 20, 1e-4)
     _, _, centres = cv2.kmeans(samples, k, None, criteria, 1, cv2.KMEANS_PP_CENTERS)
