@@ -362,7 +362,9 @@ PREAMBLE = (
 TUNING_STATUS = ("Chosen on the tuning split since it was fixed (docs/tuning_history.md, the scripts there): the "
                  "segmentation stage of the automatic trimap and its colour start and background label "
                  "(sessions 8 and 9), the post-processing levels (session 10), the solver's geodesic start "
-                 "over texture-less background (session 13). The defaults before the split "
+                 "over texture-less background (session 13), the camera preset's matting Laplacian (session "
+                 "15), the post step's snap of alpha to its bounds (session 16), the trimap's mixed-colour "
+                 "test of the definite foreground (session 18). The defaults before the split "
                  "existed were chosen on the six tuning mattes and five tuning photographs. Nothing has been "
                  "chosen on the validation split; each change was judged on it after it was committed.")
 
