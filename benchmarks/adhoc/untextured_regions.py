@@ -25,7 +25,8 @@ the sensor the cost is read from: 0 pinhole, 1 foreground-focused).
 ``trimap``: wrong known pixels and the unknown share (%, `metrics.trimap_errors`)
 and the SAD (/1000) of the wrong foreground labels, per TrimapOptions override set.
 ``oracle``: `pull` (shipped, over closed form given the user trimap) with the
-automatic trimap as it is, and with its wrong known pixels (dilated by 3 px)
+automatic trimap as it is, and with its wrong known pixels (called foreground
+where alpha_gt < 0.999, background where alpha_gt > 0.001; dilated by 3 px)
 made unknown, the same solve options and start (of the option sets, only the
 first one's ``"trimap"`` overrides are read).  ``pull``: shipped and raw frame SAD over
 pymatting closed form given the benchmark's user trimap, per option set as in

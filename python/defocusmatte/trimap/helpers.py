@@ -98,6 +98,11 @@ def _blur(image, sigma):
     return cv2.GaussianBlur(image, (0, 0), sigma, borderType=cv2.BORDER_REFLECT_101)
 
 
+def _blur_channels(image, sigma):
+    """`_blur` of each channel of an H x W x C array, channels last."""
+    return np.stack([_blur(image[..., c], sigma) for c in range(image.shape[2])], axis=-1)
+
+
 def _sq(diff):
     """Per-pixel sum over channels of diff^2."""
     return np.sum(diff * diff, axis=2)
@@ -105,8 +110,7 @@ def _sq(diff):
 
 def _highpass(image, sigma):
     """image - G_sigma(image), channel by channel."""
-    low = np.stack([_blur(image[..., c], sigma) for c in range(image.shape[2])], axis=-1)
-    return image - low
+    return image - _blur_channels(image, sigma)
 
 
 def _impulse(half, dtype=np.float64):

@@ -5,7 +5,7 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
-from .helpers import _blur, _dilate, _erode, _sq, disk_footprint
+from .helpers import _blur_channels, _dilate, _erode, _sq, disk_footprint
 
 
 def _drop_small(mask, min_size):
@@ -47,6 +47,6 @@ def _like_nearest_seed(image, seed, energy, reach):
     ys, xs = np.nonzero(seed)
     index = np.zeros(labels.max() + 1, np.int64)
     index[labels[ys, xs]] = np.arange(len(ys))
-    smooth = np.stack([_blur(image[..., c], 1.0) for c in range(image.shape[2])], axis=-1)
+    smooth = _blur_channels(image, 1.0)
     nearest = smooth[ys, xs][index[labels]]
     return (_sq(smooth - nearest) < energy) & (dist <= reach)

@@ -7,7 +7,7 @@ import cv2
 import numpy as np
 
 from .cues import _faint_foreground, _noise_floor
-from .helpers import _blur, _channels, _disk, _highpass, _highpass_noise_gain, _luminance, _sq, distance_to
+from .helpers import _blur, _blur_channels, _channels, _disk, _highpass, _highpass_noise_gain, _luminance, _sq, distance_to
 from .labels import BACKGROUND, FOREGROUND, UNKNOWN, _compose
 from .regions import _disk_close, _drop_small, _grow, _like_nearest_seed
 from .segmentation import COLOUR_SAMPLES, _segment_undecided
@@ -235,7 +235,7 @@ def _mixed_colour_test(c, tri, opts):
     if not near.any() or np.count_nonzero(body) < 10 * MIX_PALETTE:
         return tri
     bg_colour, bg_weight = _local_mean(c.P, smooth_bg, opts.mixed_scale)
-    colour = np.stack([_blur(c.P[..., k], opts.window_sigma) for k in range(c.P.shape[2])], axis=-1)
+    colour = _blur_channels(c.P, opts.window_sigma)
     ys, xs = np.nonzero(near & (bg_weight > 1e-3))
     pixel, b, noise = colour[ys, xs], bg_colour[ys, xs], c.noise[ys, xs]
     best_residual = np.full(len(ys), np.inf)
@@ -280,7 +280,7 @@ def _local_mean(image, mask, sigma):
     """(the Gaussian-weighted mean of `image` over `mask`, channels last; the weight of the mask there)."""
     m = mask.astype(np.float64)
     weight = _blur(m, sigma)
-    mean = np.stack([_blur(image[..., k] * m, sigma) for k in range(image.shape[2])], axis=-1)
+    mean = _blur_channels(image * m[..., None], sigma)
     return mean / np.maximum(weight, 1e-12)[..., None], weight
 
 
