@@ -3,16 +3,20 @@
 Per scene of a split (benchmarks/validation_split.py, rendered as
 bench_validation.py renders them: thin-lens ray tracer, the scene's noise),
 one `pull` with the automatic trimap, then over the unknown region of that
-trimap: the Spearman rank correlation (scipy.stats.spearmanr) of the solver's
-alpha_sigma with |alpha - alpha_gt| of the delivered (post-processed) alpha,
-the same for the solver's raw alpha, the mean sigma against the mean error,
+trimap: the Spearman rank correlation (scipy.stats.spearmanr) of the shipped
+alpha_sigma (`post.shipped_alpha_sigma`: the post step's snap included) with
+|alpha - alpha_gt| of the delivered (post-processed) alpha, the same for the
+solver's own figure (`SolveResult.alpha_sigma`) against the delivered alpha and
+against the solver's raw alpha, the mean shipped sigma against the mean error,
 and the noise level sigma_n that alpha_sigma used (the RMS weighted data
 residual over the unknown region) beside the scene's render noise.
 
 alpha_sigma has no free parameter but its ridge (1e-6) and cap (0.5), fixed a
-priori in cpp/solver/confidence.h.  Its bounding by alpha's range (a truncated
-normal) was chosen over the unbounded sigma on the tuning split
-(docs/tuning_history.md, session 15); nothing was chosen on the validation split.
+priori in cpp/solver/confidence.h (the shipped figure adds none: its point mass
+takes its weight from the snap's own threshold).  Its bounding by alpha's range (a
+truncated normal) was chosen over the unbounded sigma on the tuning split
+(docs/tuning_history.md, session 15), the snap mixture over the other candidates
+likewise (session 19); nothing was chosen on the validation split.
 
     python benchmarks/bench_confidence.py [--split validation|tuning] [--scenes N]
 
@@ -51,13 +55,15 @@ def measure_scene(spec):
     gt = scene.alpha
     unknown = (result.trimap != 0) & (result.trimap != 255)
     sigma = result.alpha_sigma[unknown]
+    solver_sigma = result.solve.alpha_sigma[unknown]
     error = np.abs(result.alpha - gt)[unknown]
     raw_error = np.abs(result.raw_alpha - gt)[unknown]
     rho = spearmanr(sigma, error).statistic
-    rho_raw = spearmanr(sigma, raw_error).statistic
+    rho_solver = spearmanr(solver_sigma, error).statistic
+    rho_raw = spearmanr(solver_sigma, raw_error).statistic
     return {"scene": f"{spec.matte} / {spec.background.label if spec.background else 'noise'}",
             "rb": spec.rb_px, "noise": spec.noise, "unknown": float(unknown.mean()),
-            "rho": float(rho), "rho_raw": float(rho_raw), "mean_sigma": float(sigma.mean()),
+            "rho": float(rho), "rho_solver": float(rho_solver), "rho_raw": float(rho_raw), "mean_sigma": float(sigma.mean()),
             "mean_error": float(error.mean()), "mean_raw_error": float(raw_error.mean()),
             "noise_sigma": float(np.sqrt(result.solve.noise_variance)),
             "sigma_seconds": float(result.solve.seconds.get("alpha_sigma", float("nan"))),
@@ -65,10 +71,11 @@ def measure_scene(spec):
 
 
 def report(split, rows, partial, header=""):
-    headers = ["scene", "r_B px", "noise", "unknown", "Spearman (final α)", "Spearman (raw α)",
+    headers = ["scene", "r_B px", "noise", "unknown", "Spearman (final α)", "Spearman (final α, solver's σ)",
+               "Spearman (raw α, solver's σ)",
                "mean σ", "mean |α−gt|", "mean |raw α−gt|", "σ_n (residual RMS)", "σ seconds", "pull s"]
     body = [[r["scene"], fmt(r["rb"], 2), fmt(r["noise"], 4), fmt(r["unknown"], 3), fmt(r["rho"], 3),
-             fmt(r["rho_raw"], 3), fmt(r["mean_sigma"], 4), fmt(r["mean_error"], 4), fmt(r["mean_raw_error"], 4),
+             fmt(r["rho_solver"], 3), fmt(r["rho_raw"], 3), fmt(r["mean_sigma"], 4), fmt(r["mean_error"], 4), fmt(r["mean_raw_error"], 4),
              fmt(r["noise_sigma"], 4), fmt(r["sigma_seconds"], 3), fmt(r["pull_seconds"], 1)] for r in rows]
     rhos = [r["rho"] for r in rows]
     sig = np.array([r["mean_sigma"] for r in rows])
@@ -79,7 +86,11 @@ def report(split, rows, partial, header=""):
              "measured over that trimap's unknown region.  σ = sqrt(σ_n² [(H + 1e-6 I)⁻¹]_αα) capped at 0.5, "
              "H the pixel's 7×7 data block of JᵀJ (no regularisation), σ_n² the mean squared weighted data "
              "residual over the unknown region, then bounded at the solve's α: the standard deviation of "
-             "N(α, σ²) truncated to [0, 1] (cpp/solver/confidence.h).  Noise: the render's shot noise std at "
+             "N(α, σ²) truncated to [0, 1] (cpp/solver/confidence.h): the solver's σ.  The shipped σ "
+             "(`post.shipped_alpha_sigma`) is the RMS about the delivered α of the snap's posterior: a point "
+             "mass at the bound on α's side, weighted 1 / (1 + exp((gap − τ) / 2)) by the data's evidence gap "
+             "(`post.bound_gap`) and the snap's threshold τ, against the solver's σ about its α.  "
+             "Noise: the render's shot noise std at "
              "signal 1 (read noise a quarter of it, the pinhole twice as noisy).", ""]
     if header:
         lines += [header, ""]
@@ -113,7 +124,7 @@ def main(argv=None):
                                                                                else sys.argv[1:])])
     for spec in specs:
         row = measure_scene(spec)
-        log(f"{row['scene']}: Spearman {row['rho']:.3f} (raw {row['rho_raw']:.3f}), mean sigma "
+        log(f"{row['scene']}: Spearman {row['rho']:.3f} (solver's {row['rho_solver']:.3f}, raw {row['rho_raw']:.3f}), mean sigma "
             f"{row['mean_sigma']:.4f} vs error {row['mean_error']:.4f}, sigma {row['sigma_seconds']:.3f} s")
         rows.append(row)
         report(args.split, rows, partial or (f"{len(rows)} of {len(specs)} scenes so far"

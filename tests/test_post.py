@@ -405,3 +405,53 @@ def test_snapping_to_the_bounds_removes_the_solve_s_noise_bias_over_pure_pixels(
     before, after = (np.abs(a - alpha_gt) for a in (result.alpha, snapped))
     assert after[pure].mean() < 0.6 * before[pure].mean()  # measured 0.043 against 0.095
     assert after[mixed].mean() <= before[mixed].mean() * 1.1  # measured 0.096 against 0.093
+
+
+def test_shipped_alpha_sigma_matches_a_numpy_computation_of_the_snap_mixture():
+    # sigma' = sqrt(p (b - a')^2 + (1 - p) (s^2 + (a - a')^2)), b the bound on a's side and p the weight
+    # 1 / (1 + exp((gap - evidence) / 2)) of the point mass there, at most 0.5 (the solve's cap); no mass
+    # (p = 0) with the snap off
+    from defocusmatte.post import shipped_alpha_sigma
+
+    rng = np.random.default_rng(4)
+    shape = (30, 40)
+    a = rng.uniform(0, 1, shape).astype(np.float32)
+    s = rng.uniform(0, 0.3, shape).astype(np.float32)
+    shipped = np.where(rng.uniform(size=shape) < 0.5, np.round(a), np.clip(a + rng.normal(0, 0.05, shape), 0, 1))
+    gap = rng.uniform(-5, 80, shape)
+    gap[:3] = np.inf  # off the unknown region
+    s[:3], shipped[:3] = 0.0, a[:3]
+    for evidence in (32.0, 8.0, 0.0):
+        ours = shipped_alpha_sigma(a, s, shipped, gap, evidence)
+        expected = np.empty(shape)
+        for (y, x), alpha in np.ndenumerate(a.astype(np.float64)):
+            bound = 1.0 if alpha >= 0.5 else 0.0
+            p = 0.0 if evidence <= 0 or gap[y, x] == np.inf else 1.0 / (1.0 + np.exp((gap[y, x] - evidence) / 2))
+            expected[y, x] = min(0.5, np.sqrt(p * (bound - shipped[y, x]) ** 2
+                                              + (1 - p) * (float(s[y, x]) ** 2 + (alpha - shipped[y, x]) ** 2)))
+        np.testing.assert_allclose(ours, expected, rtol=1e-5, atol=1e-7)
+        assert np.all(ours[:3] == 0)  # known pixels, alpha unmoved: no spread
+    with pytest.raises(ValueError, match="one frame size"):
+        shipped_alpha_sigma(a, s[:, 1:], shipped, gap, 32.0)
+
+
+def test_shipped_alpha_sigma_ranks_the_shipped_error_where_the_solve_s_figure_does_not():
+    # issue 18: after the post step has snapped most pure pixels to their bound, the solve's own figure
+    # (its spread about the raw alpha) no longer says where the shipped alpha is wrong; the snap's mixture does
+    from scipy import stats
+
+    from defocusmatte import pipeline, solver
+    from defocusmatte.post import bound_gap, shipped_alpha_sigma, snapped
+
+    alpha_gt, fg, bg, images, trimap = _noisy_disc_scene(noise=0.02)
+    result = solver.solve(*images, trimap, 2.0, 2.0, pipeline.real_camera_solve_options())
+    evidence = PostOptions().bound_evidence
+    gap = bound_gap(result.alpha, result.foreground, result.background, images[0], images[1], trimap, 2.0, 2.0)
+    shipped = post_process(snapped(result.alpha, gap, evidence), trimap, PostOptions(), radius=2.0)
+    unknown = trimap == 128
+    error = np.abs(shipped - alpha_gt)[unknown]
+    ours = shipped_alpha_sigma(result.alpha, result.alpha_sigma, shipped, gap, evidence)
+    rho_ours = stats.spearmanr(ours[unknown], error).statistic
+    rho_solve = stats.spearmanr(result.alpha_sigma[unknown], error).statistic
+    # measured 0.757 against 0.278 (seeds 0-2 at 1-2 % noise: 0.75-0.78 against 0.28-0.40)
+    assert rho_ours > 0.6 and rho_ours > rho_solve + 0.25, (rho_ours, rho_solve)

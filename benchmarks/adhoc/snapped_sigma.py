@@ -1,4 +1,4 @@
-"""Tuning scenes only (issue 18, session 17): alpha_sigma once the post step has moved alpha.
+"""Tuning scenes only (issue 18, sessions 17 and 19): alpha_sigma once the post step has moved alpha.
 
 The post step (`post.snap_to_bounds`, then `post.post_process`) moves alpha to 0 / 1 over many unknown
 pixels; alpha_sigma is the solver's figure bounded at the *raw* alpha.  Per scene (post_levels_tuning.py's
@@ -12,6 +12,9 @@ the shipped figure by inverting the bounding at the raw alpha), a the raw alpha,
   rms            the RMS of a' - alpha under N(a, s^2) truncated to [0, 1]: sqrt(var + (mean - a')^2)
   at shipped     the solver's figure (cpp/solver/confidence.h) computed afresh at the shipped point: a', the
                  foreground `post.refit_foreground` gives it, the solve's background
+  snap mixture   (session 19) `post.shipped_alpha_sigma`: the RMS about a' of the snap's posterior, a point
+                 mass at the bound (weight from `post.bound_gap` and the snap's threshold) against the solve's
+                 spread about a
 and, with docs/experiments/alpha_sigma_with_prior.patch applied (PRIOR=1), the figure with the regularisation
 rows' diagonal added to the data's block (the solver's own posterior, conditional on the neighbours):
   prior raw      at the raw solve
@@ -72,7 +75,9 @@ def scene(name, cache):
            "pinhole": sensors[0], "focused": sensors[1], "back": sensors[2], "camera": np.array(json.dumps(camera)),
            "trimap": r.trimap, "sigma": r.alpha_sigma,
            "rf": np.float64(r.rf), "rb": np.float64(r.rb), "label": np.array(label)}
-    np.savez_compressed(path, **out)
+    partial = path.with_suffix(".partial.npz")
+    np.savez_compressed(partial, **out)
+    partial.replace(path)  # a stopped run leaves no half-written cache
     return out
 
 
@@ -100,8 +105,11 @@ def main(argv):
                                                     alpha, fg, a["B"], **extra)[0][u]
 
         at_shipped = figure(shipped, refit, False)
+        gap = post.bound_gap(raw, a["F"], a["B"], a["pinhole"], a["focused"], tri, rf, rb)
+        mixture = post.shipped_alpha_sigma(raw, a["sigma"], shipped, gap, opts.bound_evidence)[u]
         candidates = {"raw bound": a["sigma"][u], "shipped bound": truncated(shipped[u], s)[1],
-                      "rms": np.sqrt(std ** 2 + (mean - shipped[u]) ** 2), "at shipped": at_shipped}
+                      "rms": np.sqrt(std ** 2 + (mean - shipped[u]) ** 2), "at shipped": at_shipped,
+                      "snap mixture": mixture}
         if os.environ.get("PRIOR"):
             candidates.update({"prior raw": figure(raw, a["F"], True), "prior shipped": figure(shipped, refit, True)})
         rho = {k: stats.spearmanr(v, error).statistic for k, v in candidates.items()}

@@ -146,7 +146,8 @@ class PullResult:
     seconds: dict
     solve: solver.SolveResult
     trimap_source: str
-    alpha_sigma: np.ndarray = None  # (H, W) standard deviation of alpha (solver.SolveResult.alpha_sigma)
+    alpha_sigma: np.ndarray = None  # (H, W) spread of alpha about `alpha` (post.shipped_alpha_sigma of the
+                                    # solve's SolveResult.alpha_sigma; the solve's own without the post step)
     calibration: dict = None  # what `calibrate` measured when pull was given no lens information (else None)
     registration: dict = None  # the sensors' align / colour applied before the solve (PullOptions.align, camera)
 
@@ -419,14 +420,17 @@ def finish_pull(images, rf, rb, tri, source, opts, solve_options, *, solve=None,
         seconds["second_pass"] = time.perf_counter() - t0
 
     t0 = time.perf_counter()
-    alpha, foreground = result.alpha, result.foreground
+    alpha, foreground, alpha_sigma = result.alpha, result.foreground, result.alpha_sigma
     if opts.post_process:
         notify("post-process")
         opts.post.check()
-        alpha = post_module.snap_to_bounds(result.alpha, result.foreground, result.background, images[0],
-                                           images[1], tri, rf, rb, opts.post.bound_evidence,
-                                           focused_weights=None if weights is None else weights[1])
+        gap = post_module.bound_gap(result.alpha, result.foreground, result.background, images[0], images[1], tri,
+                                    rf, rb, focused_weights=None if weights is None else weights[1])
+        evidence = opts.post.bound_evidence
+        alpha = post_module.snapped(result.alpha, gap, evidence)
         alpha = post_module.post_process(alpha, tri, opts.post, radius=max(rf, rb))
+        # the spread about the alpha that ships, the snap's decision included
+        alpha_sigma = post_module.shipped_alpha_sigma(result.alpha, result.alpha_sigma, alpha, gap, evidence)
         # F to the alpha it ships with, so that the layers composite back to the photograph
         foreground = post_module.refit_foreground(alpha, result.alpha, result.foreground, result.background,
                                                   images[0], solver.make_options(solve_options).pinhole_bg_radius)
@@ -434,4 +438,4 @@ def finish_pull(images, rf, rb, tri, source, opts, solve_options, *, solve=None,
     seconds["total"] = sum(v for k, v in seconds.items() if k != "total")
     return PullResult(alpha=np.asarray(alpha, np.float32), foreground=foreground,
                       background=result.background, trimap=tri, raw_alpha=result.alpha, rf=rf,
-                      rb=rb, seconds=seconds, solve=result, trimap_source=source, alpha_sigma=result.alpha_sigma)
+                      rb=rb, seconds=seconds, solve=result, trimap_source=source, alpha_sigma=alpha_sigma)

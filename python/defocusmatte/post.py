@@ -23,6 +23,10 @@ result: with ``PostOptions.crop`` the border strip is overwritten (see
 `post_process`), and `crop_box` gives the box for callers that want to cut
 it away.
 
+Before them, `pull` and `video` snap alpha to 0 or 1 where the data cannot tell it from the bound
+(`bound_gap`, `snap_to_bounds`), and after them ship `shipped_alpha_sigma`: the solve's spread of alpha
+with the snap's evidence folded in, about the alpha that ships.
+
 Trimaps follow `defocusmatte.trimap`: ``uint8`` with 0 = background,
 255 = foreground, 128 = unknown.
 """
@@ -37,7 +41,11 @@ import numpy as np
 from .model import disk_filter, simulate_sensors
 from .trimap import distance_to
 
-__all__ = ["PostOptions", "post_process", "snap_to_bounds", "crop_box", "refit_foreground"]
+__all__ = ["PostOptions", "post_process", "bound_gap", "snap_to_bounds", "snapped", "shipped_alpha_sigma", "crop_box",
+           "refit_foreground"]
+
+
+SIGMA_CAP = 0.5  # the largest alpha_sigma, as the solve's (kAlphaSigmaCap, cpp/solver/confidence.h)
 
 
 @dataclass
@@ -189,27 +197,24 @@ def post_process(alpha, trimap, options=None, radius=None):
     return a
 
 
-def snap_to_bounds(alpha, foreground, background, pinhole, focused, trimap, rf, rb, evidence, focused_weights=None):
-    """The solved alpha, set to 0 (1) over the unknown region where the data cannot tell it from 0 (1).
+def bound_gap(alpha, foreground, background, pinhole, focused, trimap, rf, rb, focused_weights=None):
+    """Per unknown pixel, how much better the data fit the solved alpha than the bound on its side.
 
-    As soon as alpha leaves 0, the free F of a pixel can fit that pixel's noise (B likewise below 1), so least
-    squares pays for a small step off the bound wherever the background is truly clear (the foreground
-    truly opaque).  Per unknown pixel, with C(a) the local cost of the pinhole and foreground-focused rows
-    in units of each sensor's noise variance,
+    With C(a) the local cost of the pinhole and foreground-focused rows in units of each sensor's noise
+    variance, at the solve's F and B,
 
         C(a) = sum_c (I_P - a F - (1 - a) B)^2 / s_P^2 + (I_F - a F - (1 - a) B (x) disk(r_B))^2 / s_F^2,
 
-    alpha becomes 0 where alpha < 1/2 and C(0) - C(alpha) < `evidence`, and 1 where alpha >= 1/2 and
-    C(1) - C(alpha) < `evidence`.  s_P, s_F: 1.4826 x the median absolute residual of the filter model
+    the gap is C(0) - C(alpha) where alpha < 1/2 and C(1) - C(alpha) where alpha >= 1/2; +inf off the
+    unknown region (128).  s_P, s_F: 1.4826 x the median absolute residual of the filter model
     (`simulate_sensors` at alpha, F, B) over the unknown region, at least 1e-4.
 
     Parameters
     ----------
     alpha : (H, W); foreground, background : (H, W, C), the solve's (straight colour, linear)
     pinhole, focused : (H, W, C) the pinhole and foreground-focused images
-    trimap : (H, W) uint8; only its unknown pixels (128) change
+    trimap : (H, W) uint8
     rf, rb : the rig's blur radii (px)
-    evidence : float >= 0; 0 returns alpha unchanged
     focused_weights : (H, W) in [0, 1], optional
         The solver's pixel weights on the foreground-focused sensor (`pipeline.sensor_pixel_weights`): its
         row of C(a) is scaled by their square (0: the sensor did not see the pixel) and s_F is taken where
@@ -217,12 +222,13 @@ def snap_to_bounds(alpha, foreground, background, pinhole, focused, trimap, rf, 
 
     Returns
     -------
-    (H, W) float32
+    (H, W) float64
     """
     a = np.asarray(alpha, np.float32)
     unknown = np.asarray(trimap) == 128
-    if evidence <= 0 or not unknown.any():
-        return a.copy()
+    gap = np.full(a.shape, np.inf)
+    if not unknown.any():
+        return gap
     F = np.asarray(foreground, np.float64)
     B = np.asarray(background, np.float64)
     I_P, I_F = np.asarray(pinhole, np.float64), np.asarray(focused, np.float64)
@@ -239,11 +245,76 @@ def snap_to_bounds(alpha, foreground, background, pinhole, focused, trimap, rf, 
         return (np.sum((I_P - t * F - (1 - t) * B) ** 2, axis=2) / var_P
                 + seen ** 2 * np.sum((I_F - t * F - (1 - t) * B_blurred) ** 2, axis=2) / var_F)
 
-    here = cost(a.astype(np.float64))
-    out = a.copy()
-    out[unknown & (a < 0.5) & (cost(np.zeros_like(here)) - here < evidence)] = 0.0
-    out[unknown & (a >= 0.5) & (cost(np.ones_like(here)) - here < evidence)] = 1.0
-    return out
+    bound = (a >= 0.5).astype(np.float64)
+    gap[unknown] = (cost(bound) - cost(a.astype(np.float64)))[unknown]
+    return gap
+
+
+def snap_to_bounds(alpha, foreground, background, pinhole, focused, trimap, rf, rb, evidence, focused_weights=None):
+    """The solved alpha, set to 0 (1) over the unknown region where the data cannot tell it from 0 (1).
+
+    As soon as alpha leaves 0, the free F of a pixel can fit that pixel's noise (B likewise below 1), so least
+    squares pays for a small step off the bound wherever the background is truly clear (the foreground
+    truly opaque).  Alpha becomes the bound on its side (0 below 1/2, else 1) where `bound_gap` is below
+    `evidence` (units of the noise variance; 0 returns alpha unchanged).  The arguments are `bound_gap`'s.
+
+    Returns
+    -------
+    (H, W) float32
+    """
+    a = np.asarray(alpha, np.float32)
+    if evidence <= 0:
+        return a.copy()
+    gap = bound_gap(alpha, foreground, background, pinhole, focused, trimap, rf, rb, focused_weights)
+    return snapped(a, gap, evidence)
+
+
+def snapped(alpha, gap, evidence):
+    """`alpha` (float32 copy) at the bound on its side where `gap` (`bound_gap`) is below `evidence`; no
+    pixel moves when `evidence` <= 0."""
+    a = np.array(alpha, np.float32)
+    if evidence > 0:
+        a[gap < evidence] = (a[gap < evidence] >= 0.5).astype(np.float32)
+    return a
+
+
+def shipped_alpha_sigma(solved_alpha, solved_sigma, alpha, gap, evidence):
+    """The spread (RMS) of alpha about the shipped `alpha`, the post step's decision included.
+
+    The solve's figure (`SolveResult.alpha_sigma`, s) is the spread of alpha about the solved alpha a;
+    the post step then moves alpha to a' (the snap to the bound b on a's side, the clip levels, ...).
+    The posterior behind the snap is a point mass at b against the solve's spread: the data's odds of b over a
+    are exp(-gap / 2) (`bound_gap`), and the snap's threshold `evidence` is the prior odds exp(evidence / 2)
+    that makes the two equal at the threshold, so b's weight is p = 1 / (1 + exp((gap - evidence) / 2))
+    (0 when `evidence` <= 0: no snap, no mass at the bound).  The figure is that mixture's RMS about a',
+    the spread's mean taken at a:
+
+        sigma' = sqrt(p (b - a')^2 + (1 - p) (s^2 + (a - a')^2)),
+
+    so a pixel the data leave at its bound is as certain as the evidence says, and one the post step moved
+    carries the move; capped at SIGMA_CAP as the solve's figure is.  Where s is 0 (known, or alpha not free)
+    and a' = a, sigma' is 0.
+
+    Parameters
+    ----------
+    solved_alpha, solved_sigma, alpha, gap : (H, W) arrays (gap from `bound_gap`, inf where not unknown)
+    evidence : float, `PostOptions.bound_evidence`
+
+    Returns
+    -------
+    (H, W) float32
+    """
+    from scipy.special import expit
+
+    a = np.asarray(solved_alpha, np.float64)
+    s = np.asarray(solved_sigma, np.float64)
+    shipped = np.asarray(alpha, np.float64)
+    if not (a.shape == s.shape == shipped.shape == np.shape(gap)):
+        raise ValueError("the solved alpha, its sigma, the shipped alpha and the gap must have one frame size")
+    p = expit(-(np.asarray(gap, np.float64) - evidence) / 2) if evidence > 0 else np.zeros_like(a)
+    bound = (a >= 0.5).astype(np.float64)
+    variance = p * (bound - shipped) ** 2 + (1 - p) * (s ** 2 + (a - shipped) ** 2)
+    return np.minimum(np.sqrt(variance), SIGMA_CAP).astype(np.float32)
 
 
 def refit_foreground(alpha, solved_alpha, foreground, background, pinhole, pinhole_bg_radius=0.0):
