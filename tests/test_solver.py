@@ -377,27 +377,23 @@ def test_matting_laplacian_cost_matches_the_numpy_reference(rng, epsilon):
     np.testing.assert_allclose(result.initial_costs["matting_laplacian"], expected, rtol=2e-3)
 
 
-@pytest.mark.parametrize("pinhole_bg_radius", [0.0, 1.0])
-def test_the_laplacian_keeps_laplacian_textured_of_its_weight_where_the_background_shows_texture(rng,
-                                                                                             pinhole_bg_radius):
+def test_the_laplacian_keeps_laplacian_textured_of_its_weight_where_the_background_shows_texture(rng):
     # Each window's share of L is 1 - (1 - laplacian_textured) * texture at its centre, texture the
-    # background-focused sensor's detail between the pinhole's own background blur and r_B
-    # (reference.background_texture): the gradient of the prior at a random point against NumPy.  Half the
-    # background is flat, so both ends of the scale occur.
+    # background-focused sensor's detail at r_B (reference.background_texture): the gradient of the
+    # prior at a random point against NumPy.  Half the background is flat, so both ends of the scale occur.
     H, W, images, trimap, point = regularisation_problem(rng, seed=5)
     flat = np.array(images[2])
     flat[:, : W // 2] = flat[:, : W // 2].mean(axis=(0, 1))
     images = (images[0], images[1], flat)
     textured = 0.2
-    options = [solver.make_options(dict(TERMS_OFF, levels=1, matting_laplacian=0.3, laplacian_textured=share,
-                                        pinhole_bg_radius=pinhole_bg_radius))
+    options = [solver.make_options(dict(TERMS_OFF, levels=1, matting_laplacian=0.3, laplacian_textured=share))
                for share in (textured, 1.0)]
-    off = solver.make_options(dict(TERMS_OFF, levels=1, pinhole_bg_radius=pinhole_bg_radius))
+    off = solver.make_options(dict(TERMS_OFF, levels=1))
     grad_off = _core._testing.matrix_free_check(*images, trimap, 2.0, 2.0, off, *point, direction=point)[1][0]
     free = trimap == 128
     alpha = np.where(free, point[0], trimap / 255.0).astype(np.float64).ravel()
-    texture = reference.background_texture(images[2], 2.0, pinhole_bg_radius)
-    assert texture[:, 3: W // 2 - 3].max() < 0.05 and np.median(texture[:, W // 2 + 3:]) > 0.3
+    texture = reference.background_texture(images[2], 2.0)
+    assert texture[:, 3: W // 2 - 3].max() < 0.05 and texture[:, W // 2 + 3:].min() > 0.3
     for opts, scale in zip(options, (1.0 - (1.0 - textured) * texture, None)):
         ours = _core._testing.matrix_free_check(*images, trimap, 2.0, 2.0, opts, *point, direction=point)[1][0]
         L = reference.matting_laplacian(images[0], free, opts.regularization.laplacian_epsilon, scale)
@@ -580,36 +576,3 @@ def test_the_colour_start_lowers_the_error_over_texture_less_background():
     coloured = solver.solve(*images, trimap, 4.0, 4.0, options, untextured_alpha=prob)
     error = lambda r: np.abs(r.alpha - scene.alpha)[band].mean()  # noqa: E731
     assert error(coloured) < 0.75 * error(painted), (error(coloured), error(painted))  # measured 0.24 against 0.52
-
-
-def _start_over_background(period, pinhole_bg_radius, solver_pinhole_bg_radius):
-    """The defocus start (no iteration) over a background-only unknown region: a checkerboard background of
-    the given period behind a foreground block on the right, the pinhole blurring the background by
-    `pinhole_bg_radius` and the solver told `solver_pinhole_bg_radius`; the start's mean alpha over the
-    unknown background pixels clear of the foreground's blur."""
-    H, W = 40, 56
-    yy, xx = np.mgrid[:H, :W]
-    cells = ((yy // period + xx // period) % 2).astype(np.float64)
-    bg = np.stack([0.25 + 0.5 * cells, 0.3 + 0.4 * cells, 0.35 + 0.3 * cells], axis=-1)
-    alpha = (xx >= W - 12).astype(np.float64)
-    fg = np.broadcast_to([0.8, 0.4, 0.2], (H, W, 3))
-    rig = [(0.0, pinhole_bg_radius, 1.0), (0.0, 3.0, 1.0), (3.0, 0.0, 1.0)]
-    images = [np.ascontiguousarray(i, np.float32) for i in reference.composite(alpha, fg, bg, rig)]
-    trimap = np.full((H, W), 128, np.uint8)
-    trimap[:, :3] = 0
-    trimap[:, -6:] = 255
-    options = dict(levels=1, max_iterations=0, initial="defocus", paint_untextured=False,
-                   pinhole_bg_radius=solver_pinhole_bg_radius)
-    start = solver.solve(*images, trimap, 3.0, 3.0, options).alpha
-    background = (trimap == 128) & (xx < W - 16)
-    return float(start[background].mean())
-
-
-def test_the_defocus_start_reads_no_foreground_from_background_texture_the_pinhole_cannot_see():
-    # I_P - I_F = (1 - alpha)(B (x) p - B (x) disk(r_B)), p the pinhole's own background blur (here 1.5 px):
-    # a texture finer than p shows in the background-focused image alone, and I_P = I_F over it is no
-    # evidence of an opaque foreground.  Measured: checkers of 2 and 3 px start at 0.30 and 0.05 over the
-    # clear background; told no pinhole blur (the texture read as I_B - I_B (x) disk(r_B)), at 0.86 and 0.62.
-    assert _start_over_background(2, 1.5, 1.5) < 0.45
-    assert _start_over_background(3, 1.5, 1.5) < 0.2
-    assert _start_over_background(3, 1.5, 0.0) > 0.5  # the scene does test the rule

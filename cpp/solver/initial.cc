@@ -167,22 +167,15 @@ std::vector<float> PaintLayers(const StartFrame& f, Unknowns* u) {
   return B_painted;
 }
 
-// D = I_B (x) disk(r_p) - I_B (x) disk(r_B): the background's texture as the
-// pinhole (its own background blur r_p) and the foreground-focused sensor
-// (r_B) see it differently (H x W x C).  Texture finer than r_p is in I_B but
-// in neither of those two images, so it is no evidence there.
+// D = I_B - I_B (x) disk(r_B): the background's texture at the scale the
+// foreground-focused sensor blurs it (H x W x C).
 std::vector<float> BackgroundDetail(const MattingInput& in, const SensorRoles& roles, int threads) {
   const int H = in.height, W = in.width, C = in.channels;
   const float* bg_sensor = in.images[roles.background_focused];
   const DiskKernel g = DiskKernel::Make(in.rig.sensors[roles.foreground_focused].bg_radius);
-  const double pinhole_radius = roles.pinhole >= 0 ? in.rig.sensors[roles.pinhole].bg_radius : 0.0;
   std::vector<float> detail(static_cast<size_t>(H) * W * C);
   DiskFilter(ConstImageView(bg_sensor, H, W, C), g, ImageView{detail.data(), H, W, C}, threads);
-  std::vector<float> seen(bg_sensor, bg_sensor + detail.size());  // I_B as the pinhole blurs the background
-  if (pinhole_radius > 0)
-    DiskFilter(ConstImageView(bg_sensor, H, W, C), DiskKernel::Make(pinhole_radius),
-               ImageView{seen.data(), H, W, C}, threads);
-  for (size_t k = 0; k < detail.size(); ++k) detail[k] = seen[k] - detail[k];
+  for (size_t k = 0; k < detail.size(); ++k) detail[k] = bg_sensor[k] - detail[k];
   return detail;
 }
 
@@ -202,8 +195,8 @@ cv::Mat WindowedDetailEnergy(const std::vector<float>& detail, int H, int W, int
   return energy;
 }
 
-// InitialEstimate::kDefocus: I_P - I_F = (1 - alpha)(B (x) p - B (x) g), and the
-// background-focused sensor shows B (x) p - B (x) g as D (BackgroundDetail): per
+// InitialEstimate::kDefocus: I_P - I_F = (1 - alpha)(B - B (x) g), and the
+// background-focused sensor shows B - B (x) g as D (BackgroundDetail): per
 // pixel, least squares over channels in a small window, trusted as far as D
 // has texture (BackgroundTexture).
 void DefocusAlpha(const MattingInput& in, const SolveOptions& options, const StartFrame& f, Unknowns* u) {

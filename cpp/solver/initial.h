@@ -25,8 +25,8 @@ Unknowns InitialUnknowns(const MattingInput& input, const SolveOptions& options)
 
 // Per pixel (H x W), how far the background shows texture at the scale the
 // foreground-focused sensor blurs it, in [0, 1): d2 / (d2 + 1e-3 C), d2 the
-// Gaussian-windowed (sigma 1 px) |D|^2, D = I_B (x) disk(r_p) - I_B (x) disk(r_B)
-// of the background-focused sensor (r_p the pinhole's own background blur).  Near 0 where the data barely constrain alpha
+// Gaussian-windowed (sigma 1 px) |D|^2, D = I_B - I_B (x) disk(r_B) of the
+// background-focused sensor.  Near 0 where the data barely constrain alpha
 // (B can absorb it).  All 0 when the rig lacks either focused sensor.
 std::vector<float> BackgroundTexture(const MattingInput& input, int threads);
 

@@ -188,13 +188,12 @@ def gradient(alpha, fg, bg, images, rig):
     return jacobian_transpose_times(alpha, fg, bg, rig, residuals(alpha, fg, bg, images, rig))
 
 
-def background_texture(background_focused, rb, pinhole_bg_radius=0.0):
+def background_texture(background_focused, rb):
     """How far the background shows texture (the solver's BackgroundTexture):
     d2 / (d2 + 1e-3 C), d2 the Gaussian-windowed (sigma 1, reflected edges)
-    |D|^2, D = I_B (x) disk(r_p) - I_B (x) disk(r_B), r_p the pinhole's own
-    background blur; H x W."""
+    |D|^2, D = I_B - I_B (x) disk(r_B); H x W."""
     image = np.asarray(background_focused, np.float64)
-    detail = convolve(image, pinhole_bg_radius) - convolve(image, rb)
+    detail = image - convolve(image, rb)
     energy = ndimage.gaussian_filter(np.sum(detail * detail, axis=2), 1.0, mode="mirror", truncate=4.0)
     return energy / (energy + 1e-3 * image.shape[2])
 
