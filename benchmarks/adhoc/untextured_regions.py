@@ -34,7 +34,9 @@ pull_options_tuning.py (``{"pull": {...}, "trimap": {...}, "solve": {...}}``, an
 ``"user_trimap": true`` for the benchmark's user trimap instead of the automatic one);
 an option set whose automatic trimap equals the previous set's on a scene and
 whose pull options are the same is not pulled twice.  Renders and user
-trimaps are cached in CACHE.  Never run on the validation split.
+trimaps are cached in CACHE.  With ``UR_BAYER=RGGB`` (or another pattern) in the environment, every
+sensor image is first recorded as that Bayer mosaic and demosaiced (`bayer.demosaic`, Malvar), for `pull`
+and the peer alike.  Never run on the validation split.
 """
 from __future__ import annotations
 
@@ -53,7 +55,7 @@ import bench_validation  # noqa: E402
 import peers  # noqa: E402
 import pull_options_tuning as tuning  # noqa: E402
 import validation_split  # noqa: E402
-from defocusmatte import geodesic, metrics, pipeline, trimap  # noqa: E402
+from defocusmatte import bayer, geodesic, metrics, pipeline, trimap  # noqa: E402
 
 WIDE_BLUR = (("gradient", 10.0), ("sky", 12.0))
 
@@ -87,7 +89,12 @@ def load(name, cache):
             label, sensors, camera, gt, user = tuning.load(name)
         np.savez_compressed(path, label=label, sensors=np.stack(sensors), gt=gt, camera=json.dumps(camera), user=user)
     data = np.load(path)
-    return str(data["label"]), list(data["sensors"]), json.loads(str(data["camera"])), data["gt"], data["user"]
+    sensors = list(data["sensors"])
+    pattern = os.environ.get("UR_BAYER")
+    if pattern:  # each sensor recorded as a Bayer mosaic and demosaiced (Malvar) before anything reads it
+        sensors = [bayer.demosaic(bayer.mosaic(np.ascontiguousarray(s, np.float32), pattern), pattern)
+                   for s in sensors]
+    return str(data["label"]), sensors, json.loads(str(data["camera"])), data["gt"], data["user"]
 
 
 def automatic_trimap(sensors, camera, overrides):
