@@ -424,9 +424,10 @@ def finish_pull(images, rf, rb, tri, source, opts, solve_options, *, solve=None,
     if opts.post_process:
         notify("post-process")
         opts.post.check()
-        gap = post_module.bound_gap(result.alpha, result.foreground, result.background, images[0], images[1], tri,
-                                    rf, rb, focused_weights=None if weights is None else weights[1])
         evidence = opts.post.bound_evidence
+        gap = (post_module.bound_gap(result.alpha, result.foreground, result.background, images[0], images[1], tri,
+                                     rf, rb, focused_weights=None if weights is None else weights[1])
+               if evidence > 0 else np.full(result.alpha.shape, np.inf))  # no snap: no evidence needed
         alpha = post_module.snapped(result.alpha, gap, evidence)
         alpha = post_module.post_process(alpha, tri, opts.post, radius=max(rf, rb))
         # the spread about the alpha that ships, the snap's decision included
