@@ -258,6 +258,15 @@ def test_pull_ships_the_post_processed_matte_unless_told_not_to():
     # the shipped F is the solver's refitted to the shipped alpha; the raw pull ships the solver's F
     np.testing.assert_array_equal(shipped.foreground, refit_foreground(
         shipped.alpha, shipped.raw_alpha, raw.foreground, raw.background, images[0]))
+    # alpha_sigma about the shipped alpha (the snap's mixture); the raw pull ships the solver's own figure
+    from defocusmatte.post import bound_gap, shipped_alpha_sigma
+
+    gap = bound_gap(shipped.raw_alpha, shipped.solve.foreground, shipped.solve.background, images[0], images[1],
+                    tri, 3.0, 3.0)
+    np.testing.assert_array_equal(shipped.alpha_sigma, shipped_alpha_sigma(
+        shipped.raw_alpha, shipped.solve.alpha_sigma, shipped.alpha, gap, post_options.bound_evidence))
+    assert not np.array_equal(shipped.alpha_sigma, shipped.solve.alpha_sigma)
+    np.testing.assert_array_equal(raw.alpha_sigma, raw.solve.alpha_sigma)
     np.testing.assert_array_equal(raw.foreground, raw.solve.foreground)
 
 
