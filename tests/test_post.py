@@ -462,5 +462,5 @@ def test_shipped_alpha_sigma_ranks_the_shipped_error_where_the_solve_s_figure_do
     ours = shipped_alpha_sigma(result.alpha, result.alpha_sigma, shipped, gap, evidence)
     rho_ours = stats.spearmanr(ours[unknown], error).statistic
     rho_solve = stats.spearmanr(result.alpha_sigma[unknown], error).statistic
-    # measured 0.757 against 0.278 (seeds 0-2 at 1-2 % noise: 0.75-0.78 against 0.28-0.40)
+    # measured 0.757 against 0.278
     assert rho_ours > 0.6 and rho_ours > rho_solve + 0.25, (rho_ours, rho_solve)
