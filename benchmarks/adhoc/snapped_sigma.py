@@ -1,6 +1,6 @@
 """Tuning scenes only (issue 18, sessions 17 and 19): alpha_sigma once the post step has moved alpha.
 
-The post step (`post.snap_to_bounds`, then `post.post_process`) moves alpha to 0 / 1 over many unknown
+The post step (`post.snapped` at `post.bound_gap`, then `post.post_process`) moves alpha to 0 / 1 over many unknown
 pixels; alpha_sigma is the solver's figure bounded at the *raw* alpha.  Per scene (post_levels_tuning.py's
 names; ``noise`` the tuning noise-on-noise scene, automatic trimap here too), `pull`'s raw solve is cached
 (CACHE/NAME.npz), the post step run as `pull` runs it, and per candidate rule for the shipped sigma the
@@ -89,14 +89,13 @@ def main(argv):
     for name in names:
         a = scene(name, cache)
         tri, raw = a["trimap"], a["alpha"]
-        snapped = post.snap_to_bounds(raw, a["F"], a["B"], a["pinhole"], a["focused"], tri, float(a["rf"]),
-                                      float(a["rb"]), opts.bound_evidence)
-        shipped = post.post_process(snapped, tri, opts, radius=max(float(a["rf"]), float(a["rb"])))
+        rf, rb = float(a["rf"]), float(a["rb"])
+        gap = post.bound_gap(raw, a["F"], a["B"], a["pinhole"], a["focused"], tri, rf, rb)  # as pull does
+        shipped = post.post_process(post.snapped(raw, gap, opts.bound_evidence), tri, opts, radius=max(rf, rb))
         u = tri == 128
         error = np.abs(shipped - a["gt"])[u]
         s = unbounded(raw[u], a["sigma"][u])
         mean, std = truncated(raw[u], s)
-        rf, rb = float(a["rf"]), float(a["rb"])
         options = solver.make_options(pipeline.real_camera_solve_options(None, json.loads(str(a["camera"]))))
         refit = post.refit_foreground(shipped, raw, a["F"], a["B"], a["pinhole"], options.pinhole_bg_radius)
         def figure(alpha, fg, prior):
@@ -105,7 +104,6 @@ def main(argv):
                                                     alpha, fg, a["B"], **extra)[0][u]
 
         at_shipped = figure(shipped, refit, False)
-        gap = post.bound_gap(raw, a["F"], a["B"], a["pinhole"], a["focused"], tri, rf, rb)
         mixture = post.shipped_alpha_sigma(raw, a["sigma"], shipped, gap, opts.bound_evidence)[u]
         candidates = {"raw bound": a["sigma"][u], "shipped bound": truncated(shipped[u], s)[1],
                       "rms": np.sqrt(std ** 2 + (mean - shipped[u]) ** 2), "at shipped": at_shipped,
