@@ -31,6 +31,11 @@ def test_demosaic_keeps_the_recorded_values_and_recovers_a_smooth_image(pattern)
     np.testing.assert_allclose(bayer.mosaic(rgb, pattern), m, atol=1e-6)  # recorded samples untouched
     inner = (slice(3, -3), slice(3, -3))
     assert np.abs(rgb[inner] - image[inner]).max() < 2e-3  # the 5x5 filters are exact on smooth ramps
+    # and at the frame's edge (odd sizes too) err only as at a kink of the ramp, about two pixels' rise:
+    # each edge site keeps its own colour (a mirror about the edge's outer side errs by up to 0.4 here)
+    odd = image[:39, :47]
+    for im in (image, odd):
+        assert np.abs(bayer.demosaic(bayer.mosaic(im, pattern).astype(np.float32), pattern) - im).max() < 0.025
 
 
 def test_demosaic_refuses_bad_input():

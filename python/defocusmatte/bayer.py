@@ -72,7 +72,13 @@ def demosaic(image, pattern, *, what="the mosaic"):
         except ImportError:  # pragma: no cover - depends on the environment
             raise ValueError("Bayer input needs the colour-demosaicing package "
                              "(pip install 'defocusmatte[raw]')") from None
-        rgb = demosaicing_CFA_Bayer_Malvar2004(a.astype(np.float64), pattern)
+        # The package's filters reflect the mosaic about its edge pixels' outer sides, which puts a
+        # site of the wrong colour next to each edge: the first and last two rows and columns come out
+        # with the neighbouring channel's values.  Mirrored about the edge pixels' centres instead, an
+        # even margin keeps every site's colour, and the 5 x 5 filters see a valid mosaic everywhere.
+        margin = 2
+        padded = np.pad(a.astype(np.float64), margin, mode="reflect")
+        rgb = demosaicing_CFA_Bayer_Malvar2004(padded, pattern)[margin:-margin, margin:-margin]
     return np.clip(rgb, 0.0, max(float(a.max()), 0.0)).astype(np.float32)
 
 
