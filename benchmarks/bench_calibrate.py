@@ -30,7 +30,44 @@ from common import fmt, table  # noqa: E402
 import validation_split as split_module  # noqa: E402
 from bench_validation import _render  # noqa: E402
 
-BARS = {"radius": 0.03, "pinhole": 0.3, "sad_ratio": 1.2, "align_rms": 0.2, "colour": 0.02}
+BARS = {"radius": 0.03, "pinhole": 0.3, "sad_ratio": 1.2, "align_rms": 0.2, "colour": 0.02, "bayer_psnr": 38.0}
+
+
+def _psnr(a, b):
+    return float(10.0 * np.log10(1.0 / max(float(np.mean((a - b) ** 2)), 1e-20)))
+
+
+def bayer_round_trip(names=alphamatting.ALL_SCENES):
+    """Issue 15's Bayer bar: each alphamatting photograph (native size, its 8-bit sRGB decoded to linear)
+    recorded as a mosaic of each pattern and demosaiced by `bayer.demosaic`; per photograph the worst
+    pattern's PSNR (peak 1) in linear values over the frame and over its outer 2-px strip, and in sRGB."""
+    import cv2
+
+    from defocusmatte import bayer
+    from defocusmatte.io import linear_to_srgb8, srgb_to_linear
+
+    rows = []
+    for name in names:
+        path = alphamatting._scene_paths(name, alphamatting.DATA_DIR)["Images"]
+        srgb = cv2.cvtColor(cv2.imread(str(path), cv2.IMREAD_COLOR), cv2.COLOR_BGR2RGB).astype(np.float64) / 255
+        linear = srgb_to_linear(srgb).astype(np.float32)
+        strip = np.ones(linear.shape[:2], bool)
+        strip[2:-2, 2:-2] = False
+        worst = [np.inf, np.inf, np.inf]
+        for pattern in bayer.PATTERNS:
+            rgb = bayer.demosaic(bayer.mosaic(linear, pattern), pattern)
+            worst = [min(worst[0], _psnr(rgb, linear)), min(worst[1], _psnr(rgb[strip], linear[strip])),
+                     min(worst[2], _psnr(linear_to_srgb8(rgb) / 255.0, linear_to_srgb8(linear) / 255.0))]
+        rows.append((f"{name} ({linear.shape[1]}x{linear.shape[0]})", *worst))
+    body = [[r[0], f"{r[1]:.1f}", f"{r[2]:.1f}", f"{r[3]:.1f}"] for r in rows]
+    lines = ["Bayer round trip (`bayer_round_trip`): each photograph recorded as a mosaic of each of the four "
+             "patterns and demosaiced (`bayer.demosaic`, Malvar-He-Cutler); the worst pattern's PSNR (dB, peak 1). "
+             "Bar: 38 dB.", "", table(["photograph", "linear, frame", "linear, outer 2 px", "sRGB 8-bit, frame"],
+                                      body), ""]
+    low = min(r[1] for r in rows)
+    lines.append(f"- Linear PSNR: worst {low:.1f} dB, median {np.median([r[1] for r in rows]):.1f} dB (bar 38) -> "
+                 f"**{'met' if low >= BARS['bayer_psnr'] else 'not met'}**")
+    return "\n".join(lines)
 
 
 def rig_faults(spec):
@@ -167,6 +204,7 @@ def measure(split, quick=False, pull=True):
                          f"{ratios.mean():.2f}, median {np.median(ratios):.2f}, worst {ratios.max():.2f} (no bar)")
     if len(rows) < (4 if quick else len(specs)):
         lines.append(f"- {len(rows)} of {len(specs)} scenes (time budget).")
+    lines += ["", bayer_round_trip(alphamatting.ALL_SCENES[:4] if quick else alphamatting.ALL_SCENES)]
     return "\n".join(lines)
 
 
