@@ -2,7 +2,7 @@
 split fixed in ``benchmarks/validation_split.py`` (choose on "tuning", judge on
 "validation").
 
-    .venv/bin/python benchmarks/bench_validation.py --split validation [--quick] [--out FILE.md]
+    .venv/bin/python benchmarks/bench_validation.py --split validation [--quick] [--bayer RGGB] [--out FILE.md]
     .venv/bin/python benchmarks/run_all.py --only validation    # both splits into BENCHMARKS.md
 
 Per scene (a real alphamatting matte over a background of its split, ray-traced
@@ -29,6 +29,12 @@ f-number; the camera's CAMERA.json given to `pull`):
 Then the mean ratio, the worst ratio and the number of scenes where we beat each
 peer; and the split's noise-on-noise scene (`pull`, automatic trimap, against
 the peer given the true band trimap: mixed pixels grown by 4 px).
+
+With ``--bayer PATTERN`` every sensor image (noise included) is recorded as that
+Bayer mosaic and demosaiced (`defocusmatte.bayer.demosaic`, as ``pull --bayer``
+does) before `pull` and the peers read it, and `pull` is told so
+(``TrimapOptions.demosaiced``, as ``pull --bayer`` sets it); the JSON goes to
+``<split>-bayer.json``.  Not part of run_all.
 
 Needs ``../shared/data/alphamatting`` and the bench extra; without the data it
 says so and exits 0.
@@ -63,21 +69,30 @@ def _first_line(error):
     return f"{type(error).__name__}: {text.splitlines()[0] if text else ''}"[:200]
 
 
+BAYER = None  # --bayer: the pattern every sensor is recorded in and demosaiced from (None: RGB sensors)
+
+
 def _render(scene, spec):
-    from defocusmatte import synth
+    from defocusmatte import bayer, synth
 
     camera = spec.camera()
     sensors = common.render_thin_lens(scene, camera, seed=spec.seed)
     if spec.noise > 0:
         sensors = tuple(synth.degrade(tuple(sensors), spec.degrade_options(), seed=spec.seed))
-    return tuple(np.ascontiguousarray(s, np.float32) for s in sensors), camera
+    sensors = tuple(np.ascontiguousarray(s, np.float32) for s in sensors)
+    if BAYER:
+        sensors = tuple(bayer.demosaic(bayer.mosaic(s, BAYER), BAYER) for s in sensors)
+    return sensors, camera
 
 
 def _pull(sensors, camera, trimap):
     from defocusmatte import pipeline
 
+    options = None
+    if BAYER:  # (as pull --bayer: the trimap allows for the demosaic's aliasing)
+        options = pipeline.PullOptions(trimap=pipeline.trimap_module.TrimapOptions(demosaiced=True))
     start = time.perf_counter()
-    result = pipeline.pull(*sensors, camera=camera.to_dict(), trimap=trimap)
+    result = pipeline.pull(*sensors, camera=camera.to_dict(), trimap=trimap, options=options)
     return result, time.perf_counter() - start
 
 
@@ -155,7 +170,7 @@ def save_json(split, rows, noise_row, notes, quick):
     import json
 
     JSON_DIR.mkdir(parents=True, exist_ok=True)
-    path = JSON_DIR / f"{split}{'-quick' if quick else ''}.json"
+    path = JSON_DIR / f"{split}{'-bayer' if BAYER else ''}{'-quick' if quick else ''}.json"
     path.write_text(json.dumps({"commit": common.git_commit(), "split": split, "quick": bool(quick),
                                 "rows": [_jsonable(r) for r in rows],
                                 "noise": None if noise_row is None else _jsonable(noise_row),
@@ -404,8 +419,12 @@ def main(argv=None):
     parser.add_argument("--quick", action="store_true", help="the first two scenes of the split (smoke run)")
     parser.add_argument("--peers", default=",".join(DEFAULT_PEERS),
                         help="comma-separated peers of benchmarks/peers.py (default closed_form)")
+    parser.add_argument("--bayer", choices=("RGGB", "BGGR", "GRBG", "GBRG"),
+                        help="record every sensor as this Bayer mosaic and demosaic it before anything reads it")
     parser.add_argument("--out", help="write the markdown here (default: stdout only)")
     args = parser.parse_args(argv)
+    global BAYER
+    BAYER = args.bayer
     peer_names = tuple(p.strip() for p in args.peers.split(",") if p.strip())
     import peers
 
@@ -420,7 +439,8 @@ def main(argv=None):
     started, clock, load = common.now(), time.monotonic(), os.getloadavg()[0]
     rows, noise_row, notes = measure(args.split, args.quick, peer_names)
     body = report(args.split, rows, noise_row, notes, peer_names, args.quick)
-    text = (f"## Validation split (issue 19 protocol): {args.split}\n\n"
+    demosaiced = f", every sensor recorded as an {BAYER} mosaic and demosaiced" if BAYER else ""
+    text = (f"## Validation split (issue 19 protocol): {args.split}{demosaiced}\n\n"
             f"{common.provenance(_command(argv), started, time.monotonic() - clock, load)}\n\n{PREAMBLE}\n{TUNING_STATUS}\n\n{body}")
     print(text)
     if args.out:

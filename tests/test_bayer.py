@@ -111,8 +111,8 @@ def _scene_args(folder):
 def test_cli_raw_mirrored_rig_synth_calibrate_pull(tmp_path):
     # synth writes single-channel mosaics of a rig whose background sensor is mirrored, camera.json
     # holding the pattern and the flip; pull --camera demosaics each sensor in its own grid before the
-    # flip (the same matte as pulling the demosaiced images in Python); calibrate --bayer records the
-    # pattern and finds the flip and the radii.
+    # flip (the same matte as pulling the demosaiced images in Python, told they were); calibrate --bayer
+    # records the pattern and finds the flip and the radii.
     from defocusmatte import calibrate, io
     assert main(["synth", "--scene", "hair", "--size", "96x72", "--rf", "4", "--mirror", "background:h",
                  "--bayer", "GRBG", "--quiet", "--out", str(tmp_path / "raw")]) == 0
@@ -124,7 +124,9 @@ def test_cli_raw_mirrored_rig_synth_calibrate_pull(tmp_path):
 
     assert main(["pull", *_scene_args(tmp_path / "raw"), "--camera", str(tmp_path / "raw" / "camera.json"),
                  "--out", str(tmp_path / "m"), "--quiet"]) == 0
-    expected = pipeline.pull(*(bayer.demosaic(m, "GRBG") for m in mosaics), camera=truth).alpha
+    # (and the trimap allows for the demosaic's aliasing)
+    told = pipeline.PullOptions(trimap=pipeline.trimap_module.TrimapOptions(demosaiced=True))
+    expected = pipeline.pull(*(bayer.demosaic(m, "GRBG") for m in mosaics), camera=truth, options=told).alpha
     np.testing.assert_allclose(io.read_image(tmp_path / "m" / "alpha.png")[..., 0], expected, atol=2e-5)
     assert json.loads((tmp_path / "m" / "report.json").read_text())["command"]["bayer"]["pinhole"] == "GRBG"
 
@@ -178,7 +180,54 @@ def test_cli_video_reads_raw_sequences_with_bayer(tmp_path, capsys):
     assert main([*common, "--bayer", "BGGR", "--out", str(tmp_path / "v")]) == 0
     report = json.loads((tmp_path / "v" / "report.json").read_text())
     assert report["frames"]["done"] == 2
+    assert report["options"]["pull"]["trimap"]["demosaiced"] is True  # the trimap allows for aliasing
     capsys.readouterr()
     # an unknown pattern is refused in one line, before any work
     assert main([*common, "--bayer", "pinhole:RGGB", "--bayer", "XYZW", "--out", str(tmp_path / "w")]) == 2
     assert "Bayer pattern" in capsys.readouterr().err
+
+
+def _weave(height, width, period, angle=0.3):
+    """A two-tone weave (as the validation split's ``fine`` background) near the sampling limit."""
+    yy, xx = np.mgrid[0:height, 0:width].astype(np.float64)
+    u, v = np.cos(angle) * xx + np.sin(angle) * yy, -np.sin(angle) * xx + np.cos(angle) * yy
+    t = (0.5 + 0.5 * np.sin(2 * np.pi * u / period) * np.sin(2 * np.pi * v / period))[..., None]
+    return (np.array([0.1, 0.2, 0.15]) * (1 - t) + np.array([0.6, 0.5, 0.7]) * t).astype(np.float32)
+
+
+def test_the_trimap_allows_for_the_aliasing_a_demosaic_leaves_over_a_fine_weave():
+    # A textured disc over a weave of period 3.2 px, a pinhole at f/8 (its background blur 1.2 px), each
+    # sensor recorded as an RGGB mosaic and demosaiced.  The weave aliases in the background-focused
+    # image, and I_B (x) p no longer predicts I_P over the background: every background pixel looks like
+    # foreground structure and the trimap labels none of it background.  Told the sensors were
+    # demosaiced, the cues allow for that error (estimated by re-demosaicing I_B at the other phases)
+    # and most of the background is labelled again, none of it wrongly (measured: RGB 74 % of the true
+    # background labelled, demosaiced 0 %, told 87 %).
+    from defocusmatte.trimap import TrimapOptions, robust, trimap_from_defocus
+    from defocusmatte.trimap.helpers import _blur, _disk, _sq
+
+    scene = synth.make_scene("noise", 96, 128, seed=1, background="texture")
+    scene.background = _weave(96, 128, 3.2)
+    camera = synth.camera_for_radius(6.0, pinhole_fnumber=8.0)
+    rng = np.random.default_rng(1)
+    sensors = [np.clip(s + rng.normal(0.0, 0.003, s.shape), 0, 1).astype(np.float32)
+               for s in synth.render_thin_lens(scene, camera, seed=1)]
+    demosaiced = [bayer.demosaic(bayer.mosaic(s, "RGGB"), "RGGB") for s in sensors]
+    rf, rb = pipeline.radii_from_camera(camera.to_dict())
+    p = camera.pinhole_background_radius()
+    background = scene.alpha < 0.001
+
+    # the estimate against the true error a demosaic left in I_B (x) p
+    truth = _blur(_sq(_disk(demosaiced[2].astype(np.float64) - sensors[2], p)), 2.0)
+    estimate, _ = robust._aliasing_energy(demosaiced[2].astype(np.float64), p, 2.0, 2.0)
+    assert 0.5 < estimate[background].mean() / truth[background].mean() < 1.5
+    assert robust._aliasing_energy(sensors[2] * 0 + 0.3, p, 2.0, 2.0)[0].max() < 1e-10  # flat: no aliasing
+
+    def labelled(images, demosaiced_flag):
+        tri = trimap_from_defocus(*images, rf, rb, TrimapOptions(pinhole_bg_radius=p, demosaiced=demosaiced_flag))
+        wrong = np.mean((tri == 0) & (scene.alpha > 0.001)) + np.mean((tri == 255) & (scene.alpha < 0.999))
+        return float(np.mean(tri[background] == 0)), float(wrong)
+
+    plain, told = labelled(demosaiced, False), labelled(demosaiced, True)
+    assert plain[0] < 0.1, plain
+    assert told[0] > 0.6 and told[1] < 0.005, told

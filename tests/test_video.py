@@ -333,8 +333,11 @@ def test_raw_bayer_sequences_are_demosaiced_in_the_main_process_and_in_workers(c
     two = video.pull_video(*streams, tmp_path / "two", rf=radii[0], rb=radii[1],
                            options=options(threads=1, jobs=2, bayer=raw))
     images = [bayer.read_mosaic(pattern % 1, "GBRG") for pattern in streams]
+    # (the trimap told the sensors were demosaiced, as video --bayer tells it)
+    told = pipeline.trimap_module.TrimapOptions(demosaiced=True)
     single = pipeline.pull(*images, rf=radii[0], rb=radii[1],
-                           options=pipeline.PullOptions(solve={**video.VIDEO_SOLVE, **SOLVE, "num_threads": 1}))
+                           options=pipeline.PullOptions(solve={**video.VIDEO_SOLVE, **SOLVE, "num_threads": 1},
+                                                        trimap=told))
     for result in (one, two):
         assert np.allclose(result.read_alpha(1), single.alpha, atol=1.0 / 65535)
     # the camera file's bayer key does the same; grey files without it are grey; bad input is refused

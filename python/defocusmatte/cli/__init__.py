@@ -169,6 +169,8 @@ def run_pull(args):
     options = pipeline.PullOptions(post_process=not args.no_post, progress=progress, align=args.align,
                                    mirror=dict(args.mirror) or None,
                                    second_pass=args.second_pass, solve=_memory_option(args))
+    # (demosaiced sensors: the trimap allows for the aliasing a demosaic leaves in the background image)
+    options.trimap.demosaiced = bool(_bayer_patterns(args, camera))
     try:
         result = pipeline.pull(*images, rf=args.rf, rb=args.rb, camera=camera, trimap=trimap,
                                options=options)

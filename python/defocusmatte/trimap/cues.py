@@ -41,7 +41,7 @@ def _noise_floor(energy, lum, bins, where=None):
     return np.interp(lum, centres[order], np.array(levels)[order])
 
 
-def _faint_foreground(d_pinhole, d_focused, noise, lum, opts, pinhole_radius, focused_radius):
+def _faint_foreground(d_pinhole, d_focused, noise, lum, opts, pinhole_radius, focused_radius, extra=0.0):
     """Pixels where the high-pass parts of two foreground differences agree.
 
     ``d_pinhole`` = I_P - I_B (x) disk(pinhole_radius) and ``d_focused`` =
@@ -61,7 +61,7 @@ def _faint_foreground(d_pinhole, d_focused, noise, lum, opts, pinhole_radius, fo
     the test stricter than it says.
     """
     hs, ws = opts.highpass_sigma, opts.cross_window
-    unit = noise * _highpass_noise_gain(hs)
+    unit = noise * _highpass_noise_gain(hs) + extra  # (extra: a demosaic's aliasing, `robust._aliasing_energy`)
     product = np.sum(_highpass(d_pinhole, hs) * _highpass(d_focused, hs), axis=2)
     agree = _blur(np.clip(product / unit, -opts.energy_clip, opts.energy_clip), ws)
     agree -= _shared_noise_bias(hs, float(pinhole_radius), float(focused_radius))

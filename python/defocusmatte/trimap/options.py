@@ -26,6 +26,7 @@ class TrimapOptions:
     # --- "robust" method: cues and seeds (cues.py, robust.py) ---
     noise_sigma: float | None = None  # per-sensor noise, linear units; None: estimated from the images
     pinhole_bg_radius: float | None = None  # blur (px) of the background in I_P; None: 0, or the solver's in `pull`
+    demosaiced: bool = False  # the sensors were demosaiced: the fg cues allow for the aliasing left in I_B
     noise_bins: int = 8  # luminance bins of the estimated (signal-dependent) noise; 1: one global level
     min_noise_sigma: float = 2e-4  # floor of the noise level (noise-free synthetic data)
     window_sigma: float = 2.0  # Gaussian window of the local energies

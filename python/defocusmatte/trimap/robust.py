@@ -30,6 +30,7 @@ class _Cues:
     fg_ish: np.ndarray  # some foreground structure at the pixel
     bg_ish: np.ndarray  # some background visible at the pixel
     faint_fg: np.ndarray | None  # faint foreground the two-sensor correlation sees (None: off)
+    alias: np.ndarray | float = 0.0  # windowed energy a demosaic's aliasing leaves in I_P - I_B (0: none)
 
 
 def _robust_trimap(pinhole, foreground_focused, background_focused, rf, rb, opts):
@@ -46,7 +47,8 @@ def _robust_trimap(pinhole, foreground_focused, background_focused, rf, rb, opts
     growing = opts.grow_fg > 0 or opts.grow_bg > 0
     if opts.grow_bg_ratio > 0 and (growing or (opts.segment and opts.segment_ratio_test)):
         rs = opts.grow_ratio_sigma
-        wide_ratio = _blur(c.raw_fg, rs) / np.maximum(_blur(c.raw_bg, rs), 1e-30)
+        # (a demosaic's aliasing adds to I_P - I_B what I_P - I_F lacks: counted on the other side)
+        wide_ratio = _blur(c.raw_fg, rs) / np.maximum(_blur(c.raw_bg + c.alias, rs), 1e-30)
     if growing:
         fg_seed, bg_seed, colour_b = _grown_regions(c, fg_seed, bg_seed, wide_ratio, opts)
     else:
@@ -101,15 +103,18 @@ def _cues(pinhole, foreground_focused, background_focused, rb, opts):
     else:
         noise = np.full(lum.shape, max(2.0 * nch * opts.noise_sigma ** 2, floor_energy))
 
-    def cue(raw, gain=1.0):
+    def cue(raw, gain=1.0, extra=0.0):
         # Windowed energy in units of the noise energy.  Each pixel's share is
         # clipped first, so that very strong texture cannot leak its energy
         # into the window of a neighbour across an edge.
-        return _blur(np.minimum(raw / (noise * gain), opts.energy_clip), ws)
+        return _blur(np.minimum(raw / (noise * gain + extra), opts.energy_clip), ws)
 
+    alias = alias_hf = 0.0
+    if opts.demosaiced and nch == 3:
+        alias, alias_hf = _aliasing_energy(B, opts.pinhole_bg_radius or 0.0, opts.highpass_sigma, ws)
     b = cue(raw_bg)
-    f = cue(raw_fg)
-    hf = cue(raw_hf, _highpass_noise_gain(opts.highpass_sigma))
+    f = cue(raw_fg, extra=alias)
+    hf = cue(raw_hf, _highpass_noise_gain(opts.highpass_sigma), extra=alias_hf)
 
     fg_ish = hf >= opts.absent_snr  # some foreground structure at the pixel
     # Faint foreground that no energy cue sees (single strands of alpha ~ 0.1
@@ -118,9 +123,31 @@ def _cues(pinhole, foreground_focused, background_focused, rb, opts):
     # a strand at the pixel is sharp in both.
     faint_fg = None
     if opts.cross_snr > 0:
-        faint_fg = _faint_foreground(d_fg, F - _disk(B, rb), noise, lum, opts, opts.pinhole_bg_radius or 0.0, rb)
+        faint_fg = _faint_foreground(d_fg, F - _disk(B, rb), noise, lum, opts, opts.pinhole_bg_radius or 0.0, rb,
+                                     extra=alias_hf)
     bg_ish = b >= opts.absent_snr  # some background visible at the pixel
-    return _Cues(P, B, raw_bg, raw_fg, noise, b, f, hf, fg_ish, bg_ish, faint_fg)
+    return _Cues(P, B, raw_bg, raw_fg, noise, b, f, hf, fg_ish, bg_ish, faint_fg, alias)
+
+
+def _aliasing_energy(B, pinhole_radius, highpass_sigma, window):
+    """(energy, its high-pass part): the windowed energy of the error a demosaic leaves in I_B (x) p, the
+    pinhole's prediction of the background.  Texture near the sampling limit aliases; the same image
+    recorded and demosaiced at another phase of the pattern aliases differently, and the difference of
+    the two holds about as much energy as the error itself (the two errors are far from independent).
+    The mean over the phases, less the one that changes the image least (its own phase, where a demosaic
+    that keeps the recorded samples changes nothing)."""
+    from ..bayer import PATTERNS, demosaic, mosaic
+
+    image = np.ascontiguousarray(B, np.float32)
+    errors = []
+    for pattern in PATTERNS:
+        error = demosaic(mosaic(image, pattern), pattern).astype(np.float64) - B
+        errors.append(_disk(error, pinhole_radius) if pinhole_radius else error)
+    errors.sort(key=lambda e: float(np.sum(e * e)))
+    others = errors[1:]
+    energy = sum(_sq(e) for e in others) / len(others)
+    energy_hf = sum(_sq(_highpass(e, highpass_sigma)) for e in others) / len(others)
+    return _blur(energy, window), _blur(energy_hf, window)
 
 
 def _seeds(c, opts):

@@ -112,6 +112,8 @@ def pull_video(pinhole, foreground, background, out, *, rf=None, rb=None, camera
     if opts.bayer is None and camera is not None:  # a CAMERA.json from calibrate --bayer names its raw sensors
         opts.bayer = pipeline.camera_dict(camera).get("bayer")
         opts.check()
+    if opts.bayer:  # (the trimap allows for the aliasing a demosaic leaves in the background image)
+        opts.pull.trimap = dataclasses.replace(opts.pull.trimap, demosaiced=True)
     clip = open_streams(pinhole, foreground, background, frames=frames, encoding=opts.encoding, bayer=opts.bayer)
     try:
         width, height = clip.size
