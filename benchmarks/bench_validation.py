@@ -34,7 +34,8 @@ With ``--bayer PATTERN`` every sensor image (noise included) is recorded as that
 Bayer mosaic and demosaiced (`defocusmatte.bayer.demosaic`, as ``pull --bayer``
 does) before `pull` and the peers read it, and `pull` is told so
 (``TrimapOptions.demosaiced``, as ``pull --bayer`` sets it); the JSON goes to
-``<split>-bayer.json``.  Not part of run_all.
+``<split>-bayer.json``; ``--untold`` leaves `pull` untold (``<split>-bayer-untold.json``).
+Not part of run_all.
 
 Needs ``../shared/data/alphamatting`` and the bench extra; without the data it
 says so and exits 0.
@@ -70,6 +71,7 @@ def _first_line(error):
 
 
 BAYER = None  # --bayer: the pattern every sensor is recorded in and demosaiced from (None: RGB sensors)
+TELL_PULL = True  # with BAYER: pull is told its sensors were demosaiced (--untold: not, as before session 20)
 
 
 def _render(scene, spec):
@@ -89,7 +91,7 @@ def _pull(sensors, camera, trimap):
     from defocusmatte import pipeline
 
     options = None
-    if BAYER:  # (as pull --bayer: the trimap allows for the demosaic's aliasing)
+    if BAYER and TELL_PULL:  # (as pull --bayer: the trimap allows for the demosaic's aliasing)
         options = pipeline.PullOptions(trimap=pipeline.trimap_module.TrimapOptions(demosaiced=True))
     start = time.perf_counter()
     result = pipeline.pull(*sensors, camera=camera.to_dict(), trimap=trimap, options=options)
@@ -170,7 +172,8 @@ def save_json(split, rows, noise_row, notes, quick):
     import json
 
     JSON_DIR.mkdir(parents=True, exist_ok=True)
-    path = JSON_DIR / f"{split}{'-bayer' if BAYER else ''}{'-quick' if quick else ''}.json"
+    tag = ("-bayer" if TELL_PULL else "-bayer-untold") if BAYER else ""
+    path = JSON_DIR / f"{split}{tag}{'-quick' if quick else ''}.json"
     path.write_text(json.dumps({"commit": common.git_commit(), "split": split, "quick": bool(quick),
                                 "rows": [_jsonable(r) for r in rows],
                                 "noise": None if noise_row is None else _jsonable(noise_row),
@@ -421,10 +424,15 @@ def main(argv=None):
                         help="comma-separated peers of benchmarks/peers.py (default closed_form)")
     parser.add_argument("--bayer", choices=("RGGB", "BGGR", "GRBG", "GBRG"),
                         help="record every sensor as this Bayer mosaic and demosaic it before anything reads it")
+    parser.add_argument("--untold", action="store_true",
+                        help="with --bayer: do not tell pull its sensors were demosaiced (the trimap as for RGB)")
     parser.add_argument("--out", help="write the markdown here (default: stdout only)")
     args = parser.parse_args(argv)
-    global BAYER
-    BAYER = args.bayer
+    parser_error = args.untold and not args.bayer
+    if parser_error:
+        parser.error("--untold needs --bayer")
+    global BAYER, TELL_PULL
+    BAYER, TELL_PULL = args.bayer, not args.untold
     peer_names = tuple(p.strip() for p in args.peers.split(",") if p.strip())
     import peers
 
@@ -440,6 +448,7 @@ def main(argv=None):
     rows, noise_row, notes = measure(args.split, args.quick, peer_names)
     body = report(args.split, rows, noise_row, notes, peer_names, args.quick)
     demosaiced = f", every sensor recorded as an {BAYER} mosaic and demosaiced" if BAYER else ""
+    demosaiced += ", `pull` not told so" if BAYER and not TELL_PULL else ""
     text = (f"## Validation split (issue 19 protocol): {args.split}{demosaiced}\n\n"
             f"{common.provenance(_command(argv), started, time.monotonic() - clock, load)}\n\n{PREAMBLE}\n{TUNING_STATUS}\n\n{body}")
     print(text)
