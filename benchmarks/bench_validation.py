@@ -428,8 +428,7 @@ def main(argv=None):
                         help="with --bayer: do not tell pull its sensors were demosaiced (the trimap as for RGB)")
     parser.add_argument("--out", help="write the markdown here (default: stdout only)")
     args = parser.parse_args(argv)
-    parser_error = args.untold and not args.bayer
-    if parser_error:
+    if args.untold and not args.bayer:
         parser.error("--untold needs --bayer")
     global BAYER, TELL_PULL
     BAYER, TELL_PULL = args.bayer, not args.untold
