@@ -6,6 +6,7 @@ and without thin anti-aliased strands) and rendered with
 """
 from __future__ import annotations
 
+import dataclasses
 import functools
 import math
 
@@ -886,3 +887,42 @@ def test_each_robust_stage_is_needed_on_some_scene(off, scene, measure, bound):
     without = metrics.trimap_errors(trimap_from_defocus(*sensors, rf, rb, dataclasses.replace(options, **off)),
                                     alpha)[measure]
     assert on < bound < without, (on, without)
+
+
+def test_segmentation_keeps_only_the_labels_every_random_start_agrees_on(monkeypatch):
+    # GrabCut's colour mixtures start from a random k-means; where colours barely separate the layers a
+    # different start flips whole regions (tuning x48, demosaiced: 0.06 % or 3.76 % of the frame called
+    # background over the foreground, by the seed alone).  With segment_runs starts, an undecided
+    # pixel keeps a label only where all runs give it.  Here a stand-in GrabCut labels the left half
+    # foreground from every start and a block next to it foreground only from the first.
+    import cv2
+
+    from defocusmatte.trimap import segmentation
+
+    h, w = 60, 80
+    seeds = []
+    monkeypatch.setattr(cv2, "setRNGSeed", lambda seed: seeds.append(seed))
+
+    def grab_cut(image, mask, *args):
+        mask[:] = cv2.GC_PR_BGD
+        mask[:, : w // 2] = cv2.GC_PR_FGD
+        if seeds[-1] == 0:
+            mask[10:30, 40:70] = cv2.GC_PR_FGD
+        return mask
+
+    monkeypatch.setattr(cv2, "grabCut", grab_cut)
+    tri = np.full((h, w), UNKNOWN, np.uint8)
+    tri[20:40, 5:25] = FOREGROUND
+    silent = np.ones((h, w), bool)
+    image = np.full((h, w, 3), 0.3)
+    block = np.zeros((h, w), bool)
+    block[14:26, 44:66] = True  # (the block, away from its own boundary band)
+    opts = TrimapOptions(segment_colour_start=False, segment_band=2.0)
+    one = segmentation._segment_undecided(image, tri, silent, 3.0, dataclasses.replace(opts, segment_runs=1))
+    three = segmentation._segment_undecided(image, tri, silent, 3.0, opts)
+    assert np.all(one[block] == FOREGROUND)
+    assert np.all(three[block] == UNKNOWN)
+    settled = np.zeros((h, w), bool)
+    settled[5:55, 5:33] = True  # the left half, away from the band
+    assert np.all(three[settled] == FOREGROUND) and np.all(one[settled] == FOREGROUND)
+    assert np.all(three[40:55, 45:75] == BACKGROUND) and np.all(one[40:55, 45:75] == BACKGROUND)

@@ -65,6 +65,7 @@ class TrimapOptions:
     segment: bool = True  # label the pixels the cues leave undecided by a colour segmentation of I_P (GrabCut)
     segment_band: float = 6.0  # ... except within this distance (px) of the segmentation's boundary
     segment_iterations: int = 5  # GrabCut iterations
+    segment_runs: int = 3  # GrabCut runs from different random starts; an undecided pixel's label holds where all agree
     segment_ratio_test: bool = True  # no segmented background far from its foreground where grow_bg_ratio's test fails
     segment_visible_bg: bool = True  # take its background label also where no cue sees foreground structure
                                      # near (a definite background's rules, no seed needed), not only where
@@ -92,9 +93,10 @@ class TrimapOptions:
             raise ValueError("noise_sigma must be non-negative")
         if self.noise_bins < 1:
             raise ValueError("noise_bins must be >= 1")
-        value = self.segment_iterations
-        if isinstance(value, bool) or not isinstance(value, int) or value < 1:
-            raise ValueError("segment_iterations must be an integer >= 1")
+        for name in ("segment_iterations", "segment_runs"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+                raise ValueError(f"{name} must be an integer >= 1")
         for name in ("cross_snr", "cross_window", "cross_margin"):
             value = getattr(self, name)
             if not isinstance(value, (int, float)) or not math.isfinite(value):

@@ -109,19 +109,26 @@ def _segment_undecided(P, tri, silent, r, opts, may_be_bg=None, no_fg_structure=
     image = _srgb8(P)
     if opts.segment_colour_start:
         mask[undecided & (_colour_log_likelihood_ratio(image, fg, bg) > 0)] = cv2.GC_PR_FGD
-    # GrabCut's colour mixtures start from a k-means with random centres:
-    # seeded, so the trimap is reproducible
-    cv2.setRNGSeed(0)
-    labels = mask.copy()
-    cv2.grabCut(image, labels, None, np.zeros((1, 65)), np.zeros((1, 65)), opts.segment_iterations,
-                cv2.GC_INIT_WITH_MASK)
-    seg = (labels == cv2.GC_FGD) | (labels == cv2.GC_PR_FGD)
+    # GrabCut's colour mixtures start from a k-means with random centres: seeded, so the trimap is
+    # reproducible.  Where the colours barely separate the layers, another start can flip whole regions;
+    # a label holds only where every run agrees (`segment_runs`).
+    runs = []
+    for run in range(opts.segment_runs):
+        cv2.setRNGSeed(run)
+        labels = mask.copy()
+        cv2.grabCut(image, labels, None, np.zeros((1, 65)), np.zeros((1, 65)), opts.segment_iterations,
+                    cv2.GC_INIT_WITH_MASK)
+        runs.append((labels == cv2.GC_FGD) | (labels == cv2.GC_PR_FGD))
+    seg = runs[0]
+    unsettled = np.zeros(seg.shape, bool)
+    for other in runs[1:]:
+        unsettled |= other != seg
     from_seg = distance_to(seg)
     from_boundary = np.where(seg, distance_to(~seg), from_seg)
     out = np.where(seg, FOREGROUND, BACKGROUND).astype(np.uint8)
     # undecided pixels take its foreground label where both cues are silent, its
     # background label also where only background shows (no foreground structure)
-    keep_unknown = ((from_boundary <= opts.segment_band) | (undecided & seg & ~silent)
+    keep_unknown = ((from_boundary <= opts.segment_band) | (undecided & unsettled) | (undecided & seg & ~silent)
                     | (undecided & ~seg & ~quiet_bg) | (fg & ~seg) | (bg & seg))
     if may_be_bg is not None:
         # (not within reach of the foreground's spill and the test's window: there I_P - I_B is spill)
