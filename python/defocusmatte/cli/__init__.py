@@ -169,8 +169,9 @@ def run_pull(args):
     options = pipeline.PullOptions(post_process=not args.no_post, progress=progress, align=args.align,
                                    mirror=dict(args.mirror) or None,
                                    second_pass=args.second_pass, solve=_memory_option(args))
+    patterns = _bayer_patterns(args, camera)
     # (demosaiced sensors: the trimap allows for the aliasing a demosaic leaves in the background image)
-    options.trimap.demosaiced = bool(_bayer_patterns(args, camera))
+    options.trimap.demosaiced = bool(patterns)
     try:
         result = pipeline.pull(*images, rf=args.rf, rb=args.rb, camera=camera, trimap=trimap,
                                options=options)
@@ -178,7 +179,7 @@ def run_pull(args):
         report = {"version": _version(),
                   "command": {"encoding": _encoding(args), "post_process": not args.no_post,
                               "second_pass": args.second_pass, "align": args.align, "rf": args.rf,
-                              "rb": args.rb, "bayer": _bayer_patterns(args, camera) or None},
+                              "rb": args.rb, "bayer": patterns or None},
                   "inputs": {k: _file_record(p) for k, p in inputs.items()}}
         outputs.write_matte_folder(args.out, result, images[0], extra_report=report,
                                    inputs=inputs.values(), overwrite=args.overwrite)
