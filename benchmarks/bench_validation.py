@@ -422,7 +422,9 @@ def main(argv=None):
     parser.add_argument("--quick", action="store_true", help="the first two scenes of the split (smoke run)")
     parser.add_argument("--peers", default=",".join(DEFAULT_PEERS),
                         help="comma-separated peers of benchmarks/peers.py (default closed_form)")
-    parser.add_argument("--bayer", choices=("RGGB", "BGGR", "GRBG", "GBRG"),
+    from defocusmatte import bayer
+
+    parser.add_argument("--bayer", choices=bayer.PATTERNS,
                         help="record every sensor as this Bayer mosaic and demosaic it before anything reads it")
     parser.add_argument("--untold", action="store_true",
                         help="with --bayer: do not tell pull its sensors were demosaiced (the trimap as for RGB)")
