@@ -1,6 +1,7 @@
 """Issue 16's first step: where a whole `pull` spends its time, stage by stage.
 
     .venv/bin/python benchmarks/bench_profile.py [--scenes 3] [--repeats 3]
+    .venv/bin/python benchmarks/run_all.py --only speed   # the BENCHMARKS.md section (run())
 
 Per scene (the first N of the tuning split, `validation_split.scene_specs("tuning")`, 320x240, rendered as
 bench_validation.py renders them; timing only, nothing is chosen on it): `pull` with the camera's CAMERA.json
@@ -48,11 +49,67 @@ def profile_scene(spec, repeats):
     keys_stage = sorted({k for r in runs for k in r[0]})
     keys_solver = sorted({k for r in runs for k in r[1]})
     median = lambda values: float(np.median(values))  # noqa: E731
-    return {"scene": spec.label, "wall": median(walls), "peer": median(peer_seconds),
+    return {"scene": spec.label, "rb": spec.rb_px, "wall": median(walls), "peer": median(peer_seconds),
             "stages": {k: median([r[0].get(k, 0.0) for r in runs]) for k in keys_stage},
             "solver": {k: median([r[1].get(k, 0.0) for r in runs]) for k in keys_solver},
             "iterations": median([r[2] for r in runs]), "cg": median([r[3] for r in runs]),
             "unknown": float(np.mean(result.trimap == 128))}
+
+
+#: The bars of issue 16 at 320x240.
+BAR_SECONDS = 2.0
+BAR_OVER_CLOSED_FORM = 13.0
+
+
+def measure(scenes=5, repeats=3):
+    """The section's markdown: one row per scene, then where the bars stand and how many CG iterations
+    they leave room for at the measured cost of one."""
+    rows = [profile_scene(spec, repeats) for spec in split_module.scene_specs("tuning")[:scenes]]
+    body = []
+    for r in rows:
+        stages, solver = r["stages"], r["solver"]
+        levels = sorted(k for k in solver if k.startswith("solve_level"))
+        body.append([r["scene"], fmt(r["rb"]), f"{r['unknown']:.0%}", fmt(r["wall"]), fmt(stages.get("trimap", 0.0)),
+                     fmt(stages.get("solve", 0.0)), " / ".join(fmt(solver[k]) for k in levels),
+                     fmt(stages.get("post", 0.0)), f"{r['iterations']:.0f}", f"{r['cg']:.0f}",
+                     fmt(1000 * stages.get("solve", 0.0) / max(r["cg"], 1)), fmt(r["peer"]),
+                     f"{r['wall'] / max(r['peer'], 1e-9):.0f}"])
+    median = lambda key: float(np.median([key(r) for r in rows]))  # noqa: E731
+    wall = median(lambda r: r["wall"])
+    ratio = median(lambda r: r["wall"] / max(r["peer"], 1e-9))
+    fixed = median(lambda r: r["wall"] - r["stages"].get("solve", 0.0))
+    per_cg = median(lambda r: r["stages"].get("solve", 0.0) / max(r["cg"], 1))
+    cg = median(lambda r: r["cg"])
+    room = max(BAR_SECONDS - fixed, 0.0) / per_cg
+    lines = [
+        f"The first {len(rows)} scenes of the tuning split (`validation_split.scene_specs(\"tuning\")`, 320×240, "
+        "rendered as the validation benchmark renders them; timing only, nothing is chosen on it): `pull` with the "
+        "scene's CAMERA.json and its automatic trimap, the median of "
+        f"{repeats} runs in one process, every stage from report.json's `seconds` (the solve's levels finest first: "
+        "level 0 is the full frame). Closed form: pymatting's `estimate_alpha_cf` on the pinhole image with the "
+        "user trimap, the same frame. 'ms per CG' = the solve's seconds over its CG iterations (each CG iteration "
+        "is one J^T J product; the LM steps' gradients, block diagonals and cost evaluations are in it too).",
+        "",
+        table(["scene", "r_B (px)", "unknown", "pull s", "trimap s", "solve s", "levels s (0 / 1 / 2)", "post s",
+               "LM steps", "CG iterations", "ms per CG", "closed form s", "pull / closed form"], body),
+        "",
+        f"- Bar: 320×240 end to end in ≤ {BAR_SECONDS:g} s: median {fmt(wall)} s -> "
+        f"**{'met' if wall <= BAR_SECONDS else 'not met'}**.",
+        f"- Bar: ≤ {BAR_OVER_CLOSED_FORM:g}× closed form on the same frame: median {ratio:.0f}× -> "
+        f"**{'met' if ratio <= BAR_OVER_CLOSED_FORM else 'not met'}**.",
+        f"- What the bar leaves the solve: {fmt(max(BAR_SECONDS - fixed, 0.0))} s after the trimap and post step "
+        f"(median {fmt(fixed)} s); at {fmt(1000 * per_cg)} ms per CG iteration that is {room:.0f} CG iterations, "
+        f"against a median of {cg:.0f} now.",
+    ]
+    return "\n".join(lines)
+
+
+def run(quick=False):
+    """The run_all section."""
+    if not alphamatting.available(names=alphamatting.ALL_SCENES):
+        return (f"**Skipped:** the alphamatting mattes are not at `{alphamatting.DATA_DIR}` "
+                "(research data, not part of the repository).\n")
+    return measure(scenes=2 if quick else 5, repeats=1 if quick else 3) + "\n"
 
 
 def main(argv=None):

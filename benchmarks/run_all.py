@@ -31,6 +31,7 @@ SECTIONS = {
     "validation": ("bench_validation", "Validation split (issue 19 protocol)"),
     "refocus": ("bench_refocus", "Refocus: the captured images from the pulled layers (issue 18)"),
     "calibrate": ("bench_calibrate", "Calibration: the rig's radii from its images (issue 15)"),
+    "speed": ("bench_profile", "Speed: where a pull's time goes (issue 16)"),
 }
 #: Sections run when --only is not given.  "validation" (both splits, about half an
 #: hour on 2 cores) runs only when named, on a budget of its own (VALIDATION_MIN).
@@ -41,9 +42,10 @@ OUTPUT = REPO_ROOT / "BENCHMARKS.md"
 #: remaining parts (and says so), unused time passes to the next.
 TOTAL_MIN = (29.0, 4.5)
 WEIGHTS = {"model": 3.0, "solver": 11.0, "quality": 8.0, "video": 7.0, "validation": 45.0, "refocus": 10.0,
-           "calibrate": 15.0}
+           "calibrate": 15.0, "speed": 5.0}
 #: Sections that run only when named, and the minutes each adds to the run's budget (full, quick).
-NAMED_ONLY_MIN = {"validation": (45.0, 10.0), "refocus": (10.0, 4.0), "calibrate": (15.0, 5.0)}
+NAMED_ONLY_MIN = {"validation": (45.0, 10.0), "refocus": (10.0, 4.0), "calibrate": (15.0, 5.0),
+                  "speed": (5.0, 1.5)}
 
 
 def _command(argv):

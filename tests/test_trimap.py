@@ -889,6 +889,37 @@ def test_each_robust_stage_is_needed_on_some_scene(off, scene, measure, bound):
     assert on < bound < without, (on, without)
 
 
+def test_segmentation_runs_on_threads_give_the_serial_runs_labels(monkeypatch):
+    # The GrabCut runs (and the two colour mixtures) go on threads; OpenCV's random generator is per
+    # thread, so each run must still give what it gives alone.  The image's layers overlap in colour
+    # so that the seed changes the labels (a shared generator would mix the runs' draws).
+    import cv2
+
+    from defocusmatte.trimap import segmentation
+
+    rng = np.random.default_rng(3)
+    h, w = 120, 160
+    image = np.clip(rng.normal(0.4, 0.2, (h, w, 3)), 0, 1)
+    image[:, : w // 2] = np.clip(image[:, : w // 2] * [1.2, 0.9, 0.8], 0, 1)
+    image8 = segmentation._srgb8(image.astype(np.float32))
+    mask = np.full((h, w), cv2.GC_PR_BGD, np.uint8)
+    mask[40:80, 10:50] = cv2.GC_FGD
+    mask[40:80, 120:150] = cv2.GC_BGD
+    seeds = list(range(6))
+    alone = [segmentation._grabcut_foreground(image8, mask, seed, 5) for seed in seeds]
+    assert any(np.any(run != alone[0]) for run in alone[1:])
+    monkeypatch.setattr(segmentation.os, "cpu_count", lambda: 4)
+    for _ in range(3):
+        threaded = segmentation._in_parallel(
+            [lambda seed=seed: segmentation._grabcut_foreground(image8, mask, seed, 5) for seed in seeds])
+        for run, serial in zip(threaded, alone):
+            np.testing.assert_array_equal(run, serial)
+    fg, bg = mask == cv2.GC_FGD, mask == cv2.GC_BGD
+    threaded_ratio = segmentation._colour_log_likelihood_ratio(image8, fg, bg)
+    monkeypatch.setattr(segmentation.os, "cpu_count", lambda: 1)
+    np.testing.assert_array_equal(threaded_ratio, segmentation._colour_log_likelihood_ratio(image8, fg, bg))
+
+
 def test_segmentation_keeps_only_the_labels_every_random_start_agrees_on(monkeypatch):
     # GrabCut's colour mixtures start from a random k-means; where colours barely separate the layers a
     # different start flips whole regions (tuning x48, demosaiced: 0.06 % or 3.76 % of the frame called
@@ -899,14 +930,16 @@ def test_segmentation_keeps_only_the_labels_every_random_start_agrees_on(monkeyp
 
     from defocusmatte.trimap import segmentation
 
+    import threading
+
     h, w = 60, 80
-    seeds = []
-    monkeypatch.setattr(cv2, "setRNGSeed", lambda seed: seeds.append(seed))
+    seeds = threading.local()  # the runs may go on threads: each its own seed, as OpenCV's generator
+    monkeypatch.setattr(cv2, "setRNGSeed", lambda seed: setattr(seeds, "last", seed))
 
     def grab_cut(image, mask, *args):
         mask[:] = cv2.GC_PR_BGD
         mask[:, : w // 2] = cv2.GC_PR_FGD
-        if seeds[-1] == 0:
+        if seeds.last == 0:
             mask[10:30, 40:70] = cv2.GC_PR_FGD
         return mask
 

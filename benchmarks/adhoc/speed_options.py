@@ -37,7 +37,7 @@ def main(argv):
             result = pipeline.pull(*sensors, camera=camera, options=pipeline.PullOptions(solve=overrides or None))
             seconds[k].append(time.perf_counter() - start)
             ratios[k].append(metrics.sad(result.alpha, gt) / reference)
-            line += f" | set {k}: {ratios[k][-1]:5.2f} {seconds[k][-1]:5.1f} s cg {result.solve.cg_iterations}"
+            line += f" | set {k}: {ratios[k][-1]:5.2f} {seconds[k][-1]:5.1f} s cg {result.solve.cg_iterations} steps {result.solve.iterations}"
         print(line, flush=True)
     for k, overrides in enumerate(sets):
         speed = np.median(np.array(seconds[k]) / np.array(seconds[0]))

@@ -1,6 +1,9 @@
 """The colour model of the definite layers and the GrabCut segmentation of the undecided pixels."""
 from __future__ import annotations
 
+import os
+from concurrent.futures import ThreadPoolExecutor
+
 import cv2
 import numpy as np
 
@@ -19,6 +22,16 @@ def _srgb8(image):
 
 COLOUR_COMPONENTS = 5  # Gaussians per layer's colour mixture (GrabCut's own number)
 COLOUR_SAMPLES = 20000  # at most this many known pixels fit each mixture
+
+
+def _in_parallel(tasks):
+    """The zero-argument callables' results, in order, run at once on the cores: OpenCV releases the GIL,
+    and its random generator (cv2.setRNGSeed) is per thread, so each task seeds its own."""
+    workers = min(len(tasks), os.cpu_count() or 1)
+    if workers <= 1:
+        return [task() for task in tasks]
+    with ThreadPoolExecutor(workers) as pool:
+        return list(pool.map(lambda task: task(), tasks))
 
 
 def colour_foreground_probability(pinhole, trimap):
@@ -48,11 +61,11 @@ def _colour_log_likelihood_ratio(image, fg, bg):
     background); starting each undecided pixel on the side its colour favours
     keeps both mixtures honest."""
     colours = image.reshape(-1, image.shape[-1]).astype(np.float64)
-    scores = []
-    for layer in (fg.ravel(), bg.ravel()):
-        known = np.flatnonzero(layer)
-        if known.size < 10 * COLOUR_COMPONENTS:
-            return np.zeros(fg.shape)
+    known = [np.flatnonzero(layer) for layer in (fg.ravel(), bg.ravel())]
+    if min(k.size for k in known) < 10 * COLOUR_COMPONENTS:
+        return np.zeros(fg.shape)
+
+    def log_likelihood(known):
         samples = colours[known[:: max(1, known.size // COLOUR_SAMPLES)]]
         cv2.setRNGSeed(0)  # EM starts from k-means: seeded, so the trimap is reproducible
         em = cv2.ml.EM_create()
@@ -68,8 +81,19 @@ def _colour_log_likelihood_ratio(image, fg, bg):
                                  - 0.5 * np.sum((colours - mean) ** 2 / var, axis=1))
         per_component = np.array(per_component)
         top = per_component.max(axis=0)
-        scores.append(top + np.log(np.exp(per_component - top).sum(axis=0)))
-    return (scores[0] - scores[1]).reshape(fg.shape)
+        return top + np.log(np.exp(per_component - top).sum(axis=0))
+
+    fg_score, bg_score = _in_parallel([lambda k=k: log_likelihood(k) for k in known])
+    return (fg_score - bg_score).reshape(fg.shape)
+
+
+def _grabcut_foreground(image, mask, seed, iterations):
+    """GrabCut's foreground (definite or probable) from the GC_* `mask` over the 8-bit `image`, its
+    colour mixtures' k-means started from `seed` (this thread's OpenCV generator)."""
+    cv2.setRNGSeed(seed)
+    labels = mask.copy()
+    cv2.grabCut(image, labels, None, np.zeros((1, 65)), np.zeros((1, 65)), iterations, cv2.GC_INIT_WITH_MASK)
+    return (labels == cv2.GC_FGD) | (labels == cv2.GC_PR_FGD)
 
 
 def _segment_undecided(P, tri, silent, r, opts, may_be_bg=None, no_fg_structure=None):
@@ -112,13 +136,8 @@ def _segment_undecided(P, tri, silent, r, opts, may_be_bg=None, no_fg_structure=
     # GrabCut's colour mixtures start from a k-means with random centres: seeded, so the trimap is
     # reproducible.  Where the colours barely separate the layers, another start can flip whole regions;
     # a label holds only where every run agrees (`segment_runs`).
-    runs = []
-    for run in range(opts.segment_runs):
-        cv2.setRNGSeed(run)
-        labels = mask.copy()
-        cv2.grabCut(image, labels, None, np.zeros((1, 65)), np.zeros((1, 65)), opts.segment_iterations,
-                    cv2.GC_INIT_WITH_MASK)
-        runs.append((labels == cv2.GC_FGD) | (labels == cv2.GC_PR_FGD))
+    runs = _in_parallel([lambda seed=seed: _grabcut_foreground(image, mask, seed, opts.segment_iterations)
+                         for seed in range(opts.segment_runs)])
     seg = runs[0]
     unsettled = np.zeros(seg.shape, bool)
     for other in runs[1:]:

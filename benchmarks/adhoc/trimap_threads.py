@@ -1,0 +1,47 @@
+"""Tuning scenes only (issue 16): the automatic trimap with its OpenCV work (the two colour mixtures, the
+GrabCut runs) on one core and on all, per scene (untextured_regions.py's names; renders cached in CACHE):
+whether the trimaps are identical, and report.json's trimap seconds each way.
+
+    .venv/bin/python benchmarks/adhoc/trimap_threads.py CACHE t0,t1,t2,t3,t4,t5,t6,t7,t8,t9
+
+Never run on the validation split.
+"""
+import os
+import sys
+
+import numpy as np
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+
+import untextured_regions  # noqa: E402
+from defocusmatte import pipeline  # noqa: E402
+from defocusmatte.trimap import segmentation  # noqa: E402
+
+
+def main(argv):
+    cache, names = argv[0], untextured_regions.scene_names(argv[1])
+    os.makedirs(cache, exist_ok=True)
+    real = os.cpu_count
+    ratios = []
+    for name in names:
+        label, sensors, camera, _, _ = untextured_regions.load(name, cache)
+        runs = []
+        for cpus in (lambda: 1, real):
+            segmentation.os.cpu_count = cpus
+            try:
+                result = pipeline.pull(*sensors, camera=camera,
+                                       options=pipeline.PullOptions(solve={"max_iterations": 0}))
+            finally:
+                segmentation.os.cpu_count = real
+            runs.append((result.trimap, result.seconds["trimap"]))
+        ratios.append(runs[1][1] / runs[0][1])
+        same = "identical" if np.array_equal(runs[0][0], runs[1][0]) else "DIFFERENT"
+        print(f"{name:4s} {label:30s} {same}  trimap {runs[0][1]:.2f} s on one core, {runs[1][1]:.2f} s on all",
+              flush=True)
+    print(f"median time on all cores over one: {np.median(ratios):.2f}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
