@@ -675,8 +675,6 @@ def test_bad_inputs_raise_value_error():
         TrimapOptions(cross_snr=-1.0).check()
     with pytest.raises(ValueError, match="cross_window"):
         TrimapOptions(cross_window=0.0).check()
-    with pytest.raises(ValueError, match="cross_margin"):
-        TrimapOptions(cross_margin=-1.0).check()
     with pytest.raises(ValueError, match="cross_snr"):
         TrimapOptions(cross_snr=None).check()
     for value in (-0.1, 1.5, float("nan")):
@@ -870,8 +868,6 @@ STAGES = [
     ({"segment_visible_bg": False}, ("noise", "smooth", 10.0, 0.003), "unknown_share", 0.42),  # 0.315 / 0.533
     # fg seeds grow through flat pixels: a flat near-black base, with near-black background beside it
     ({"grow_fg": 0.0}, ("dark_base", "texture", 6.7, 0.01), "known_wrong", 0.01),  # 0 / 0.041
-    # definite bg kept away from faint fg: hair (seed 4) over a smooth background at a wide blur
-    ({"cross_margin": 0.0}, ("hair", "smooth", 12.0, 0.002, 4), "known_wrong", 0.02),  # 0.0045 / 0.364
     # definite fg whose colour is a mix with the smooth background's: hair over it, 1 % noise
     ({"mixed_alpha": 0.0}, ("hair", "smooth", 10.0, 0.01, 4), "known_wrong", 0.15),  # 0.090 / 0.218
 ]
@@ -887,6 +883,36 @@ def test_each_robust_stage_is_needed_on_some_scene(off, scene, measure, bound):
     without = metrics.trimap_errors(trimap_from_defocus(*sensors, rf, rb, dataclasses.replace(options, **off)),
                                     alpha)[measure]
     assert on < bound < without, (on, without)
+
+
+def test_segmentation_does_not_trust_the_colours_of_a_small_patch_of_smooth_background(monkeypatch):
+    # Tuning g10 / g2 / g4: over a smooth sky the cues label only a small patch of background (0.3 % of
+    # the frame) and a little sky as foreground.  A colour mixture fitted to that patch holds one of the
+    # sky's colours; the foreground's, with its few sky pixels, explains the rest of the sky better, so the
+    # segmentation started the sky as foreground and kept it.  Each layer's definite pixels must now cover
+    # COLOUR_MIN_SHARE of the frame before its colours are modelled.
+    from defocusmatte.trimap import segmentation
+
+    h, w = 120, 160
+    y, x = np.mgrid[0:h, 0:w] / np.array([h, w], float)[:, None, None]
+    image = np.stack([0.10 + 0.25 * x, 0.25 + 0.35 * y, 0.6 + 0.1 * x], axis=-1)  # a smooth sky gradient
+    opaque = np.zeros((h, w), bool)
+    opaque[30:110, 50:110] = True
+    rng = np.random.default_rng(0)
+    image[opaque] = np.clip(rng.normal((0.7, 0.45, 0.2), 0.08, (opaque.sum(), 3)), 0, 1)
+    tri = np.full((h, w), UNKNOWN, np.uint8)
+    tri[40:100, 60:100] = FOREGROUND
+    tri[35:40, 40:60] = FOREGROUND  # sky the cues called foreground
+    tri[0:8, 0:12] = BACKGROUND  # the definite background: 0.5 % of the frame, in one corner
+    silent = np.ones((h, w), bool)
+    image = image.astype(np.float32)
+    labels = segmentation._segment_undecided(image, tri, silent, 3.0, TrimapOptions())
+    sky = ~opaque
+    assert np.mean(labels[sky] == FOREGROUND) < 0.01  # measured 0
+    assert np.mean(labels[sky] == BACKGROUND) > 0.8  # measured 0.876
+    monkeypatch.setattr(segmentation, "COLOUR_MIN_SHARE", 0.0)  # trusting the patch: the sky is foreground
+    trusting = segmentation._segment_undecided(image, tri, silent, 3.0, TrimapOptions())
+    assert np.mean(trusting[sky] == FOREGROUND) > 0.9  # measured 0.981
 
 
 def test_segmentation_runs_on_threads_give_the_serial_runs_labels(monkeypatch):

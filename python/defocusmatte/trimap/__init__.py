@@ -44,8 +44,8 @@ Two automatic methods (`trimap_from_defocus`):
     pure background, and a strand at the pixel is sharp in both.  Where
     their high-pass parts correlate (above ``cross_snr`` times the spread
     that white noise at the energy cues' noise level gives the correlation,
-    or its own negative half where that shows more), nothing is definite
-    background (``cross_margin``).
+    or its own negative half where that shows more), the pixel is no
+    definite background.
     The seeds are then shrunk: definite foreground is eroded (more strongly
     against regions that show neither cue), so thin structures - strands,
     fur, twigs - stay unknown, and definite background keeps a margin from

@@ -41,7 +41,6 @@ class TrimapOptions:
     absent_snr: float = 1.5  # a cue is absent below this
     cross_snr: float = 2.5  # faint fg where hp(I_P - I_B) and hp(I_F - I_B (x) disk(r_B)) correlate above this x their noise; 0: off
     cross_window: float = 2.0  # Gaussian window of that correlation
-    cross_margin: float = 2.0  # definite bg lies farther than this from such faint fg
     translucency_sigma: float = 14.0  # wide window testing fg seeds for faint background (0: off)
     translucency_excess: float = 0.08  # drop fg seeds whose wide mean bg cue exceeds the median by this share
     # --- "robust" method: regions (regions.py, robust.py) ---
@@ -97,7 +96,7 @@ class TrimapOptions:
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int) or value < 1:
                 raise ValueError(f"{name} must be an integer >= 1")
-        for name in ("cross_snr", "cross_window", "cross_margin"):
+        for name in ("cross_snr", "cross_window"):
             value = getattr(self, name)
             if not isinstance(value, (int, float)) or not math.isfinite(value):
                 raise ValueError(f"{name} must be a finite number")
@@ -109,7 +108,7 @@ class TrimapOptions:
             if getattr(self, name) < self.absent_snr:
                 raise ValueError(f"{name} must be >= absent_snr")
         for name in ("border", "pinhole_bg_radius", "sharp_share", "translucency_sigma",
-                     "translucency_excess", "cross_snr", "cross_margin", "fill_radius",
+                     "translucency_excess", "cross_snr", "fill_radius",
                      "grow_fg", "grow_bg", "grow_reach", "grow_bg_ratio", "bg_colour_snr", "bg_colour_reach",
                      "bg_colour_hf", "bg_colour_window", "fg_erosion", "smooth_erosion", "bg_margin",
                      "refine_margin", "segment_band", "mixed_alpha"):

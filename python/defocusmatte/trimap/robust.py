@@ -327,8 +327,8 @@ def _definite_labels(c, fg_seed, bg_seed, like_bg, opts):
         fg &= distance_to(~fg_seed & ~c.bg_ish) > opts.smooth_erosion
     # Definite background: away from any foreground structure.
     clear = distance_to(c.fg_ish) > opts.bg_margin  # no foreground structure near
-    if c.faint_fg is not None and c.faint_fg.any():
-        clear &= distance_to(c.faint_fg) > opts.cross_margin
+    if c.faint_fg is not None:
+        clear &= ~c.faint_fg
     bg = bg_seed & clear
     fg = _drop_small(fg, opts.min_region)
     bg = _drop_small(bg, opts.min_region)

@@ -22,6 +22,19 @@ def _srgb8(image):
 
 COLOUR_COMPONENTS = 5  # Gaussians per layer's colour mixture (GrabCut's own number)
 COLOUR_SAMPLES = 20000  # at most this many known pixels fit each mixture
+# A layer's colour mixture stands for the layer only when its definite pixels cover at least this share of
+# the frame: a small patch of a smooth background (the cues label little of a texture-less one) holds one
+# of its colours, so the foreground's mixture, with its few wrongly labelled background pixels, explains
+# the rest of the background better and the segmentation starts it as foreground (tuning g10: 48 % of the
+# known pixels wrong from 0.33 % of the frame as definite background).  Chosen on the tuning split
+# (0.005, 0.01 and 0.02 give the same trimaps there; docs/tuning_history.md, session 21).
+COLOUR_MIN_SHARE = 0.01
+
+
+def _can_model_colours(fg, bg):
+    """Whether both layers' definite pixels are enough to fit their colour mixtures to."""
+    need = max(10 * COLOUR_COMPONENTS, COLOUR_MIN_SHARE * fg.size)
+    return min(np.count_nonzero(fg), np.count_nonzero(bg)) >= need
 
 
 def _in_parallel(tasks):
@@ -43,7 +56,7 @@ def colour_foreground_probability(pinhole, trimap):
     (`pipeline.PullOptions.untextured_start` "colour")."""
     tri = np.asarray(trimap)
     fg, bg = tri == FOREGROUND, tri == BACKGROUND
-    if min(fg.sum(), bg.sum()) < 10 * COLOUR_COMPONENTS:
+    if not _can_model_colours(fg, bg):
         return None
     ratio = _colour_log_likelihood_ratio(_srgb8(np.asarray(pinhole, np.float32)), fg, bg)
     return (1.0 / (1.0 + np.exp(-np.clip(ratio, -50.0, 50.0)))).astype(np.float32)
@@ -53,7 +66,7 @@ def _colour_log_likelihood_ratio(image, fg, bg):
     """log p(colour | foreground) - log p(colour | background) per pixel of
     the 8-bit `image`, each layer a Gaussian mixture (diagonal covariances,
     OpenCV's EM) fitted to its definite pixels only; 0 everywhere when either
-    layer has too few pixels to fit.
+    layer has too few pixels to stand for its colours (`_can_model_colours`).
 
     GrabCut fits its mixtures to every pixel it currently labels, so a large
     undecided region started as probable background teaches the background
@@ -61,9 +74,9 @@ def _colour_log_likelihood_ratio(image, fg, bg):
     background); starting each undecided pixel on the side its colour favours
     keeps both mixtures honest."""
     colours = image.reshape(-1, image.shape[-1]).astype(np.float64)
-    known = [np.flatnonzero(layer) for layer in (fg.ravel(), bg.ravel())]
-    if min(k.size for k in known) < 10 * COLOUR_COMPONENTS:
+    if not _can_model_colours(fg, bg):
         return np.zeros(fg.shape)
+    known = [np.flatnonzero(layer) for layer in (fg.ravel(), bg.ravel())]
 
     def log_likelihood(known):
         samples = colours[known[:: max(1, known.size // COLOUR_SAMPLES)]]
