@@ -382,7 +382,9 @@ TUNING_STATUS = ("Chosen on the tuning split since it was fixed (docs/tuning_his
                  "(sessions 8 and 9), the post-processing levels (session 10), the solver's geodesic start "
                  "over texture-less background (session 13), the camera preset's matting Laplacian (session "
                  "15), the post step's snap of alpha to its bounds (session 16), the trimap's mixed-colour "
-                 "test of the definite foreground (session 18). The defaults before the split "
+                 "test of the definite foreground (session 18), the trimap's allowance for a demosaic's aliasing "
+                 "and its agreement of three segmentation runs (session 20), the colour mixtures' minimum "
+                 "share of the frame and the removal of cross_margin (session 21). The defaults before the split "
                  "existed were chosen on the six tuning mattes and five tuning photographs. Nothing has been "
                  "chosen on the validation split; each change was judged on it after it was committed.")
 
