@@ -934,7 +934,9 @@ def test_segmentation_runs_on_threads_give_the_serial_runs_labels(monkeypatch):
     seeds = list(range(6))
     alone = [segmentation._grabcut_foreground(image8, mask, seed, 5) for seed in seeds]
     assert any(np.any(run != alone[0]) for run in alone[1:])
-    monkeypatch.setattr(segmentation.os, "cpu_count", lambda: 4)
+    from defocusmatte.video import executors
+
+    monkeypatch.setattr(executors, "available_cores", lambda: 4)
     for _ in range(3):
         threaded = segmentation._in_parallel(
             [lambda seed=seed: segmentation._grabcut_foreground(image8, mask, seed, 5) for seed in seeds])
@@ -942,7 +944,7 @@ def test_segmentation_runs_on_threads_give_the_serial_runs_labels(monkeypatch):
             np.testing.assert_array_equal(run, serial)
     fg, bg = mask == cv2.GC_FGD, mask == cv2.GC_BGD
     threaded_ratio = segmentation._colour_log_likelihood_ratio(image8, fg, bg)
-    monkeypatch.setattr(segmentation.os, "cpu_count", lambda: 1)
+    monkeypatch.setattr(executors, "available_cores", lambda: 1)
     np.testing.assert_array_equal(threaded_ratio, segmentation._colour_log_likelihood_ratio(image8, fg, bg))
 
 

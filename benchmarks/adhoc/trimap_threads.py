@@ -20,7 +20,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
 import untextured_regions  # noqa: E402
 from defocusmatte import pipeline  # noqa: E402
-from defocusmatte.trimap import segmentation  # noqa: E402
+from defocusmatte.video import executors  # noqa: E402
 
 
 def profile(cache, names):
@@ -29,14 +29,15 @@ def profile(cache, names):
 
     for name in names:
         label, sensors, camera, _, _ = untextured_regions.load(name, cache)
-        segmentation.os.cpu_count = lambda: 1
+        real = executors.available_cores
+        executors.available_cores = lambda: 1
         profiler = cProfile.Profile()
         try:
             profiler.enable()
             result = pipeline.pull(*sensors, camera=camera, options=pipeline.PullOptions(solve={"max_iterations": 0}))
             profiler.disable()
         finally:
-            segmentation.os.cpu_count = os.cpu_count
+            executors.available_cores = real
         stats = pstats.Stats(profiler).stats
         own = {}
         for (_, _, function), (calls, _, total, _, _) in stats.items():
@@ -53,18 +54,18 @@ def main(argv):
         return profile(argv[1], untextured_regions.scene_names(argv[2]))
     cache, names = argv[0], untextured_regions.scene_names(argv[1])
     os.makedirs(cache, exist_ok=True)
-    real = os.cpu_count
+    real = executors.available_cores
     ratios = []
     for name in names:
         label, sensors, camera, _, _ = untextured_regions.load(name, cache)
         runs = []
         for cpus in (lambda: 1, real):
-            segmentation.os.cpu_count = cpus
+            executors.available_cores = cpus
             try:
                 result = pipeline.pull(*sensors, camera=camera,
                                        options=pipeline.PullOptions(solve={"max_iterations": 0}))
             finally:
-                segmentation.os.cpu_count = real
+                executors.available_cores = real
             runs.append((result.trimap, result.seconds["trimap"]))
         ratios.append(runs[1][1] / runs[0][1])
         same = "identical" if np.array_equal(runs[0][0], runs[1][0]) else "DIFFERENT"

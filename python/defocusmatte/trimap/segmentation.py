@@ -1,7 +1,6 @@
 """The colour model of the definite layers and the GrabCut segmentation of the undecided pixels."""
 from __future__ import annotations
 
-import os
 from concurrent.futures import ThreadPoolExecutor
 
 import cv2
@@ -40,7 +39,9 @@ def _can_model_colours(fg, bg):
 def _in_parallel(tasks):
     """The zero-argument callables' results, in order, run at once on the cores: OpenCV releases the GIL,
     and its random generator (cv2.setRNGSeed) is per thread, so each task seeds its own."""
-    workers = min(len(tasks), os.cpu_count() or 1)
+    from ..video import executors  # (here: the video package imports the pipeline, which imports this)
+
+    workers = min(len(tasks), executors.available_cores())
     if workers <= 1:
         return [task() for task in tasks]
     with ThreadPoolExecutor(workers) as pool:
