@@ -39,6 +39,31 @@ def test_disk_kernel_is_continuous_and_sized():
     assert abs(float((k * y * y).sum()) - r * r / 4) < 0.1
 
 
+def _disk_area_per_pixel(r, samples=32):
+    """The disk's area in each pixel of the (2R+1)^2 grid (samples^2 points per pixel), normalised: what
+    a ray-traced lens draws on the sensor."""
+    R = int(np.ceil(r + 0.5)) - 1
+    sub = (np.arange((2 * R + 1) * samples) + 0.5) / samples - R - 0.5
+    inside = sub[:, None] ** 2 + sub[None, :] ** 2 <= r * r
+    area = inside.reshape(2 * R + 1, samples, 2 * R + 1, samples).mean(axis=(1, 3))
+    return area / area.sum()
+
+
+@pytest.mark.parametrize("r", [0.6, 0.8, 1.0, 1.5, 2.2, 3.0, 4.7, 6.7, 9.3, 13.0])
+def test_disk_kernel_is_as_wide_as_the_disk_on_the_pixel_grid(r):
+    # Each row is a run with one fractional pixel per end; its half-width gives the run the spread of
+    # the disk's area in that row.  (The chord at the strip's inner edge, as before, made the kernel
+    # 2-47 % too wide across the rows: the radius calibrate fitted to ray-traced images came out low.)
+    k = np.asarray(model.disk_kernel(r), np.float64)
+    exact = _disk_area_per_pixel(r)
+    R = k.shape[0] // 2
+    x = np.arange(-R, R + 1)[None, :]
+    spread = lambda kernel: float((kernel * x * x).sum())  # noqa: E731
+    assert abs(spread(k) / spread(exact) - 1.0) < 0.01
+    assert abs(spread(k) / spread(k.T) - 1.0) < 0.01  # as wide across the rows as along the columns
+    assert np.abs(k - exact).max() < 0.005
+
+
 @pytest.mark.parametrize("r", RADII)
 @pytest.mark.parametrize("channels", [1, 3, 4])
 def test_filter_and_adjoint_match_reference(rng, r, channels):

@@ -8,10 +8,34 @@
 namespace dm {
 namespace {
 
-// Area of the disk of radius r between heights 0 and t, 0 <= t.
-double StripArea(double r, double t) {
-  t = std::min(t, r);
-  return t * std::sqrt(std::max(r * r - t * t, 0.0)) + r * r * std::asin(t / r);
+// Integral over u in [0, x] (x >= 0) of min(t, c(u)), c(u) = sqrt(r^2 - u^2)
+// within the disk and 0 beyond it; t >= 0.
+double CappedChordIntegral(double r, double t, double x) {
+  const auto chord_integral = [r](double u) {  // integral of c over [0, u], u <= r
+    return 0.5 * (u * std::sqrt(std::max(r * r - u * u, 0.0)) + r * r * std::asin(std::min(u / r, 1.0)));
+  };
+  x = std::min(x, r);
+  const double crossing = t >= r ? 0.0 : std::sqrt(r * r - t * t);  // c(u) = t there
+  if (x <= crossing) return t * x;
+  return t * crossing + chord_integral(x) - chord_integral(crossing);
+}
+
+// Area of the disk inside the strip [dy - 1/2, dy + 1/2] (dy >= 0) and the
+// columns [-x, x].
+double StripArea(double r, int dy, double x) {
+  if (dy == 0) return 4.0 * CappedChordIntegral(r, 0.5, x);
+  return 2.0 * (CappedChordIntegral(r, dy + 0.5, x) - CappedChordIntegral(r, dy - 0.5, x));
+}
+
+// sum_dx dx^2 p(dx) / sum_dx p(dx) of the run profile clamp(hw - |dx| + 1/2, 0, 1).
+double RunSpread(double hw, int R) {
+  double mass = 0.0, moment = 0.0;
+  for (int dx = -R; dx <= R; ++dx) {
+    const double p = std::clamp(hw - std::abs(dx) + 0.5, 0.0, 1.0);
+    mass += p;
+    moment += p * dx * dx;
+  }
+  return moment / mass;
 }
 
 }  // namespace
@@ -33,9 +57,22 @@ DiskKernel DiskKernel::Make(double r) {
   for (int dy = 0; dy <= R; ++dy) {
     const double t_in = std::max(dy - 0.5, 0.0);
     if (t_in >= r) continue;
-    const double mass = dy == 0 ? 2.0 * StripArea(r, 0.5)
-                                : StripArea(r, dy + 0.5) - StripArea(r, dy - 0.5);
-    const double hw = std::sqrt(r * r - t_in * t_in);
+    // The disk's area in each pixel of the row (exact), its total and its
+    // spread; the run takes the same total and the same spread.
+    double mass = 0.0, moment = 0.0;
+    for (int dx = 0; dx <= R; ++dx) {
+      const double cell = dx == 0 ? StripArea(r, dy, 0.5)  // (both pixels +-dx for dx > 0)
+                                  : StripArea(r, dy, dx + 0.5) - StripArea(r, dy, dx - 0.5);
+      mass += cell;
+      moment += cell * dx * dx;
+    }
+    if (!(mass > 0.0)) continue;
+    double lo = 0.0, hi = R + 0.5;  // the run's spread grows with its half-width
+    for (int step = 0; step < 60; ++step) {
+      const double mid = 0.5 * (lo + hi);
+      (RunSpread(mid, R) < moment / mass ? lo : hi) = mid;
+    }
+    const double hw = 0.5 * (lo + hi);
     // Profile clamp(hw - |dx| + 1/2, 0, 1): full pixels |dx| <= a, then one
     // fractional pixel of weight f on each side.
     const int a = static_cast<int>(std::floor(hw - 0.5));

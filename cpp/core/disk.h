@@ -10,7 +10,9 @@ namespace dm {
 //
 // Row dy carries exactly the disk's area inside the strip [dy-1/2, dy+1/2].
 // Within the row the mass is a run of constant weight with one fractional
-// pixel at each end; its half-width is the chord at the strip's inner edge.
+// pixel at each end; its half-width gives the run the spread (second moment
+// over dx) of the disk's exact area per pixel in that row, so the kernel is
+// as wide as the disk a ray-traced lens draws on the pixel grid.
 // Row dy then reads  w_inner * S_full + w_outer * S_full+1, where S_a is the
 // sum of the 2a+1 pixels centred on x (S_-1 = 0).  r < 0.5 gives the impulse.
 // The dense form equals reference.disk_kernel in the Python package.

@@ -48,10 +48,22 @@ def psf_radius(focal_mm, fnumber, pixel_um, focus_depth_m, object_depth_m):
     return f / (2.0 * sigma * fnumber) * abs(zr * (zf - f) / (zf * (zr - f)) - 1.0)
 
 
-def _strip_area(r, t):
-    """Area of the disk of radius r between heights 0 and t (0 <= t <= r)."""
-    t = min(t, r)
-    return t * math.sqrt(max(r * r - t * t, 0.0)) + r * r * math.asin(t / r)
+def _capped_chord_integral(r, t, x):
+    """Integral over u in [0, x] (x >= 0) of min(t, c(u)), c(u) = sqrt(r^2 - u^2) within the disk, 0 beyond."""
+    def chord_integral(u):
+        return 0.5 * (u * math.sqrt(max(r * r - u * u, 0.0)) + r * r * math.asin(min(u / r, 1.0)))
+    x = min(x, r)
+    crossing = 0.0 if t >= r else math.sqrt(r * r - t * t)
+    if x <= crossing:
+        return t * x
+    return t * crossing + chord_integral(x) - chord_integral(crossing)
+
+
+def _strip_area(r, dy, x):
+    """Area of the disk of radius r inside the strip [dy - 1/2, dy + 1/2] (dy >= 0) and the columns [-x, x]."""
+    if dy == 0:
+        return 4.0 * _capped_chord_integral(r, 0.5, x)
+    return 2.0 * (_capped_chord_integral(r, dy + 0.5, x) - _capped_chord_integral(r, dy - 0.5, x))
 
 
 def disk_kernel(r):
@@ -59,8 +71,9 @@ def disk_kernel(r):
 
     Row dy holds exactly the disk's area inside the strip [dy-1/2, dy+1/2];
     within the row that mass is spread as a run of constant weight with one
-    fractional pixel at each end (half-width = the chord at the strip's inner
-    edge).  An impulse for r < 0.5; continuous in r.
+    fractional pixel at each end, its half-width chosen so that the run has the
+    spread (second moment over dx) of the disk's exact area per pixel in that
+    row.  An impulse for r < 0.5; continuous in r.
     """
     r = float(r)
     if r < 0.5:
@@ -69,15 +82,24 @@ def disk_kernel(r):
     k = np.zeros((2 * R + 1, 2 * R + 1), np.float64)
     dx = np.arange(-R, R + 1)
     for dy in range(-R, R + 1):
-        t_in = max(abs(dy) - 0.5, 0.0)
-        if t_in >= r:
+        row = abs(dy)
+        if max(row - 0.5, 0.0) >= r:
             continue
-        if dy == 0:
-            mass = 2.0 * _strip_area(r, 0.5)
-        else:
-            mass = _strip_area(r, abs(dy) + 0.5) - _strip_area(r, abs(dy) - 0.5)
-        hw = math.sqrt(r * r - t_in * t_in)
-        profile = np.clip(hw - np.abs(dx) + 0.5, 0.0, 1.0)
+        # the disk's area in the pixel dx = 0, then in the two pixels +-dx together
+        cells = np.array([_strip_area(r, row, 0.5)] + [_strip_area(r, row, d + 0.5) - _strip_area(r, row, d - 0.5)
+                                                       for d in range(1, R + 1)])
+        mass, moment = cells.sum(), (cells * np.arange(R + 1) ** 2).sum()
+        if not mass > 0:
+            continue
+        lo, hi = 0.0, R + 0.5
+        for _ in range(60):
+            mid = 0.5 * (lo + hi)
+            profile = np.clip(mid - np.abs(dx) + 0.5, 0.0, 1.0)
+            if (profile * dx * dx).sum() / profile.sum() < moment / mass:
+                lo = mid
+            else:
+                hi = mid
+        profile = np.clip(0.5 * (lo + hi) - np.abs(dx) + 0.5, 0.0, 1.0)
         k[dy + R] = mass * profile / profile.sum()
     return k / k.sum()
 
