@@ -560,31 +560,47 @@ def test_untextured_alpha_is_the_start_where_the_background_has_no_texture():
 
     scene, images, trimap, band = untextured_scene()
     start = dict(pipeline.real_camera_solve_options(), max_iterations=0, levels=1)
-    painted = solver.solve(*images, trimap, 4.0, 4.0, start)
+    painted = solver.solve(*images, trimap, 4.0, 4.0, dict(start, paint_untextured=True))
     given = solver.solve(*images, trimap, 4.0, 4.0, start, untextured_alpha=np.zeros(SIZE, np.float32))
     clear = band & (scene.alpha < 0.004)
     # measured 0.11 against 0.89 painted
     assert given.alpha[clear].mean() < 0.2 and given.alpha[clear].mean() < 0.5 * painted.alpha[clear].mean()
     assert np.all(given.alpha[trimap == 255] == 1)  # known pixels keep their values
-    without_paint = solver.solve(*images, trimap, 4.0, 4.0, dict(start, paint_untextured=False),
-                                 untextured_alpha=np.zeros(SIZE, np.float32))
-    assert np.abs(without_paint.alpha[clear] - 0.5).max() < 0.5  # only paint_untextured reads it (measured 0.39)
+    # a given start wins over painting
+    given_over_paint = solver.solve(*images, trimap, 4.0, 4.0, dict(start, paint_untextured=True),
+                                    untextured_alpha=np.zeros(SIZE, np.float32))
+    np.testing.assert_array_equal(given_over_paint.alpha, given.alpha)
     with pytest.raises(ValueError, match="untextured alpha"):
         solver.solve(*images, trimap, 4.0, 4.0, start, untextured_alpha=np.full(SIZE, 1.5, np.float32))
     with pytest.raises(ValueError, match="untextured alpha"):
         solver.solve(*images, trimap, 4.0, 4.0, start, untextured_alpha=np.zeros((4, 4), np.float32))
 
 
+def test_a_band_over_texture_less_background_starts_at_half_not_painted_in():
+    # The camera preset's start where the background has no texture and no start is given (a user's
+    # trimap): 1/2.  Painted in from the known pixels, translucent hair starts (and stays) too opaque:
+    # on the tuning split's 52 scenes with the user trimap it was worse on 8 and better on none
+    # (docs/tuning_history.md, "Session 22").
+    from defocusmatte import pipeline
+
+    scene, images, trimap, band = untextured_scene()
+    options = pipeline.real_camera_solve_options()
+    half = solver.solve(*images, trimap, 4.0, 4.0, options)
+    painted = solver.solve(*images, trimap, 4.0, 4.0, dict(options, paint_untextured=True))
+    error = lambda r: np.abs(r.alpha - scene.alpha)[band].mean()  # noqa: E731
+    assert error(half) < 0.8 * error(painted), (error(half), error(painted))  # measured 0.22 against 0.35
+
+
 def test_the_colour_start_lowers_the_error_over_texture_less_background():
     # issue 19 §4: the trimap's colour model's P(foreground) as the start where the background
-    # has no texture, against the painted start (PullOptions.colour_start)
+    # has no texture, against the preset's own start there (1/2)
     from defocusmatte import pipeline
     from defocusmatte import trimap as trimap_module
 
     scene, images, trimap, band = untextured_scene()
     options = pipeline.real_camera_solve_options()
     prob = trimap_module.colour_foreground_probability(images[0], trimap)
-    painted = solver.solve(*images, trimap, 4.0, 4.0, options)
+    half = solver.solve(*images, trimap, 4.0, 4.0, options)
     coloured = solver.solve(*images, trimap, 4.0, 4.0, options, untextured_alpha=prob)
     error = lambda r: np.abs(r.alpha - scene.alpha)[band].mean()  # noqa: E731
-    assert error(coloured) < 0.75 * error(painted), (error(coloured), error(painted))  # measured 0.24 against 0.52
+    assert error(coloured) < 0.75 * error(half), (error(coloured), error(half))  # measured 0.039 against 0.22

@@ -260,7 +260,7 @@ def test_presets_come_from_the_core_and_unknown_names_are_refused():
     from defocusmatte import pipeline
     assert solver.preset_overrides("model") == {}
     camera = solver.preset_overrides("camera")
-    assert pipeline.REAL_CAMERA_SOLVE == camera and camera["matting_laplacian"] > 0 and camera["paint_untextured"]
+    assert pipeline.REAL_CAMERA_SOLVE == camera and camera["matting_laplacian"] > 0
     assert solver.options_dict(solver.make_options(camera)) == solver.options_dict(solver.preset_options("camera"))
     with pytest.raises(ValueError, match="preset 'fast'"):
         solver.preset_options("fast")
@@ -276,6 +276,5 @@ def test_options_pickle_by_value_compare_by_value_and_say_what_differs():
     assert solver.options_dict(copy) == dict(solver.options_dict(options), log=None)
     assert copy != solver.preset_options("camera")
     assert repr(copy) == ("SolveOptions(discrimination=0.03, matting_laplacian=0.3, laplacian_textured=0.1, "
-                          "paint_untextured=True, "
                           "backtracking_steps=3, bound_margin=0.01, levels=2)")
     assert repr(solver.SolveOptions()) == "SolveOptions()"

@@ -1,4 +1,4 @@
-"""Tuning scenes only (issue 19 §4): where `pull`'s shipped error lies, per scene.
+"""Tuning scenes only (issue 19 §4): where `pull`'s shipped error lies, per scene (``--user``: given the benchmark's user trimap).
 
 For each scene (untextured_regions.py's names; renders cached in CACHE), `pull` with the automatic trimap and
 the product defaults; prints the trimap's wrong known share and unknown share, the raw and shipped frame SAD
@@ -6,6 +6,7 @@ the product defaults; prints the trimap's wrong known share and unknown share, t
 region the truly clear (alpha_gt = 0), truly opaque (alpha_gt >= 0.999) and mixed pixels.
 
     .venv/bin/python benchmarks/adhoc/error_breakdown.py CACHE x19,x9
+    .venv/bin/python benchmarks/adhoc/error_breakdown.py --user CACHE x19,x9   # the benchmark's user trimap
 
 Never run on the validation split.
 """
@@ -22,11 +23,14 @@ from defocusmatte import metrics, pipeline  # noqa: E402
 
 
 def main(argv):
+    user_trimap = argv[0] == "--user"
+    if user_trimap:
+        argv = argv[1:]
     cache, names = argv[0], untextured_regions.scene_names(argv[1])
     os.makedirs(cache, exist_ok=True)
     for name in names:
-        label, sensors, camera, gt, _ = untextured_regions.load(name, cache)
-        result = pipeline.pull(*sensors, camera=camera)
+        label, sensors, camera, gt, user = untextured_regions.load(name, cache)
+        result = pipeline.pull(*sensors, camera=camera, trimap=user if user_trimap else None)
         errors = metrics.trimap_errors(result.trimap, gt)
         unknown = result.trimap == 128
         error = np.abs(result.alpha - gt)

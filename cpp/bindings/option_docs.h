@@ -29,7 +29,7 @@ inline const char* OptionDoc(const char* type, const char* field) {
       {"SolveOptions", "pinhole_bg_radius", "blur of the background in the pinhole image (a real f/12 lens) (default: 0.0)"},
       {"SolveOptions", "regularization", "weights of the regularisation rows (RegularizationWeights)"},
       {"SolveOptions", "initial", "measured best: BENCHMARKS.md (default: InitialEstimate::kDefocus)"},
-      {"SolveOptions", "paint_untextured", "kDefocus: alpha where B shows no texture painted in from its surroundings (known and textured pixels) instead of 1/2 (default: false)"},
+      {"SolveOptions", "paint_untextured", "kDefocus: alpha where B shows no texture painted in from its surroundings (known and textured pixels) instead of 1/2, unless the caller gives that start (untextured_alpha) (default: false)"},
       {"SolveOptions", "seed", "for InitialEstimate::kNoise (default: 0)"},
       {"SolveOptions", "max_iterations", "outer Levenberg-Marquardt iterations per level (default: 60)"},
       {"SolveOptions", "max_cg_iterations", "inner preconditioned CG iterations (default: 100)"},

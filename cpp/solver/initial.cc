@@ -214,10 +214,10 @@ void DefocusAlpha(const MattingInput& in, const SolveOptions& options, const Sta
   cv::GaussianBlur(num, num, cv::Size(0, 0), 1.0);
   const cv::Mat den = WindowedDetailEnergy(detail, H, W, C);
   // Where the background has no texture the data barely constrain alpha
-  // (B can absorb it).  There the start is a neutral 1/2, or with
-  // paint_untextured it continues the trusted estimates and the known
-  // regions around it (painted), so that a large smooth patch of
-  // foreground starts opaque and one of background clear.
+  // (B can absorb it).  There the start is the caller's untextured_alpha,
+  // else with paint_untextured it continues the trusted estimates and the
+  // known regions around it (painted), so that a large smooth patch of
+  // foreground starts opaque and one of background clear, else a neutral 1/2.
   std::vector<double> trust(n, 1.0), estimate(alpha, alpha + n);
   std::vector<uint8_t> trusted(n, 1);
   for (size_t i = 0; i < n; ++i) {
@@ -229,7 +229,7 @@ void DefocusAlpha(const MattingInput& in, const SolveOptions& options, const Sta
     trusted[i] = trust[i] >= 0.5;
   }
   std::vector<float> fill(n, 0.5f);
-  if (options.paint_untextured && in.untextured_alpha) {
+  if (in.untextured_alpha) {
     fill.assign(in.untextured_alpha, in.untextured_alpha + n);
   } else if (options.paint_untextured) {
     fill.assign(estimate.begin(), estimate.end());

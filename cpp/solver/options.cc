@@ -63,7 +63,6 @@ SolveOptions PresetOptions(SolvePreset preset) {
     options.regularization.matting_laplacian = 0.3;
     options.regularization.laplacian_textured = 0.1;
     options.regularization.discrimination = 0.03;
-    options.paint_untextured = true;
     options.backtracking_steps = 3;
     options.bound_margin = 0.01;
   }

@@ -53,7 +53,8 @@ struct SolveOptions {
   RegularizationWeights regularization;  // weights of the regularisation rows (RegularizationWeights)
   InitialEstimate initial = InitialEstimate::kDefocus;  // measured best: BENCHMARKS.md
   bool paint_untextured = false;       // kDefocus: alpha where B shows no texture painted in from its
-                                       // surroundings (known and textured pixels) instead of 1/2
+                                       // surroundings (known and textured pixels) instead of 1/2, unless
+                                       // the caller gives that start (untextured_alpha)
   int seed = 0;                        // for InitialEstimate::kNoise
   int max_iterations = 60;             // outer Levenberg-Marquardt iterations per level
   int max_cg_iterations = 100;         // inner preconditioned CG iterations
@@ -96,9 +97,7 @@ enum class SolvePreset {
 // Laplacian prior (0.3, a tenth of its weight where the background shows
 // texture; chosen on the tuning split: docs/tuning_history.md) and
 // discrimination (0.03) absorb sensor noise and the mismatch between a real
-// lens and Eq. 5; alpha over texture-less background
-// starts painted in from its surroundings (paint_untextured) rather than at
-// 1/2; a failed step is halved up to 3 times before the damping grows, and a
+// lens and Eq. 5; a failed step is halved up to 3 times before the damping grows, and a
 // variable within 0.01 of a bound, pushed towards it, is held for the step.
 // The pinhole's own background blur is the caller's (it depends on the lens).
 SolveOptions PresetOptions(SolvePreset preset);

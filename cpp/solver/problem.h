@@ -31,8 +31,8 @@ struct MattingInput {
   const float* initial_fg = nullptr;
   const float* initial_bg = nullptr;
   // Optional H x W start of alpha where the background shows no texture
-  // (InitialEstimate::kDefocus with SolveOptions::paint_untextured), in place
-  // of painting the trusted estimates in: there the data barely move alpha,
+  // (InitialEstimate::kDefocus), in place of 1/2 or of painting the trusted
+  // estimates in (SolveOptions::paint_untextured): there the data barely move alpha,
   // so the start decides (e.g. a colour model's P(foreground | I_P)).
   // Averaged down the pyramid; values in [0, 1].
   const float* untextured_alpha = nullptr;

@@ -115,8 +115,9 @@ class PullOptions:
     mirror: dict = None  # {"foreground" / "background": "h" or "v"}: that sensor's image is mirrored
     untextured_start: str = "geodesic"  # with the automatic trimap, alpha where the background has no texture
                                         # starts at: "geodesic" (geodesic.geodesic_foreground_probability),
-                                        # "colour" (trimap.colour_foreground_probability) or "paint" (the
-                                        # solver paints it in from its surroundings)
+                                        # "colour" (trimap.colour_foreground_probability) or "paint" (none
+                                        # given: the solver's own start there, painted in from its
+                                        # surroundings with paint_untextured, else 1/2)
     second_pass: bool = False       # re-derive the trimap from a first solve and solve again
     progress: object = None         # callable(stage_name) called as each stage starts
 
@@ -360,12 +361,13 @@ def untextured_alpha_start(pinhole, trimap, kind):
     return None
 
 
-def solver_untextured_start(images, tri, source, opts, solve_options):
+def solver_untextured_start(images, tri, source, opts):
     """The untextured start (`untextured_alpha_start`) `pull` hands the
     solver: for an automatic trimap only (`pull --trimap` stays the twin of
-    defocusmatte-cli solve) and only where the solver reads it
-    (``paint_untextured``); else None."""
-    if source == "user" or not solver.make_options(solve_options).paint_untextured:
+    defocusmatte-cli solve, whose start there is 1/2: a user's trimap leaves a
+    narrow band, where a start painted in from the opaque side makes
+    translucent hair too opaque); else None."""
+    if source == "user":
         return None
     return untextured_alpha_start(images[0], tri, opts.untextured_start)
 
@@ -398,7 +400,7 @@ def finish_pull(images, rf, rb, tri, source, opts, solve_options, *, solve=None,
     notify("solve")
     if solve is None:
         result = solver.solve(*images, tri, rf, rb, solve_options,
-                              untextured_alpha=solver_untextured_start(images, tri, source, opts, solve_options),
+                              untextured_alpha=solver_untextured_start(images, tri, source, opts),
                               pixel_weights=weights)
     else:
         result = solve()

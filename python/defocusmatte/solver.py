@@ -203,9 +203,10 @@ def solve(pinhole, foreground, background, trimap, rf, rb, options=None, *, init
         A starting point for the free pixels (e.g. the previous video frame);
         replaces the §3 estimate and the coarse levels.
     untextured_alpha : None or (H, W) array in [0, 1]
-        With ``paint_untextured``: alpha's start where the background shows
-        no texture (the data barely move alpha there), in place of painting
-        the trusted estimates in; e.g. `trimap.colour_foreground_probability`.
+        Alpha's start where the background shows no texture (the data
+        barely move alpha there), in place of 1/2 or of painting the trusted
+        estimates in (``paint_untextured``); e.g.
+        `trimap.colour_foreground_probability`.
     pixel_weights : None or (pinhole, foreground, background), each None or (H, W) in [0, 1]
         Per-pixel weights on each sensor's data rows (None: 1): 0 drops a
         sensor's rows where it did not see the pinhole's pixel (the border a

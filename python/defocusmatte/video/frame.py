@@ -252,7 +252,7 @@ def pull_frame(pinhole, foreground, background, *, rf, rb, camera=None, options=
         images, rf, rb, tri, source, opts, solve_options, seconds=extra, valid=valid,
         solve=lambda: solve_from(
             images, tri, rf, rb, solve_options, start, fill=fill, coarse_to_fine=temporal.coarse_to_fine,
-            untextured_alpha=pipeline.solver_untextured_start(images, tri, source, opts, solve_options),
+            untextured_alpha=pipeline.solver_untextured_start(images, tri, source, opts),
             pixel_weights=pipeline.sensor_pixel_weights(valid)))
     info["trimap_source"] = source
     info["unknown_share"] = float(np.mean(tri == trimap_module.UNKNOWN))
