@@ -384,7 +384,9 @@ TUNING_STATUS = ("Chosen on the tuning split since it was fixed (docs/tuning_his
                  "15), the post step's snap of alpha to its bounds (session 16), the trimap's mixed-colour "
                  "test of the definite foreground (session 18), the trimap's allowance for a demosaic's aliasing "
                  "and its agreement of three segmentation runs (session 20), the colour mixtures' minimum "
-                 "share of the frame and the removal of cross_margin (session 21). The defaults before the split "
+                 "share of the frame and the removal of cross_margin (session 21), the exact disk kernel and, with "
+                 "a user trimap, the start at 1/2 over texture-less background (session 22). The defaults before "
+                 "the split "
                  "existed were chosen on the six tuning mattes and five tuning photographs. Nothing has been "
                  "chosen on the validation split; each change was judged on it after it was committed.")
 
