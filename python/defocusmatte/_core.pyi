@@ -445,7 +445,7 @@ class SolveOptions:
     @property
     def paint_untextured(self) -> bool:
         """
-        kDefocus: alpha where B shows no texture painted in from its surroundings (known and textured pixels) instead of 1/2 (default: false)
+        kDefocus: alpha where B shows no texture painted in from its surroundings (known and textured pixels) instead of 1/2, unless the caller gives that start (untextured_alpha) (default: false)
         """
     @paint_untextured.setter
     def paint_untextured(self, arg0: bool) -> None:
