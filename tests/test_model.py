@@ -53,7 +53,8 @@ def _disk_area_per_pixel(r, samples=32):
 def test_disk_kernel_is_as_wide_as_the_disk_on_the_pixel_grid(r):
     # Each row is a run with one fractional pixel per end; its half-width gives the run the spread of
     # the disk's area in that row.  (The chord at the strip's inner edge, as before, made the kernel
-    # 2-47 % too wide across the rows: the radius calibrate fitted to ray-traced images came out low.)
+    # 4-93 % too wide across the rows at these radii: the radius calibrate fitted to ray-traced images
+    # came out low.)
     k = np.asarray(model.disk_kernel(r), np.float64)
     exact = _disk_area_per_pixel(r)
     R = k.shape[0] // 2

@@ -4,24 +4,21 @@ on the pixel grid (each pixel's share of the disk's area, 32 x 32 points per pix
 Per radius: the spread across the rows (sum k dx^2) of `model.disk_kernel(r)` over the exact disk's, the same
 along the columns (dy^2), the largest weight difference, and the radius r' whose model disk best matches the
 exact disk of radius r as a filter (least squares over a random image, r' in steps of 0.01 px).  No scene is
-read; nothing is tuned on it.  With docs/experiments/disk_row_spread.patch applied it measures that kernel.
+read; nothing is tuned on it.  It measures the shipped kernel (since session 22 that
+of docs/experiments/disk_row_spread.patch; the old one is in git before bd5a561).
 
     .venv/bin/python benchmarks/adhoc/disk_kernel_width.py 0.6,1,1.5,2.2,3,4.96,6.7,9.3,13
 """
 import sys
+from pathlib import Path
 
 import numpy as np
 from scipy import ndimage
 
 from defocusmatte import model
 
-
-def exact_disk(r, samples=32):
-    R = int(np.ceil(r + 0.5)) - 1
-    sub = (np.arange((2 * R + 1) * samples) + 0.5) / samples - R - 0.5
-    inside = sub[:, None] ** 2 + sub[None, :] ** 2 <= r * r
-    area = inside.reshape(2 * R + 1, samples, 2 * R + 1, samples).mean(axis=(1, 3))
-    return area / area.sum()
+sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "tests"))
+from test_model import _disk_area_per_pixel as exact_disk  # noqa: E402  (the test's exact disk, 32 x 32 points)
 
 
 def spread(kernel, axis):
