@@ -10,6 +10,7 @@ with the user trimap for scale.  Medians over the repeats of: report.json's seco
 post) and the solver's own per-level seconds (initial_levelK: the start at level K, solve_levelK: its
 minimisation, K = 0 the full size; alpha_sigma), LM steps and CG iterations of the whole solve, and the
 unknown share.  Absolute seconds on the shared 2-core machine are noisy: read the shares and ratios.
+The section ends with `physical_limit`: the arithmetic of one J^T J product against what the cores sustain.
 """
 from __future__ import annotations
 
@@ -100,8 +101,82 @@ def measure(scenes=5, repeats=3):
         f"- What the bar leaves the solve: {fmt(max(BAR_SECONDS - fixed, 0.0))} s after the trimap and post step "
         f"(median {fmt(fixed)} s); at {fmt(1000 * per_cg)} ms per CG iteration that is {room:.0f} CG iterations, "
         f"against a median of {cg:.0f} now.",
+        "",
+        physical_limit(1000 * per_cg, cg, max(BAR_SECONDS - fixed, 0.0)),
     ]
     return "\n".join(lines)
+
+
+def filter_flops(radius):
+    """Floating-point operations per pixel and channel of one `DiskFilter` pass (cpp/core/convolve.cc): the box
+    sums S_1..S_a of each source row (2 adds per width), then each of the kernel's 2R+1 rows adds
+    w_inner S_a + w_outer S_(a+1) to its output row (2 multiplies, 2 adds)."""
+    from defocusmatte import model
+
+    extent = (model.disk_kernel(float(radius)).shape[0] - 1) // 2
+    return 2 * extent + 4 * (2 * extent + 1)
+
+
+def sgemm_gflops(n=1024, repeats=5):
+    """What these cores sustain on the friendliest float32 work there is: NumPy's BLAS matrix product (all
+    cores), GFLOP/s, the median of `repeats`."""
+    a = np.random.default_rng(0).random((n, n), dtype=np.float32)
+    a @ a  # warm-up
+    seconds = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        a @ a
+        seconds.append(time.perf_counter() - start)
+    return 2.0 * n ** 3 / float(np.median(seconds)) / 1e9
+
+
+def normal_product_ms(width=320, height=240, radius=6.7, pinhole_radius=0.9, repeats=21):
+    """Milliseconds of one J^T J v of the solver's rig (pinhole with its own background blur, both focused
+    sensors at `radius`) on a full frame, all cores, the median of `repeats` after a warm-up."""
+    from defocusmatte import model
+
+    rng = np.random.default_rng(0)
+    m = model.Model([(0.0, pinhole_radius, 1.0), (0.0, radius, 1.0), (radius, 0.0, 1.0)], height, width)
+    alpha = rng.random((height, width), dtype=np.float32)
+    fg, bg = (rng.random((height, width, 3), dtype=np.float32) for _ in range(2))
+    m.set_scene(alpha, fg, bg)
+    v = (rng.random((height, width), dtype=np.float32), rng.random((height, width, 3), dtype=np.float32),
+         rng.random((height, width, 3), dtype=np.float32))
+    m.normal_times(*v)
+    seconds = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        m.normal_times(*v)
+        seconds.append(time.perf_counter() - start)
+    return 1000.0 * float(np.median(seconds))
+
+
+def physical_limit(per_cg_ms, cg, budget_s, width=320, height=240, radius=6.7, pinhole_radius=0.9):
+    """The section's paragraph on issue 16's physical limit: the disk filters' arithmetic in one J^T J product,
+    what these cores sustain, one product measured, and what that means for the CG count."""
+    # J v filters alpha F and alpha (4 channels) at r_F for the background-focused sensor, B (3) at r_B for the
+    # foreground-focused one and B (3) at the pinhole's own blur; J^T w runs the same filters' adjoints.
+    per_pixel = 2 * (4 * filter_flops(radius) + 3 * filter_flops(radius) + 3 * filter_flops(pinhole_radius))
+    flops = per_pixel * width * height
+    roof = sgemm_gflops()
+    product = normal_product_ms(width, height, radius, pinhole_radius)
+    at_roof = 1000.0 * flops / (roof * 1e9)
+    products_at_roof = 1000.0 * budget_s / at_roof
+    verdict = ("so products at that rate would meet the bar with today's count" if products_at_roof >= cg else
+               "so even products at that rate would not meet the bar: the count must fall")
+    return "\n".join([
+        f"The physical limit (`physical_limit`; {width}×{height}, r_F = r_B = {radius:g} px, the pinhole's own blur "
+        f"{pinhole_radius:g} px): one J^T J product runs {flops / 1e6:.0f} M floating-point operations in its disk "
+        f"filters alone ({per_pixel} per pixel: J v filters αF and α at r_F, B at r_B and B at the pinhole's "
+        "blur, each in O(r) per pixel; J^T w their adjoints). These cores sustain "
+        f"{roof:.0f} GFLOP/s on NumPy's float32 matrix product (compute-bound and cache-friendly, so an upper "
+        f"bound for a filter), which would take {at_roof:.2f} ms per product; one product (`Model.normal_times`, "
+        f"full frame) measures {product:.2f} ms ({at_roof / product:.0%} of that rate), and a CG iteration "
+        f"inside `pull` {per_cg_ms:.2f} ms (the table's median, all levels, with the LM steps' other work).",
+        f"- The {budget_s:.2f} s the bar leaves the solve hold {1000.0 * budget_s / per_cg_ms:.0f} CG iterations "
+        f"at today's cost and {products_at_roof:.0f} full-frame products at the sgemm rate, against a median "
+        f"of {cg:.0f} CG iterations now: {verdict}.",
+    ])
 
 
 def run(quick=False):
