@@ -37,20 +37,27 @@ def _psnr(a, b):
     return float(10.0 * np.log10(1.0 / max(float(np.mean((a - b) ** 2)), 1e-20)))
 
 
-def bayer_round_trip(names=alphamatting.ALL_SCENES):
-    """Issue 15's Bayer bar: each alphamatting photograph (native size, its 8-bit sRGB decoded to linear)
-    recorded as a mosaic of each pattern and demosaiced by `bayer.demosaic`; per photograph the worst
-    pattern's PSNR (peak 1) in linear values over the frame and over its outer 2-px strip, and in sRGB."""
+def linear_photograph(name):
+    """An alphamatting photograph at its native size, its 8-bit sRGB decoded to linear float32 (H, W, 3)."""
     import cv2
 
+    from defocusmatte.io import srgb_to_linear
+
+    path = alphamatting._scene_paths(name, alphamatting.DATA_DIR)["Images"]
+    srgb = cv2.cvtColor(cv2.imread(str(path), cv2.IMREAD_COLOR), cv2.COLOR_BGR2RGB).astype(np.float64) / 255
+    return srgb_to_linear(srgb).astype(np.float32)
+
+
+def bayer_round_trip(names=alphamatting.ALL_SCENES):
+    """Issue 15's Bayer bar: each alphamatting photograph (`linear_photograph`)
+    recorded as a mosaic of each pattern and demosaiced by `bayer.demosaic`; per photograph the worst
+    pattern's PSNR (peak 1) in linear values over the frame and over its outer 2-px strip, and in sRGB."""
     from defocusmatte import bayer
-    from defocusmatte.io import linear_to_srgb8, srgb_to_linear
+    from defocusmatte.io import linear_to_srgb8
 
     rows = []
     for name in names:
-        path = alphamatting._scene_paths(name, alphamatting.DATA_DIR)["Images"]
-        srgb = cv2.cvtColor(cv2.imread(str(path), cv2.IMREAD_COLOR), cv2.COLOR_BGR2RGB).astype(np.float64) / 255
-        linear = srgb_to_linear(srgb).astype(np.float32)
+        linear = linear_photograph(name)
         strip = np.ones(linear.shape[:2], bool)
         strip[2:-2, 2:-2] = False
         worst = [np.inf, np.inf, np.inf]

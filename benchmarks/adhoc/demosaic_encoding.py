@@ -41,17 +41,13 @@ def demosaic_encoded(image, pattern, *, what="the mosaic"):
 
 
 def psnr(names):
-    import alphamatting
-    import cv2
+    from bench_calibrate import _psnr, linear_photograph
 
     for name in names:
-        path = alphamatting._scene_paths(name, alphamatting.DATA_DIR)["Images"]
-        srgb = cv2.cvtColor(cv2.imread(str(path), cv2.IMREAD_COLOR), cv2.COLOR_BGR2RGB).astype(np.float64) / 255
-        linear = io.srgb_to_linear(srgb).astype(np.float32)
+        linear = linear_photograph(name)
         worst = {}
         for label, fn in (("linear values", bayer.demosaic), ("sRGB encoding", demosaic_encoded)):
-            worst[label] = min(10 * np.log10(1.0 / np.mean((fn(bayer.mosaic(linear, p), p) - linear) ** 2))
-                               for p in bayer.PATTERNS)
+            worst[label] = min(_psnr(fn(bayer.mosaic(linear, p), p), linear) for p in bayer.PATTERNS)
         print(name, " | ".join(f"{k} {v:.2f} dB" for k, v in worst.items()), flush=True)
 
 

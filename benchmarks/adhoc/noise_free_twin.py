@@ -18,7 +18,6 @@ sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
 import common  # noqa: E402
-import noise_scaled_prior  # noqa: E402
 import untextured_regions  # noqa: E402
 import validation_split  # noqa: E402
 from defocusmatte import metrics, model, pipeline  # noqa: E402
@@ -28,7 +27,7 @@ def main(argv):
     cache, names = argv[0], untextured_regions.scene_names(argv[1])
     for name in names:
         label, sensors, camera, gt, _ = untextured_regions.load(name, cache)
-        spec = noise_scaled_prior.spec(name)
+        spec = untextured_regions.scene_spec(name)
         scene, _ = validation_split.build_scene(spec)
         clean = tuple(np.ascontiguousarray(s, np.float32)
                       for s in common.render_thin_lens(scene, spec.camera(), seed=spec.seed))

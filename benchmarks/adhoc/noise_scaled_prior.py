@@ -21,9 +21,7 @@ import numpy as np
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
-import trimap_segment  # noqa: E402
 import untextured_regions  # noqa: E402
-import validation_split  # noqa: E402
 from defocusmatte import pipeline  # noqa: E402
 from defocusmatte.trimap.helpers import _blur, _disk, _sq  # noqa: E402
 
@@ -35,22 +33,13 @@ def sensor_noise_sigma(pinhole, foreground, background, pinhole_bg_radius=0.0, w
     return math.sqrt(float(np.median(energy)) / (2.0 * P.shape[2]))
 
 
-def spec(name):
-    """The SceneSpec of an untextured_regions.py scene name."""
-    if name[0] == "t":
-        return validation_split.scene_specs("tuning")[int(name[1:])]
-    if name[0] == "g":
-        return untextured_regions.wide_blur_specs()[int(name[1:])]
-    return trimap_segment.extended_specs()[int(name[1:])]
-
-
 def main(argv):
     cache, names = argv[0], untextured_regions.scene_names(argv[1])
     for name in names:
         label, sensors, camera, gt, user = untextured_regions.load(name, cache)
         sigma = sensor_noise_sigma(*sensors, pipeline.pinhole_background_radius(camera))
         print(f"{name:4s} {label:30s} sensor noise {100 * sigma:.3f} % (the scene's shot noise at signal 1: "
-              f"{100 * spec(name).noise:.2f} %)", flush=True)
+              f"{100 * untextured_regions.scene_spec(name).noise:.2f} %)", flush=True)
 
 
 if __name__ == "__main__":

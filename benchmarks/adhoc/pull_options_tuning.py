@@ -46,9 +46,14 @@ def scene_names(arg):
     return arg.split(",")
 
 
-def load(name):
+def scene_spec(name):
+    """The SceneSpec of a scene name: ``tN`` (the tuning split's) or ``xN`` (the extended tuning scenes)."""
     specs = validation_split.scene_specs("tuning") if name[0] == "t" else trimap_segment.extended_specs()
-    spec = specs[int(name[1:])]
+    return specs[int(name[1:])]
+
+
+def load(name):
+    spec = scene_spec(name)
     scene, user = validation_split.build_scene(spec)
     sensors, camera = bench_validation._render(scene, spec)
     return spec.label, sensors, camera.to_dict(), scene.alpha, user

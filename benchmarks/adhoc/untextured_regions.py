@@ -77,11 +77,16 @@ def scene_names(arg):
     return tuning.scene_names(arg)
 
 
+def scene_spec(name):
+    """The SceneSpec of a scene name: ``gN`` (`wide_blur_specs`), else pull_options_tuning.py's."""
+    return wide_blur_specs()[int(name[1:])] if name[0] == "g" else tuning.scene_spec(name)
+
+
 def load(name, cache):
     path = os.path.join(cache, f"{name}.npz")
     if not os.path.exists(path):
         if name[0] == "g":
-            spec = wide_blur_specs()[int(name[1:])]
+            spec = scene_spec(name)
             scene, user = validation_split.build_scene(spec)
             sensors, camera = bench_validation._render(scene, spec)
             label, camera, gt = spec.label, camera.to_dict(), scene.alpha
