@@ -34,6 +34,25 @@ DM_MULTIVERSION void AddRow(const float* inner, float w_inner, const float* oute
   }
 }
 
+// The same into two output rows at once (the rows dy above and below a source row share its box sums):
+// the sums are read once for both.
+DM_MULTIVERSION void AddRowPair(const float* inner, float w_inner, const float* outer, float w_outer,
+                                int n, float* out_a, float* out_b) {
+  if (inner == nullptr) {
+    for (int j = 0; j < n; ++j) {
+      const float v = w_outer * outer[j];
+      out_a[j] += v;
+      out_b[j] += v;
+    }
+  } else {
+    for (int j = 0; j < n; ++j) {
+      const float v = w_inner * inner[j] + w_outer * outer[j];
+      out_a[j] += v;
+      out_b[j] += v;
+    }
+  }
+}
+
 // Filters output rows [y_begin, y_end) of an image whose output domain is the
 // input domain grown by `margin` pixels on every side.  With zero_border the
 // input is extended by zeros, otherwise by its edge values.
@@ -67,11 +86,15 @@ void FilterBlock(ConstImageView in, const DiskKernel& k, bool zero_border, int m
       if (row.w_inner == 0.0f && row.w_outer == 0.0f) continue;
       const float* inner = row.full >= 0 ? box.data() + static_cast<size_t>(row.full) * n : nullptr;
       const float* outer = box.data() + static_cast<size_t>(row.full + 1) * n;
-      const int targets[2] = {yi - dy + margin, yi + dy + margin};
-      for (int t = 0; t < (dy == 0 ? 1 : 2); ++t) {
-        const int yo = targets[t];
-        if (yo < y_begin || yo >= y_end) continue;
-        AddRow(inner, row.w_inner, outer, row.w_outer, n, out.data + static_cast<size_t>(yo) * n);
+      const int above = yi - dy + margin, below = yi + dy + margin;
+      const bool has_above = above >= y_begin && above < y_end;
+      const bool has_below = dy > 0 && below >= y_begin && below < y_end;
+      if (has_above && has_below) {
+        AddRowPair(inner, row.w_inner, outer, row.w_outer, n, out.data + static_cast<size_t>(above) * n,
+                   out.data + static_cast<size_t>(below) * n);
+      } else if (has_above || has_below) {
+        AddRow(inner, row.w_inner, outer, row.w_outer, n,
+               out.data + static_cast<size_t>(has_above ? above : below) * n);
       }
     }
   }
