@@ -130,9 +130,9 @@ def sgemm_gflops(n=1024, repeats=5):
     return 2.0 * n ** 3 / float(np.median(seconds)) / 1e9
 
 
-def normal_product_ms(width=320, height=240, radius=6.7, pinhole_radius=0.9, repeats=21):
-    """Milliseconds of one J^T J v of the solver's rig (pinhole with its own background blur, both focused
-    sensors at `radius`) on a full frame, all cores, the median of `repeats` after a warm-up."""
+def normal_product_setup(width=320, height=240, radius=6.7, pinhole_radius=0.9):
+    """(model, direction) for timing J^T J v: the solver's rig (pinhole with its own background blur, both
+    focused sensors at `radius`) on a random full-frame scene, and a random direction (alpha, F, B)."""
     from defocusmatte import model
 
     rng = np.random.default_rng(0)
@@ -142,6 +142,13 @@ def normal_product_ms(width=320, height=240, radius=6.7, pinhole_radius=0.9, rep
     m.set_scene(alpha, fg, bg)
     v = (rng.random((height, width), dtype=np.float32), rng.random((height, width, 3), dtype=np.float32),
          rng.random((height, width, 3), dtype=np.float32))
+    return m, v
+
+
+def normal_product_ms(width=320, height=240, radius=6.7, pinhole_radius=0.9, repeats=21):
+    """Milliseconds of one J^T J v (`normal_product_setup`), all cores, the median of `repeats` after a
+    warm-up."""
+    m, v = normal_product_setup(width, height, radius, pinhole_radius)
     m.normal_times(*v)
     seconds = []
     for _ in range(repeats):

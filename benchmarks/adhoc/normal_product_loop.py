@@ -1,25 +1,23 @@
 """Issue 16: a loop of J^T J products (`Model.normal_times`) for a profiler to read, nothing else.
 
 The solver's rig at 320x240: the pinhole with its own background blur 0.9 px, both focused sensors at r = 6.7;
-random scene and direction; 400 products.  With a build that keeps its symbols:
+random scene and direction (`bench_profile.normal_product_setup`); 400 products.  With a build that keeps its symbols:
 
     .venv/bin/pip install -q --no-build-isolation -Cbuild-dir=build/prof -Ccmake.build-type=RelWithDebInfo \\
         -Ccmake.define.CMAKE_INTERPROCEDURAL_OPTIMIZATION=OFF -e .
     perf record -g -o /tmp/perf.data .venv/bin/python benchmarks/adhoc/normal_product_loop.py
     perf report -i /tmp/perf.data --no-children --sort symbol
 """
-import numpy as np
+import os
+import sys
 
-from defocusmatte import model
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+
+from bench_profile import normal_product_setup  # noqa: E402
 
 
-def main(height=240, width=320, radius=6.7, pinhole_radius=0.9, products=400):
-    rng = np.random.default_rng(0)
-    m = model.Model([(0.0, pinhole_radius, 1.0), (0.0, radius, 1.0), (radius, 0.0, 1.0)], height, width)
-    m.set_scene(rng.random((height, width), dtype=np.float32), rng.random((height, width, 3), dtype=np.float32),
-                rng.random((height, width, 3), dtype=np.float32))
-    v = (rng.random((height, width), dtype=np.float32), rng.random((height, width, 3), dtype=np.float32),
-         rng.random((height, width, 3), dtype=np.float32))
+def main(products=400):
+    m, v = normal_product_setup()
     for _ in range(products):
         m.normal_times(*v)
 
