@@ -16,6 +16,33 @@ def close(actual, expected, rtol=1e-5):
     np.testing.assert_allclose(actual, expected, rtol=rtol, atol=rtol * scale)
 
 
+# The features of GCC's x86-64-v3 level as /proc/cpuinfo names them (abm: LZCNT).
+X86_64_V3 = {"avx", "avx2", "bmi1", "bmi2", "f16c", "fma", "abm", "movbe", "xsave"}
+
+
+def _cpu_flags():
+    try:
+        with open("/proc/cpuinfo") as f:
+            for line in f:
+                if line.startswith("flags"):
+                    return set(line.split(":", 1)[1].split())
+    except OSError:
+        pass
+    return None
+
+
+def test_hot_loops_run_their_avx2_clone_where_the_cpu_has_it():
+    # The hot loops are compiled twice (DM_MULTIVERSION).  A clone targeted at "arch=haswell" is
+    # dispatched by CPU model, so AMD processors ran the SSE2 one: the filters' J^T J product took
+    # 14 % more CPU time on these machines (docs/tuning_history.md, session 24).
+    from defocusmatte import _core
+
+    flags = _cpu_flags()
+    if flags is None or not X86_64_V3 <= flags:
+        pytest.skip("not an x86-64-v3 CPU (or no /proc/cpuinfo)")
+    assert _core.hot_loops_fuse_multiply_add()
+
+
 @pytest.mark.parametrize("r", RADII)
 def test_disk_kernel_matches_reference(r):
     k = model.disk_kernel(r)

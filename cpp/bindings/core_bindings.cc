@@ -11,6 +11,7 @@
 #include "core/camera.h"
 #include "core/convolve.h"
 #include "core/disk.h"
+#include "core/parallel.h"
 #include "core/model.h"
 
 namespace dm::py_bind {
@@ -209,6 +210,8 @@ void RegisterCore(py::module_& m) {
   m.def("disk_filter", &Filter, py::arg("image"), py::arg("radius"), py::arg("adjoint") = false,
         py::arg("num_threads") = 0,
         "image (x) disk(radius) with edge extension, or its exact adjoint.");
+  m.def("hot_loops_fuse_multiply_add", &HotLoopsFuseMultiplyAdd,
+        "Whether the core's hot loops run their x86-64-v3 (AVX2, FMA) clone on this CPU.");
   m.def("three_sensor_rig", [](double rf, double rb, double pinhole_weight) {
     std::vector<SensorTuple> out;
     for (const Sensor& s : Rig::ThreeSensor(rf, rb, pinhole_weight).sensors)

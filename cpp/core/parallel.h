@@ -4,7 +4,7 @@
 // Compiles a hot function twice, for AVX2 (Haswell and later) and for any
 // x86-64, and picks one when the library loads.
 #if defined(__GNUC__) && defined(__x86_64__) && !defined(__clang__)
-#define DM_MULTIVERSION __attribute__((target_clones("arch=haswell", "default")))
+#define DM_MULTIVERSION __attribute__((target_clones("arch=x86-64-v3", "default")))
 #else
 #define DM_MULTIVERSION
 #endif
@@ -17,6 +17,10 @@ namespace dm {
 // (10000 threads made libgomp abort the process under a memory limit).
 // Every thread count of the core and the solver goes through here.
 int ResolveThreads(int requested);
+
+// Whether the hot loops (DM_MULTIVERSION) run their clone with fused multiply-adds (x86-64-v3), as
+// the dispatch chose on this CPU: a multiply-add that rounds differently when fused tells.
+bool HotLoopsFuseMultiplyAdd();
 
 // Splits [0, n) into `parts` contiguous ranges; returns the start of range i.
 inline int SplitStart(int n, int parts, int i) {

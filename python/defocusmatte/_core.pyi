@@ -581,6 +581,10 @@ def disk_filter(image: typing.Any, radius: typing.SupportsFloat | typing.Support
     """
     image (x) disk(radius) with edge extension, or its exact adjoint.
     """
+def hot_loops_fuse_multiply_add() -> bool:
+    """
+    Whether the core's hot loops run their x86-64-v3 (AVX2, FMA) clone on this CPU.
+    """
 def disk_kernel(radius: typing.SupportsFloat | typing.SupportsIndex) -> numpy.typing.NDArray[numpy.float32]:
     """
     The dense (2R+1)^2 anti-aliased disk kernel disk(r).
