@@ -151,6 +151,61 @@ def test_pull_align_recovers_a_misaligned_rig(ideal_rig):
     assert np.all(aligned.trimap[:2] == 128)  # the border the registration moved in stays unknown
 
 
+def _true_registration(*matrices):
+    """CAMERA.json's ``align`` undoing `moved`'s 2x3 matrices (foreground, background)."""
+    inverse = [np.linalg.inv(np.vstack([m, [0.0, 0.0, 1.0]])).tolist() for m in matrices]
+    return {"align": dict(zip(("foreground", "background"), inverse))}
+
+
+def test_the_pinhole_as_a_registered_sensor_sees_it_shares_that_sensors_resampling(ideal_rig):
+    # Over opaque foreground I_F is I_P on an ideal rig.  A sensor off the pinhole's grid records each edge
+    # spread over two pixels, and registering it back cannot undo that; the pinhole sent through the same
+    # round trip shares the spread (measured: mean |difference| 0.046 against 0.0105).
+    import cv2
+
+    _, scene, ideal = ideal_rig
+    f, mf = moved(ideal[1], *FOREGROUND_FAULT)
+    b, mb = moved(ideal[2], *BACKGROUND_FAULT)
+    registration = _true_registration(mf, mb)
+    _, registered, _, valid = calibrate.apply_camera(ideal[0], f, b, registration)
+    opaque = cv2.erode((scene.alpha >= 0.999).astype(np.uint8), np.ones((9, 9), np.uint8)) > 0
+    inside = opaque & valid
+    as_seen = calibrate.pinhole_as_registered(ideal[0], registration["align"]["foreground"])
+    plain = np.abs(registered - ideal[0])[inside].mean()
+    assert np.abs(registered - as_seen)[inside].mean() < 0.35 * plain
+    # a mirror's flip, a quarter turn or a whole-pixel shift resamples nothing
+    assert not calibrate.moves_off_the_grid(calibrate.mirror_matrix("h", W, H))
+    assert not calibrate.moves_off_the_grid([[0.0, -1.0, H - 1.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])
+    assert not calibrate.moves_off_the_grid([[1.0, 0.0, 3.0], [0.0, 1.0, -2.0], [0.0, 0.0, 1.0]])
+    assert calibrate.moves_off_the_grid(registration["align"]["foreground"])
+    assert calibrate.moves_off_the_grid([[1.0, 0.0, 0.5], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]])
+
+
+def test_the_trimap_of_a_registered_rig_allows_for_what_the_registration_leaves(ideal_rig, monkeypatch):
+    # The same misaligned rig, given its TRUE registration: the trimap compares each registered sensor with
+    # the pinhole as it sees it and allows TrimapOptions.registration_px (0.2) of misalignment at edges.
+    # Measured, frame SAD /1000: ideal rig 0.58; registered rig 0.91 (0.75 at 0.3 px, 1.01 at 0.1); with the
+    # trimap as it was (the pinhole itself, no allowance) 1.21.
+    import dataclasses
+
+    from defocusmatte import metrics
+
+    camera, scene, ideal = ideal_rig
+    f, mf = moved(ideal[1], *FOREGROUND_FAULT)
+    b, mb = moved(ideal[2], *BACKGROUND_FAULT)
+    given = {**camera.to_dict(), **_true_registration(mf, mb)}
+    reference = metrics.sad(pipeline.pull(*ideal, camera=camera.to_dict()).alpha, scene.alpha)
+    registered = metrics.sad(pipeline.pull(ideal[0], f, b, camera=given).alpha, scene.alpha)
+    assert registered < 1.8 * reference
+    no_allowance = pipeline.PullOptions()
+    no_allowance.trimap = dataclasses.replace(no_allowance.trimap, registration_px=0.0)
+    original = pipeline.trimap_module.trimap_from_defocus
+    monkeypatch.setattr(pipeline.trimap_module, "trimap_from_defocus",
+                        lambda *a, pinholes=None, **kw: original(*a, **kw))
+    as_it_was = metrics.sad(pipeline.pull(ideal[0], f, b, camera=given, options=no_allowance).alpha, scene.alpha)
+    assert registered < 0.85 * as_it_was
+
+
 def test_pull_align_drops_the_focused_sensors_rows_in_the_border_they_did_not_see(ideal_rig, monkeypatch):
     # the border the registration warp moves in holds no measurement of the focused sensors (the warp
     # replicates their edge): `pull` gives the solver pixel weights 0 there (pipeline.sensor_pixel_weights),

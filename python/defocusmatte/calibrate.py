@@ -331,6 +331,34 @@ def _warp(image, to_pinhole, size):
                                flags=cv2.INTER_LANCZOS4, borderMode=cv2.BORDER_REPLICATE)
 
 
+def moves_off_the_grid(to_pinhole):
+    """Whether the homography `to_pinhole` resamples: False for a flip, a quarter turn or a whole-pixel
+    shift (every pixel lands on a pixel), True otherwise."""
+    m = np.asarray(to_pinhole, np.float64)
+    m = m / m[2, 2]
+    linear, shift = m[:2, :2], m[:2, 2]
+    on_grid = (np.allclose(m[2, :2], 0.0) and np.allclose(linear, np.round(linear), atol=1e-9)
+               and set(np.abs(np.round(linear)).ravel()) <= {0.0, 1.0}
+               and abs(abs(np.linalg.det(np.round(linear))) - 1.0) < 1e-9
+               and np.allclose(shift, np.round(shift), atol=1e-9))
+    return not on_grid
+
+
+def pinhole_as_registered(pinhole, to_pinhole):
+    """The pinhole image as a sensor registered by `to_pinhole` (``align``'s homography) sees it: sampled
+    on that sensor's pixels, then resampled back as `apply_camera` resamples the sensor.  A sensor whose
+    pixels straddle the pinhole's records each sharp edge spread over two of them (the box each pixel
+    integrates, off the pinhole's grid), and no resampling back restores it; the pinhole sent through the
+    same round trip shares that spread.  Bilinear onto the sensor's pixels: the box sampling of a scene of
+    uniform pixel squares (synth's)."""
+    image = np.ascontiguousarray(pinhole, np.float32)
+    h, w = image.shape[:2]
+    to_pinhole = np.asarray(to_pinhole, np.float64)
+    on_sensor = cv2.warpPerspective(image, np.linalg.inv(to_pinhole), (w, h), flags=cv2.INTER_LINEAR,
+                                    borderMode=cv2.BORDER_REPLICATE)
+    return _warp(on_sensor, to_pinhole, (w, h))
+
+
 def _apply_colour(image, colour):
     return np.ascontiguousarray(image @ colour[:, :3].T + colour[:, 3], np.float32)
 

@@ -285,7 +285,7 @@ def pull(pinhole, foreground, background, *, rf=None, rb=None, camera=None, trim
         tri = _unknown_outside(user_trimap, valid)
         source = "user"
     else:
-        tri = automatic_trimap(images, rf, rb, trimap_options, valid)
+        tri = automatic_trimap(images, rf, rb, trimap_options, valid, registration)
         source = "defocus"
     seconds["trimap"] = time.perf_counter() - t0
 
@@ -296,11 +296,21 @@ def pull(pinhole, foreground, background, *, rf=None, rb=None, camera=None, trim
     return result
 
 
-def automatic_trimap(images, rf, rb, trimap_options, valid):
+def automatic_trimap(images, rf, rb, trimap_options, valid, registration=None):
     """`pull`'s trimap from defocus, unknown outside `valid` and validated
     (`_unknown_outside`); ValueError when it found no definite pixel of
-    either layer."""
-    tri = trimap_module.trimap_from_defocus(*images, rf, rb, trimap_options)
+    either layer.  With a `registration` whose ``align`` resampled a focused
+    sensor (`calibrate.moves_off_the_grid`: not a mirror's flip), each is
+    compared with the pinhole as it sees it (`calibrate.pinhole_as_registered`)
+    and the cues allow for ``TrimapOptions.registration_px``."""
+    from . import calibrate
+    align = {name: matrix for name, matrix in ((registration or {}).get("align") or {}).items()
+             if calibrate.moves_off_the_grid(matrix)}
+    pinholes = None
+    if align:
+        pinholes = tuple(calibrate.pinhole_as_registered(images[0], align[name]) if name in align else images[0]
+                         for name in ("foreground", "background"))
+    tri = trimap_module.trimap_from_defocus(*images, rf, rb, trimap_options, pinholes=pinholes)
     if not np.any((tri == 0) | (tri == 255)):
         height, width = tri.shape
         raise ValueError(f"the automatic trimap found no definite foreground or background in this "

@@ -37,7 +37,11 @@ Two automatic methods (`trimap_from_defocus`):
     of a dark body tips that comparison long before either cue clears its
     own threshold.  A real pinhole blurs the background a little
     (``pinhole_bg_radius``); ``I_B`` is blurred as much before the
-    comparison with ``I_P``.
+    comparison with ``I_P``.  Sensors a registration resampled record each
+    sharp edge spread over two pixels and a fraction of a pixel off: each
+    is compared with the pinhole sent through the same round trip
+    (`trimap_from_defocus`'s ``pinholes``), and its cue allows
+    ``registration_px`` of misalignment at that sensor's own edges.
     Faint foreground that no energy cue sees - single strands of alpha ~ 0.1
     over a textured background - shows in two differences at once:
     ``I_F - I_B (x) disk(r_B)`` is, like ``I_P - I_B``, noise alone over

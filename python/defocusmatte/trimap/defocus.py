@@ -8,7 +8,8 @@ from .paper import _paper_trimap
 from .robust import _robust_trimap
 
 
-def trimap_from_defocus(pinhole, foreground_focused, background_focused, rf, rb, options=None):
+def trimap_from_defocus(pinhole, foreground_focused, background_focused, rf, rb, options=None, *,
+                        pinholes=None):
     """Classify every pixel as definite background, definite foreground or unknown.
 
     Parameters
@@ -25,6 +26,12 @@ def trimap_from_defocus(pinhole, foreground_focused, background_focused, rf, rb,
     options : TrimapOptions, optional
         Method and parameters; defaults to ``TrimapOptions()`` (the robust
         method).
+    pinholes : (array_like, array_like), optional
+        The pinhole image as the foreground- and the background-focused
+        sensor see it (`calibrate.pinhole_as_registered`, where a
+        registration resampled them); the robust method compares each
+        sensor with its own, and allows for ``options.registration_px`` of
+        misregistration at edges.  Default: the pinhole image, no allowance.
 
     Returns
     -------
@@ -50,10 +57,14 @@ def trimap_from_defocus(pinhole, foreground_focused, background_focused, rf, rb,
     opts.check()
     _check_images(pinhole, foreground_focused, background_focused)
     rf, rb = _check_radii(rf, rb)
+    if pinholes is not None:
+        if len(pinholes) != 2:
+            raise ValueError("pinholes must be the pinhole image as the foreground- and background-focused sensors see it")
+        _check_images(pinholes[0], pinholes[1], pinhole)
     if opts.method == "paper":
         tri, r = _paper_trimap(foreground_focused, background_focused, rf, rb, opts)
         border = r if opts.border is None else opts.border
     else:
-        tri, r = _robust_trimap(pinhole, foreground_focused, background_focused, rf, rb, opts)
+        tri, r = _robust_trimap(pinhole, foreground_focused, background_focused, rf, rb, opts, pinholes)
         border = 0.0 if opts.border is None else opts.border
     return _border_unknown(tri, border)

@@ -33,12 +33,12 @@ class _Cues:
     alias: np.ndarray | float = 0.0  # windowed energy a demosaic's aliasing leaves in I_P - I_B (0: none)
 
 
-def _robust_trimap(pinhole, foreground_focused, background_focused, rf, rb, opts):
+def _robust_trimap(pinhole, foreground_focused, background_focused, rf, rb, opts, pinholes=None):
     """The robust method's trimap and the radius r = max(r_F, r_B) it used:
     cues, seeds, regions, the background-colour test, definite labels, then
     the segmentation of the pixels left undecided."""
     r = max(rf, rb)
-    c = _cues(pinhole, foreground_focused, background_focused, rb, opts)
+    c = _cues(pinhole, foreground_focused, background_focused, rb, opts, pinholes)
     fg_seed, bg_seed = _seeds(c, opts)
     # Over a wide window, how much more energy I_P - I_B holds than I_P - I_F:
     # faint foreground structure tips it before either cue clears its own
@@ -73,16 +73,18 @@ def _robust_trimap(pinhole, foreground_focused, background_focused, rf, rb, opts
     return tri, r
 
 
-def _cues(pinhole, foreground_focused, background_focused, rb, opts):
-    """The evidence (`_Cues`; see the module docstring)."""
+def _cues(pinhole, foreground_focused, background_focused, rb, opts, pinholes=None):
+    """The evidence (`_Cues`; see the module docstring).  `pinholes`: the pinhole image as I_F and as I_B
+    see it (a registration's resampling), each compared with its sensor; None: the pinhole itself."""
     P = _channels(pinhole)
     F = _channels(foreground_focused)
     B = _channels(background_focused)
+    P_for_F, P_for_B = (P, P) if pinholes is None else (_channels(p) for p in pinholes)
     nch = P.shape[2]
     ws = opts.window_sigma
     # --- cues (see the module docstring) ---
     # Background visible at the pixel: I_P - I_F = (1 - alpha)(B - B (x) g).
-    raw_bg = _sq(P - F)
+    raw_bg = _sq(P_for_F - F)
     # Foreground within r_F: I_P - I_B = alpha F - (alpha F) (x) h - (alpha - alpha (x) h) B,
     # and its high-pass part: foreground structure at the pixel rather than
     # the smooth spill of blurred foreground onto the background next to it.
@@ -92,7 +94,7 @@ def _cues(pinhole, foreground_focused, background_focused, rb, opts):
         # with the background-focused image blurred as much, or every sharp
         # background edge looks like foreground structure.
         B_as_pinhole = _disk(B, opts.pinhole_bg_radius)
-    d_fg = P - B_as_pinhole
+    d_fg = P_for_B - B_as_pinhole
     raw_fg = _sq(d_fg)
     raw_hf = _sq(_highpass(d_fg, opts.highpass_sigma))
     lum = _blur(_luminance(P), ws)
@@ -102,6 +104,13 @@ def _cues(pinhole, foreground_focused, background_focused, rb, opts):
         noise = np.maximum(noise, floor_energy)
     else:
         noise = np.full(lum.shape, max(2.0 * nch * opts.noise_sigma ** 2, floor_energy))
+    # A registration leaves a fraction of a pixel of misalignment: where the registered sensor has an
+    # edge that is a difference of |grad I| times it, which no noise level accounts for (noise-free data:
+    # none at all).  Each cue allows for its own sensor's edges: I_F's are the foreground's, I_B's the
+    # background's, so neither cue loses its sensitivity where its own layer is the blurred one.
+    moved_f = moved_b = 0.0
+    if pinholes is not None and opts.registration_px > 0:
+        moved_f, moved_b = (opts.registration_px ** 2 * _blur(_gradient_energy(image), ws) for image in (F, B))
 
     def cue(raw, gain=1.0, extra=0.0):
         # Windowed energy in units of the noise energy.  Each pixel's share is
@@ -112,9 +121,9 @@ def _cues(pinhole, foreground_focused, background_focused, rb, opts):
     alias = alias_hf = 0.0
     if opts.demosaiced and nch == 3:
         alias, alias_hf = _aliasing_energy(B, opts.pinhole_bg_radius or 0.0, opts.highpass_sigma, ws)
-    b = cue(raw_bg)
-    f = cue(raw_fg, extra=alias)
-    hf = cue(raw_hf, _highpass_noise_gain(opts.highpass_sigma), extra=alias_hf)
+    b = cue(raw_bg, extra=moved_f)
+    f = cue(raw_fg, extra=alias + moved_b)
+    hf = cue(raw_hf, _highpass_noise_gain(opts.highpass_sigma), extra=alias_hf + moved_b)
 
     fg_ish = hf >= opts.absent_snr  # some foreground structure at the pixel
     # Faint foreground that no energy cue sees (single strands of alpha ~ 0.1
@@ -124,9 +133,19 @@ def _cues(pinhole, foreground_focused, background_focused, rb, opts):
     faint_fg = None
     if opts.cross_snr > 0:
         faint_fg = _faint_foreground(d_fg, F - _disk(B, rb), noise, lum, opts, opts.pinhole_bg_radius or 0.0, rb,
-                                     extra=alias_hf)
+                                     extra=alias_hf + moved_b)
     bg_ish = b >= opts.absent_snr  # some background visible at the pixel
     return _Cues(P, B, raw_bg, raw_fg, noise, b, f, hf, fg_ish, bg_ish, faint_fg, alias)
+
+
+def _gradient_energy(image):
+    """Per pixel, |grad image|^2 summed over the channels (central differences)."""
+    energy = np.zeros(image.shape[:2])
+    for ch in range(image.shape[2]):
+        plane = np.ascontiguousarray(image[..., ch])
+        energy += (cv2.Sobel(plane, cv2.CV_64F, 1, 0, ksize=3) / 8.0) ** 2
+        energy += (cv2.Sobel(plane, cv2.CV_64F, 0, 1, ksize=3) / 8.0) ** 2
+    return energy
 
 
 def _aliasing_energy(B, pinhole_radius, highpass_sigma, window):

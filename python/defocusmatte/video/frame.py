@@ -224,13 +224,13 @@ def pull_frame(pinhole, foreground, background, *, rf, rb, camera=None, options=
         return FrameResult(result, info)
     # the stages of `pull` up to its trimap, as `pull` runs them
     images = pipeline.check_sensor_images(pinhole, foreground, background)
-    images, _, valid = pipeline.registered_images(images, rf, rb, camera, opts.align, opts.mirror)
+    images, registration, valid = pipeline.registered_images(images, rf, rb, camera, opts.align, opts.mirror)
     solve_options = pipeline.real_camera_solve_options(opts.solve, camera)
     solver.check_memory(*images[0].shape[:2], 1.0, solve_options, radius=max(rf, rb))
     extra = {}
     t0 = time.perf_counter()
     trimap_options = pipeline.trimap_options_for(opts.trimap, solve_options)
-    tri = pipeline.automatic_trimap(images, rf, rb, trimap_options, valid)
+    tri = pipeline.automatic_trimap(images, rf, rb, trimap_options, valid, registration)
     source = "defocus"
     if use_propagation:
         merged = propagated_trimap(previous["alpha"], tri, rf, rb, temporal, opts.trimap)
