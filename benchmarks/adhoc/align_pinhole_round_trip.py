@@ -20,12 +20,10 @@ import sys
 import numpy as np
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
-import bench_calibrate  # noqa: E402
-import common  # noqa: E402
-import validation_split  # noqa: E402
-from bench_validation import _render  # noqa: E402
-from defocusmatte import calibrate, metrics, pipeline, synth  # noqa: E402
+from align_pixel_weights import misregistered_tuning_scene  # noqa: E402
+from defocusmatte import calibrate, metrics, pipeline  # noqa: E402
 from defocusmatte.trimap import defocus  # noqa: E402
 
 
@@ -38,12 +36,7 @@ def main(argv):
     original = defocus.trimap_from_defocus
     round_trip = calibrate.pinhole_as_registered
     for k in scenes:
-        spec = validation_split.scene_specs("tuning")[k]
-        scene, _ = validation_split.build_scene(spec)
-        sensors, camera = _render(scene, spec)
-        ideal = common.render_thin_lens(scene, camera, seed=spec.seed)
-        faults = dataclasses.replace(spec.degrade_options(), **bench_calibrate.rig_faults(spec))
-        faulty = tuple(np.ascontiguousarray(s, np.float32) for s in synth.degrade(tuple(ideal), faults, seed=spec.seed))
+        spec, scene, sensors, camera, faulty = misregistered_tuning_scene(k)
         given = metrics.sad(pipeline.pull(*sensors, camera=camera.to_dict()).alpha, scene.alpha)
         registration = None
         line = f"{spec.label:30s} ideal {given:6.3f}"

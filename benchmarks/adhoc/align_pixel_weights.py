@@ -24,16 +24,23 @@ from bench_validation import _render  # noqa: E402
 from defocusmatte import calibrate, metrics, pipeline, synth  # noqa: E402
 
 
+def misregistered_tuning_scene(k):
+    """(spec, scene, the ideal rig's sensors, camera, the misregistered rig's sensors) of tuning scene k, as
+    bench_calibrate.py renders them (`rig_faults` before the sensors' noise)."""
+    spec = validation_split.scene_specs("tuning")[k]
+    scene, _ = validation_split.build_scene(spec)
+    sensors, camera = _render(scene, spec)
+    ideal = common.render_thin_lens(scene, camera, seed=spec.seed)
+    faults = dataclasses.replace(spec.degrade_options(), **bench_calibrate.rig_faults(spec))
+    faulty = tuple(np.ascontiguousarray(s, np.float32) for s in synth.degrade(tuple(ideal), faults, seed=spec.seed))
+    return spec, scene, sensors, camera, faulty
+
+
 def main(argv):
     ratios = {"weights": [], "none": []}
     with_weights = pipeline.sensor_pixel_weights
     for k in (int(a) for a in argv[0].split(",")):
-        spec = validation_split.scene_specs("tuning")[k]
-        scene, _ = validation_split.build_scene(spec)
-        sensors, camera = _render(scene, spec)
-        ideal = common.render_thin_lens(scene, camera, seed=spec.seed)
-        faults = dataclasses.replace(spec.degrade_options(), **bench_calibrate.rig_faults(spec))
-        faulty = tuple(np.ascontiguousarray(s, np.float32) for s in synth.degrade(tuple(ideal), faults, seed=spec.seed))
+        spec, scene, sensors, camera, faulty = misregistered_tuning_scene(k)
         given = metrics.sad(pipeline.pull(*sensors, camera=camera.to_dict()).alpha, scene.alpha)
         line = f"{spec.label:30s} ideal {given:6.3f}"
         for name, weights in (("weights", with_weights), ("none", lambda valid: None)):
