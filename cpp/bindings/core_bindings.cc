@@ -11,8 +11,8 @@
 #include "core/camera.h"
 #include "core/convolve.h"
 #include "core/disk.h"
-#include "core/parallel.h"
 #include "core/model.h"
+#include "core/parallel.h"
 
 namespace dm::py_bind {
 

@@ -1,8 +1,9 @@
 // Thread-count and vectorisation helpers shared by the core and the solver.
 #pragma once
 
-// Compiles a hot function twice, for AVX2 (Haswell and later) and for any
-// x86-64, and picks one when the library loads.
+// Compiles a hot function twice, for the x86-64-v3 level (AVX2, FMA, BMI2: Intel Haswell, AMD Zen and
+// later) and for any x86-64, and picks one when the library loads by the CPU's features.  (Not
+// "arch=haswell": GCC dispatches that clone by CPU model, so no AMD processor ever ran it.)
 #if defined(__GNUC__) && defined(__x86_64__) && !defined(__clang__)
 #define DM_MULTIVERSION __attribute__((target_clones("arch=x86-64-v3", "default")))
 #else

@@ -26,8 +26,8 @@ class TrimapOptions:
     # --- "robust" method: cues and seeds (cues.py, robust.py) ---
     noise_sigma: float | None = None  # per-sensor noise, linear units; None: estimated from the images
     pinhole_bg_radius: float | None = None  # blur (px) of the background in I_P; None: 0, or the solver's in `pull`
-    registration_px: float = 0.2  # misalignment (px) a registration leaves: registered sensors' cues allow
-                                  # |grad I_P| times it at edges (with `trimap_from_defocus`'s pinholes only)
+    registration_px: float = 0.2  # misalignment (px) a registration leaves: each registered sensor's cue allows
+                                  # its own |grad| times it (with `trimap_from_defocus`'s pinholes only)
     demosaiced: bool = False  # the sensors were demosaiced: the fg cues allow for the aliasing left in I_B
     noise_bins: int = 8  # luminance bins of the estimated (signal-dependent) noise; 1: one global level
     min_noise_sigma: float = 2e-4  # floor of the noise level (noise-free synthetic data)
