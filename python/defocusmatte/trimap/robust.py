@@ -139,7 +139,7 @@ def _cues(pinhole, foreground_focused, background_focused, rb, opts, pinholes=No
 
 
 def _gradient_energy(image):
-    """Per pixel, |grad image|^2 summed over the channels (central differences)."""
+    """Per pixel, |grad image|^2 summed over the channels (Sobel, scaled to a central difference)."""
     energy = np.zeros(image.shape[:2])
     for ch in range(image.shape[2]):
         plane = np.ascontiguousarray(image[..., ch])
