@@ -33,8 +33,8 @@ def _cpu_flags():
 
 def test_hot_loops_run_their_avx2_clone_where_the_cpu_has_it():
     # The hot loops are compiled twice (DM_MULTIVERSION).  A clone targeted at "arch=haswell" is
-    # dispatched by CPU model, so AMD processors ran the SSE2 one: the filters' J^T J product took
-    # 14 % more CPU time on these machines (docs/tuning_history.md, session 24).
+    # dispatched by CPU model, so AMD processors ran the SSE2 one; the v3 clone takes about 16 % less CPU
+    # time for the J^T J product on these machines (docs/tuning_history.md, session 24).
     from defocusmatte import _core
 
     flags = _cpu_flags()
