@@ -886,6 +886,48 @@ def test_each_robust_stage_is_needed_on_some_scene(off, scene, measure, bound):
     assert on < bound < without, (on, without)
 
 
+
+def _gap_over_fine_weave(noise):
+    """A flat, faintly mottled brown arch (two legs and a bar, a 40 px gap between the legs) over a two-tone
+    weave of period 3.9 px, rendered at r_F 9 px with the pinhole at f/9.6: its own background blur
+    (1.48 px) sits near the first zero of its disk's response at the weave's frequency, so I_P keeps about
+    a tenth of the weave's contrast and I_F none.  Returns (alpha, sensors, rf, rb, pinhole blur, gap)."""
+    from defocusmatte import synth
+    from defocusmatte.synth.scenes.scene import Scene
+    height, width = 120, 160
+    yy, xx = np.mgrid[0:height, 0:width].astype(np.float64)
+    u, v = np.cos(0.3) * xx + np.sin(0.3) * yy, np.cos(0.3) * yy - np.sin(0.3) * xx
+    weave = (0.5 + 0.5 * np.sin(2 * math.pi * u / 3.9) * np.sin(2 * math.pi * v / 3.9))[..., None]
+    bg = np.float32([0.15, 0.2, 0.25]) * (1 - weave) + np.float32([0.6, 0.65, 0.55]) * weave
+    alpha = np.zeros((height, width), np.float32)
+    alpha[20:, 20:50] = alpha[20:, 90:120] = alpha[20:45, 20:120] = 1.0
+    gap = np.zeros((height, width), bool)
+    gap[45:, 50:90] = True
+    rng = np.random.default_rng(0)
+    fg = np.float32([0.45, 0.3, 0.2]) * (1 + 0.05 * rng.standard_normal((height, width, 1)))
+    scene = Scene("arch", alpha, np.clip(fg, 0, 1).astype(np.float32), bg.astype(np.float32), 3)
+    camera = synth.camera_for_radius(9.0, pinhole_fnumber=9.6)
+    sensors = synth.render_thin_lens(scene, camera, seed=3)
+    sensors = synth.degrade(sensors, synth.DegradeOptions(shot_noise=noise, read_noise=noise / 4), seed=3)
+    return (alpha, sensors, *camera.radii(), camera.pinhole_background_radius(), gap)
+
+
+def test_background_textured_in_the_background_focused_image_alone_is_labelled_background():
+    # Tuning x19 (GT03 over the fine weave, pinhole blur 1.37 px, 1.5 % noise): the bg cue |I_P - I_F|^2
+    # found no background anywhere and the colour segmentation alone labelled it, leaving the face unknown
+    # (SAD 2.99x closed form's; with the I_B test 0.93x).  The cues alone here (no segmentation), at 1.5 %
+    # noise: without the I_B test they label no background at all.
+    from defocusmatte import metrics
+    alpha, sensors, rf, rb, blur, gap = _gap_over_fine_weave(0.015)
+    options = TrimapOptions(pinhole_bg_radius=blur, segment=False)
+    with_test = trimap_from_defocus(*sensors, rf, rb, options)
+    without = trimap_from_defocus(*sensors, rf, rb, dataclasses.replace(options, fine_background=False))
+    background = alpha == 0
+    assert np.mean(without[background] == BACKGROUND) < 0.05  # measured 0
+    assert np.mean(with_test[background] == BACKGROUND) > 0.5  # measured 0.68
+    assert np.mean(with_test[gap] == BACKGROUND) > 0.4  # the gap's middle, beyond r_F of both legs: 0.53
+    assert metrics.trimap_errors(with_test, alpha)["known_wrong"] < 0.002  # measured 0
+
 def test_segmentation_does_not_trust_the_colours_of_a_small_patch_of_smooth_background(monkeypatch):
     # Tuning g10 / g2 / g4: over a smooth sky the cues label only a small patch of background (0.3 % of
     # the frame) and a little sky as foreground.  A colour mixture fitted to that patch holds one of the

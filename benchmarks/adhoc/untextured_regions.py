@@ -6,6 +6,10 @@ over procedural backgrounds (``smooth``, as in pull_options_tuning.py) and the
 twelve ``g`` scenes of `wide_blur_specs`: every tuning matte over the tuning
 gradient (r_B 10 px) and sky (r_B 12 px) at 0.4 % noise, pinhole f/10, where a
 wide blur leaves most of a smooth background undecided.  ``all`` is the 52.
+``fine`` is six more, ``f0``..``f5`` of `fine_blur_specs`: every tuning matte
+over the tuning split's fine weave at r_B 9 px, 0.4 % noise and pinhole f/9.6,
+whose own background blur (1.5 px) leaves a tenth of the weave's contrast in
+I_P and none in I_F: a background textured in I_B alone.
 
     .venv/bin/python benchmarks/adhoc/untextured_regions.py trimap CACHE all '{}' '{"fill_radius":0}'
     .venv/bin/python benchmarks/adhoc/untextured_regions.py pull CACHE all \
@@ -71,21 +75,38 @@ def wide_blur_specs():
     return specs
 
 
+FINE_BLUR = (9.0, 9.6)  # r_B (px) and the pinhole's f-number of the ``f`` scenes
+
+
+def fine_blur_specs():
+    """The ``f`` scenes: each tuning matte over the tuning split's fine weave, the pinhole's own blur near
+    the first zero of its disk's response at the weave's frequency."""
+    ground = next(b for b in validation_split.backgrounds("tuning") if b.kind == "fine")
+    rb, fnumber = FINE_BLUR
+    return [validation_split.SceneSpec("tuning", 950 + i, matte, ground, rb, 0.004, fnumber, 7_800_000 + i)
+            for i, matte in enumerate(validation_split.TUNING_MATTES)]
+
+
 def scene_names(arg):
     if arg == "all":
         return [f"t{k}" for k in range(10)] + tuning.scene_names("smooth") + [f"g{k}" for k in range(12)]
+    if arg == "fine":
+        return [f"f{k}" for k in range(len(validation_split.TUNING_MATTES))]
     return tuning.scene_names(arg)
 
 
 def scene_spec(name):
-    """The SceneSpec of a scene name: ``gN`` (`wide_blur_specs`), else pull_options_tuning.py's."""
-    return wide_blur_specs()[int(name[1:])] if name[0] == "g" else tuning.scene_spec(name)
+    """The SceneSpec of a scene name: ``gN`` (`wide_blur_specs`), ``fN`` (`fine_blur_specs`), else
+    pull_options_tuning.py's."""
+    if name[0] in "gf":
+        return (wide_blur_specs() if name[0] == "g" else fine_blur_specs())[int(name[1:])]
+    return tuning.scene_spec(name)
 
 
 def load(name, cache):
     path = os.path.join(cache, f"{name}.npz")
     if not os.path.exists(path):
-        if name[0] == "g":
+        if name[0] in "gf":
             spec = scene_spec(name)
             scene, user = validation_split.build_scene(spec)
             sensors, camera = bench_validation._render(scene, spec)
@@ -110,8 +131,8 @@ def automatic_trimap(sensors, camera, overrides):
 
 def _summary(tag, values, names):
     values = np.array(values)
-    for label, keep in (("all", slice(None)), ("t + smooth", [n[0] != "g" for n in names]),
-                        ("g", [n[0] == "g" for n in names])):
+    for label, keep in (("all", slice(None)), ("t + smooth", [n[0] in "tx" for n in names]),
+                        ("g", [n[0] == "g" for n in names]), ("f", [n[0] == "f" for n in names])):
         v = values[keep]
         if v.size:
             yield tag, label, v

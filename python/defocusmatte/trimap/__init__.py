@@ -25,7 +25,12 @@ Two automatic methods (`trimap_from_defocus`):
     the pixel rather than blurred spill), in units of the estimated sensor
     noise, are a background cue and a foreground cue that are zero up to
     noise in the pure regions.  A pixel becomes a seed only when one cue is
-    clearly present and the other clearly absent; foreground seeds must
+    clearly present and the other clearly absent.  Background texture finer
+    than the pinhole's own blur is in neither ``I_P`` nor ``I_F``, only in
+    ``I_B``; over opaque foreground farther than ``r_F`` from its edge
+    ``I_B = I_F (x) disk(r_F)``, so where the high-pass part of
+    ``I_B - I_F (x) disk(r_F)`` is present and the foreground cue absent the
+    pixel is a background seed as well (``fine_background``).  Foreground seeds must
     also be sharper in ``I_P`` than in ``I_B``, show no faint background
     over a wide window (translucency), and not repeat the colour of the
     nearest background seed in ``I_P`` (the gaps between strands over a

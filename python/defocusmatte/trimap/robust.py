@@ -30,6 +30,7 @@ class _Cues:
     fg_ish: np.ndarray  # some foreground structure at the pixel
     bg_ish: np.ndarray  # some background visible at the pixel
     faint_fg: np.ndarray | None  # faint foreground the two-sensor correlation sees (None: off)
+    fine_bg: np.ndarray | None  # texture of I_B that I_F (x) disk(r_F) lacks, high-pass, in noise units (None: off)
     alias: np.ndarray | float = 0.0  # windowed energy a demosaic's aliasing leaves in I_P - I_B (0: none)
 
 
@@ -38,7 +39,7 @@ def _robust_trimap(pinhole, foreground_focused, background_focused, rf, rb, opts
     cues, seeds, regions, the background-colour test, definite labels, then
     the segmentation of the pixels left undecided."""
     r = max(rf, rb)
-    c = _cues(pinhole, foreground_focused, background_focused, rb, opts, pinholes)
+    c = _cues(pinhole, foreground_focused, background_focused, rf, rb, opts, pinholes)
     fg_seed, bg_seed = _seeds(c, opts)
     # Over a wide window, how much more energy I_P - I_B holds than I_P - I_F:
     # faint foreground structure tips it before either cue clears its own
@@ -73,7 +74,7 @@ def _robust_trimap(pinhole, foreground_focused, background_focused, rf, rb, opts
     return tri, r
 
 
-def _cues(pinhole, foreground_focused, background_focused, rb, opts, pinholes=None):
+def _cues(pinhole, foreground_focused, background_focused, rf, rb, opts, pinholes=None):
     """The evidence (`_Cues`; see the module docstring).  `pinholes`: the pinhole image as I_F and as I_B
     see it (a registration's resampling), each compared with its sensor; None: the pinhole itself."""
     P = _channels(pinhole)
@@ -135,7 +136,14 @@ def _cues(pinhole, foreground_focused, background_focused, rb, opts, pinholes=No
         faint_fg = _faint_foreground(d_fg, F - _disk(B, rb), noise, lum, opts, opts.pinhole_bg_radius or 0.0, rb,
                                      extra=alias_hf + moved_b)
     bg_ish = b >= opts.absent_snr  # some background visible at the pixel
-    return _Cues(P, B, raw_bg, raw_fg, noise, b, f, hf, fg_ish, bg_ish, faint_fg, alias)
+    # Background texture finer than the pinhole's own blur is in neither I_P nor I_F, so the bg cue misses
+    # it; I_B alone shows it.  Over opaque foreground farther than r_F from its edge I_B = I_F (x) disk(r_F)
+    # exactly, so texture of I_B that I_F (x) disk(r_F) lacks rejects the opaque hypothesis there.
+    fine_bg = None
+    if opts.fine_background:
+        fine_bg = cue(_sq(_highpass(B - _disk(F, rf), opts.highpass_sigma)), _highpass_noise_gain(opts.highpass_sigma),
+                      extra=alias_hf + moved_b)
+    return _Cues(P, B, raw_bg, raw_fg, noise, b, f, hf, fg_ish, bg_ish, faint_fg, fine_bg, alias)
 
 
 def _gradient_energy(image):
@@ -180,7 +188,12 @@ def _seeds(c, opts):
         # cannot outweigh the pixel's own neighbourhood.
         sharper = _sq(_highpass(c.P, opts.sharp_sigma)) > _sq(_highpass(c.B, opts.sharp_sigma))
         fg_seed &= _blur(sharper.astype(np.float64), opts.sharp_window) > opts.sharp_share
-    bg_seed = (c.b > opts.bg_snr) & ~c.fg_ish
+    background = c.b > opts.bg_snr
+    if c.fine_bg is not None:
+        # I_B shows texture no opaque foreground explains, and I_P = I_B (x) p holds (no fg cue): no
+        # foreground within r_F, so background, even where I_P and I_F are blind to its texture
+        background |= (c.fine_bg > opts.bg_snr) & (c.f < opts.absent_snr)
+    bg_seed = background & ~c.fg_ish
     if opts.translucency_sigma > 0 and fg_seed.any():
         # A translucent layer (alpha ~ 0.9) shows the background only faintly:
         # average the bg cue over the seeds of a wide window and compare it
