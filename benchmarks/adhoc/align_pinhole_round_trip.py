@@ -9,7 +9,8 @@ automatic trimap's unknown share and wrong known pixels; then the mean, median a
     .venv/bin/python benchmarks/adhoc/align_pinhole_round_trip.py 0,1,2,3,4,5,6,7,8,9 0,0.1,0.2,0.3
     .venv/bin/python benchmarks/adhoc/align_pinhole_round_trip.py 0,1,2,3,4,5,6,7,8,9 0.4,0.5,p0.3
 
-An allowance written ``pX`` keeps the pinhole itself (no round trip) and allows X px.
+An allowance written ``pX`` keeps the pinhole itself (no round trip) and allows X px; one ending in ``-fine``
+turns the trimap's `fine_background` stage off as well (``0.2-fine``).
 
 Never run on the validation split.
 """
@@ -50,7 +51,8 @@ def main(argv):
                 calibrate.pinhole_as_registered = lambda pinhole, to_pinhole: pinhole
             opts = pipeline.PullOptions(align=registration is None)
             if allowance is not None:
-                opts.trimap = dataclasses.replace(opts.trimap, registration_px=float(allowance.lstrip("p")))
+                opts.trimap = dataclasses.replace(opts.trimap, registration_px=float(allowance.lstrip("p").removesuffix("-fine")),
+                                                  fine_background=not allowance.endswith("-fine"))
             try:
                 camera_given = camera.to_dict() if registration is None else {**camera.to_dict(), **registration}
                 result = pipeline.pull(*faulty, camera=camera_given, options=opts)

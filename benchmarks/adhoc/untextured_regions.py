@@ -28,6 +28,10 @@ gradient norm in the step cost (2: the product's), ``sharpness``, ``image``
 the sensor the cost is read from: 0 pinhole, 1 foreground-focused).
 ``trimap``: wrong known pixels and the unknown share (%, `metrics.trimap_errors`)
 and the SAD (/1000) of the wrong foreground labels, per TrimapOptions override set.
+``breakdown``: `pull`'s shipped frame SAD (default options) over closed form's given the user trimap, split
+by the automatic trimap's label and the truth: known background that is not (alpha_gt > 0.05), known
+foreground that is not (< 0.95), and unknown pixels that are background (alpha_gt < 0.02), opaque (> 0.98)
+or mixed; per scene and the mean share over the scenes.
 ``oracle``: `pull` (shipped, over closed form given the user trimap) with the
 automatic trimap as it is, and with its wrong known pixels (called foreground
 where alpha_gt < 0.999, background where alpha_gt > 0.001; dilated by 3 px)
@@ -210,6 +214,34 @@ def start_main(cache, names, option_sets):
         print(f"{tag}: sum {np.sum(v):.1f} mean {np.mean(v):.2f} worst {np.max(v):.2f}")
 
 
+BREAKDOWN_PARTS = {
+    "known bg wrong": lambda tri, gt: (tri == 0) & (gt > 0.05),
+    "known fg wrong": lambda tri, gt: (tri == 255) & (gt < 0.95),
+    "unknown bg": lambda tri, gt: (tri == 128) & (gt < 0.02),
+    "unknown opaque": lambda tri, gt: (tri == 128) & (gt > 0.98),
+    "unknown mixed": lambda tri, gt: (tri == 128) & (gt >= 0.02) & (gt <= 0.98),
+}
+
+
+def breakdown_main(cache, names, option_sets):
+    shares = {part: [] for part in BREAKDOWN_PARTS}
+    totals = []
+    for name in names:
+        label, sensors, camera, gt, user = load(name, cache)
+        closed_form, _ = peers.PEERS["closed_form"](sensors[0], user)
+        peer = metrics.sad(closed_form, gt)
+        result = pipeline.pull(*sensors, camera=camera)
+        error = np.abs(result.alpha - gt) / 1000  # as metrics.sad counts
+        totals.append(float(error.sum()) / peer)
+        line = f"{name:4s} {label:30s} closed form {peer:6.3f} | shipped {totals[-1]:6.2f} |"
+        for part, where in BREAKDOWN_PARTS.items():
+            shares[part].append(float(error[where(result.trimap, gt)].sum()) / peer)
+            line += f" {part} {shares[part][-1]:5.2f}"
+        print(line, flush=True)
+    print(f"mean over {len(names)} scenes: shipped {np.mean(totals):.3f} | "
+          + " | ".join(f"{part} {np.mean(v):.3f}" for part, v in shares.items()))
+
+
 def oracle_main(cache, names, option_sets):
     for name in names:
         label, sensors, camera, gt, user = load(name, cache)
@@ -232,7 +264,8 @@ def main(argv):
     mode, cache, which = argv[:3]
     os.makedirs(cache, exist_ok=True)
     option_sets = [json.loads(a) for a in argv[3:]] or [{}]
-    {"trimap": trimap_main, "pull": pull_main, "start": start_main, "oracle": oracle_main}[mode](cache, scene_names(which), option_sets)
+    {"trimap": trimap_main, "pull": pull_main, "start": start_main, "oracle": oracle_main,
+     "breakdown": breakdown_main}[mode](cache, scene_names(which), option_sets)
 
 
 if __name__ == "__main__":
