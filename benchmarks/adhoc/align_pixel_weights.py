@@ -25,9 +25,15 @@ from defocusmatte import calibrate, metrics, pipeline, synth  # noqa: E402
 
 
 def misregistered_tuning_scene(k):
-    """(spec, scene, the ideal rig's sensors, camera, the misregistered rig's sensors) of tuning scene k, as
-    bench_calibrate.py renders them (`rig_faults` before the sensors' noise)."""
-    spec = validation_split.scene_specs("tuning")[k]
+    """(spec, scene, the ideal rig's sensors, camera, the misregistered rig's sensors) of tuning scene k (an
+    index of the tuning split, or ``"fN"``: untextured_regions.py's fine-weave scenes), as bench_calibrate.py
+    renders them (`rig_faults` before the sensors' noise)."""
+    if isinstance(k, str):
+        import untextured_regions
+
+        spec = untextured_regions.scene_spec(k)
+    else:
+        spec = validation_split.scene_specs("tuning")[k]
     scene, _ = validation_split.build_scene(spec)
     sensors, camera = _render(scene, spec)
     ideal = common.render_thin_lens(scene, camera, seed=spec.seed)

@@ -13,6 +13,11 @@ from .regions import _disk_close, _drop_small, _grow, _like_nearest_seed
 from .segmentation import COLOUR_SAMPLES, _segment_undecided
 
 
+#: Whether `TrimapOptions.fine_background` applies to sensors a registration resampled too (measured
+#: off; benchmarks/adhoc/align_pinhole_round_trip.py's ``+reg`` variants turn it on).
+FINE_BACKGROUND_REGISTERED = False
+
+
 @dataclass
 class _Cues:
     """The robust method's evidence: the pinhole and background-focused images (channels last), the raw
@@ -142,7 +147,7 @@ def _cues(pinhole, foreground_focused, background_focused, rf, rb, opts, pinhole
     # for sensors a registration resampled (`pinholes`): each spreads its fine texture differently, and
     # there the test cost more than it gave (tuning, docs/tuning_history.md "Session 25").
     fine_bg = None
-    if opts.fine_background and pinholes is None:
+    if opts.fine_background and (pinholes is None or FINE_BACKGROUND_REGISTERED):
         fine_bg = cue(_sq(_highpass(B - _disk(F, rf), opts.highpass_sigma)), _highpass_noise_gain(opts.highpass_sigma),
                       extra=alias_hf + moved_b)
     return _Cues(P, B, raw_bg, raw_fg, noise, b, f, hf, fg_ish, bg_ish, faint_fg, fine_bg, alias)
