@@ -927,11 +927,11 @@ def test_background_textured_in_the_background_focused_image_alone_is_labelled_b
     assert np.mean(with_test[background] == BACKGROUND) > 0.5  # measured 0.68
     assert np.mean(with_test[gap] == BACKGROUND) > 0.4  # the gap's middle, beyond r_F of both legs: 0.53
     assert metrics.trimap_errors(with_test, alpha)["known_wrong"] < 0.002  # measured 0
-    # A registered rig (sensors resampled: `pinholes` given) goes without it: measured worse there (tuning
-    # --align t8 1.32 -> 1.44x the ideal rig).  With the identity round trip the cues see these images again.
-    pinholes = (sensors[0], sensors[0])
-    registered = trimap_from_defocus(*sensors, rf, rb, options, pinholes=pinholes)
-    assert np.mean(registered[background] == BACKGROUND) < 0.05
+    # A registered rig (sensors resampled: `pinholes` given, here the identity round trip) is read alike, with
+    # its registration's allowance (tuning --align, 16 scenes: mean ratio to the ideal rig the same either way,
+    # better on the fine weave behind a wide pinhole blur)
+    registered = trimap_from_defocus(*sensors, rf, rb, options, pinholes=(sensors[0], sensors[0]))
+    assert np.mean(registered[background] == BACKGROUND) > 0.5
 
 def test_segmentation_does_not_trust_the_colours_of_a_small_patch_of_smooth_background(monkeypatch):
     # Tuning g10 / g2 / g4: over a smooth sky the cues label only a small patch of background (0.3 % of

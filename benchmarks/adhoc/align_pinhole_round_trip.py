@@ -10,9 +10,9 @@ automatic trimap's unknown share and wrong known pixels; then the mean, median a
     .venv/bin/python benchmarks/adhoc/align_pinhole_round_trip.py 0,1,2,3,4,5,6,7,8,9 0.4,0.5,p0.3
 
 An allowance written ``pX`` keeps the pinhole itself (no round trip) and allows X px; one ending in ``-fine``
-turns the trimap's `fine_background` stage off as well (``0.2-fine``), one ending in ``+reg`` applies it to
-the registered sensors too (`trimap.robust.FINE_BACKGROUND_REGISTERED`).  Scenes: indices of the tuning
-split, or ``fN`` (untextured_regions.py's fine-weave scenes).
+turns the trimap's `fine_background` stage off as well (``0.2-fine``).  Scenes: indices of the tuning
+split, or ``fN`` (untextured_regions.py's fine-weave scenes).  (Session 25's ``+reg`` variants, the stage on
+for registered sensors while the product had it off there, are now the plain ones.)
 
 Never run on the validation split.
 """
@@ -27,7 +27,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
 from align_pixel_weights import misregistered_tuning_scene  # noqa: E402
 from defocusmatte import calibrate, metrics, pipeline  # noqa: E402
-from defocusmatte.trimap import defocus, robust  # noqa: E402
+from defocusmatte.trimap import defocus  # noqa: E402
 
 
 def main(argv):
@@ -52,9 +52,8 @@ def main(argv):
             if allowance is not None and allowance[0] == "p":
                 calibrate.pinhole_as_registered = lambda pinhole, to_pinhole: pinhole
             opts = pipeline.PullOptions(align=registration is None)
-            robust.FINE_BACKGROUND_REGISTERED = allowance is not None and allowance.endswith("+reg")
             if allowance is not None:
-                px = float(allowance.lstrip("p").removesuffix("-fine").removesuffix("+reg"))
+                px = float(allowance.lstrip("p").removesuffix("-fine"))
                 opts.trimap = dataclasses.replace(opts.trimap, registration_px=px,
                                                   fine_background=not allowance.endswith("-fine"))
             try:
@@ -63,7 +62,6 @@ def main(argv):
             finally:
                 pipeline.trimap_module.trimap_from_defocus = original
                 calibrate.pinhole_as_registered = round_trip
-                robust.FINE_BACKGROUND_REGISTERED = False
             registration = registration or result.registration  # the same registration for every variant
             errors = metrics.trimap_errors(result.trimap, scene.alpha)
             sad = metrics.sad(result.alpha, scene.alpha)

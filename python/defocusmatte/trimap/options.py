@@ -41,8 +41,7 @@ class TrimapOptions:
     sharp_window: float = 2.0  # Gaussian window of that vote
     bg_snr: float = 3.0  # background cue |I_P - I_F|^2 present above this
     fine_background: bool = True  # bg seeds also where hp(I_B - I_F (x) disk(r_F)) is present and the fg cue
-                                  # absent: background texture finer than the pinhole's blur (not with
-                                  # `trimap_from_defocus`'s pinholes: a registered rig)
+                                  # absent: background texture finer than the pinhole's blur
     absent_snr: float = 1.5  # a cue is absent below this
     cross_snr: float = 2.5  # faint fg where hp(I_P - I_B) and hp(I_F - I_B (x) disk(r_B)) correlate above this x their noise; 0: off
     cross_window: float = 2.0  # Gaussian window of that correlation

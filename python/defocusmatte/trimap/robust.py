@@ -13,11 +13,6 @@ from .regions import _disk_close, _drop_small, _grow, _like_nearest_seed
 from .segmentation import COLOUR_SAMPLES, _segment_undecided
 
 
-#: Whether `TrimapOptions.fine_background` applies to sensors a registration resampled too (measured
-#: off; benchmarks/adhoc/align_pinhole_round_trip.py's ``+reg`` variants turn it on).
-FINE_BACKGROUND_REGISTERED = False
-
-
 @dataclass
 class _Cues:
     """The robust method's evidence: the pinhole and background-focused images (channels last), the raw
@@ -143,11 +138,10 @@ def _cues(pinhole, foreground_focused, background_focused, rf, rb, opts, pinhole
     bg_ish = b >= opts.absent_snr  # some background visible at the pixel
     # Background texture finer than the pinhole's own blur is in neither I_P nor I_F, so the bg cue misses
     # it; I_B alone shows it.  Over opaque foreground farther than r_F from its edge I_B = I_F (x) disk(r_F)
-    # exactly, so texture of I_B that I_F (x) disk(r_F) lacks rejects the opaque hypothesis there.  Not
-    # for sensors a registration resampled (`pinholes`): each spreads its fine texture differently, and
-    # there the test cost more than it gave (tuning, docs/tuning_history.md "Session 25").
+    # exactly, so texture of I_B that I_F (x) disk(r_F) lacks rejects the opaque hypothesis there.  (It
+    # compares two sensors, not the pinhole: for a registered rig it reads I_B and I_F as registered.)
     fine_bg = None
-    if opts.fine_background and (pinholes is None or FINE_BACKGROUND_REGISTERED):
+    if opts.fine_background:
         fine_bg = cue(_sq(_highpass(B - _disk(F, rf), opts.highpass_sigma)), _highpass_noise_gain(opts.highpass_sigma),
                       extra=alias_hf + moved_b)
     return _Cues(P, B, raw_bg, raw_fg, noise, b, f, hf, fg_ish, bg_ish, faint_fg, fine_bg, alias)
