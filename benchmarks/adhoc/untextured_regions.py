@@ -162,12 +162,17 @@ def trimap_main(cache, names, option_sets):
                   f"wrong-foreground SAD sum {v[:, 2].sum():.2f}")
 
 
+def closed_form_sad(sensors, user, gt):
+    """The peer's frame SAD (/1000): pymatting closed form on the pinhole image given the user trimap."""
+    closed_form, _ = peers.PEERS["closed_form"](sensors[0], user)
+    return metrics.sad(closed_form, gt)
+
+
 def pull_main(cache, names, option_sets):
     ratios = [[] for _ in option_sets]
     for name in names:
         label, sensors, camera, gt, user = load(name, cache)
-        closed_form, _ = peers.PEERS["closed_form"](sensors[0], user)
-        peer = metrics.sad(closed_form, gt)
+        peer = closed_form_sad(sensors, user, gt)
         line = f"{name:4s} {label:30s} closed form {peer:6.3f}"
         previous = None
         for k, option_set in enumerate(option_sets):
@@ -228,8 +233,7 @@ def breakdown_main(cache, names, option_sets):
     totals = []
     for name in names:
         label, sensors, camera, gt, user = load(name, cache)
-        closed_form, _ = peers.PEERS["closed_form"](sensors[0], user)
-        peer = metrics.sad(closed_form, gt)
+        peer = closed_form_sad(sensors, user, gt)
         result = pipeline.pull(*sensors, camera=camera)
         error = np.abs(result.alpha - gt) / 1000  # as metrics.sad counts
         totals.append(float(error.sum()) / peer)
@@ -245,8 +249,7 @@ def breakdown_main(cache, names, option_sets):
 def oracle_main(cache, names, option_sets):
     for name in names:
         label, sensors, camera, gt, user = load(name, cache)
-        closed_form, _ = peers.PEERS["closed_form"](sensors[0], user)
-        peer = metrics.sad(closed_form, gt)
+        peer = closed_form_sad(sensors, user, gt)
         opts = pipeline.PullOptions()
         opts.trimap = dataclasses.replace(opts.trimap, **option_sets[0].get("trimap", {}))
         result = pipeline.pull(*sensors, camera=camera, options=opts)
