@@ -134,6 +134,26 @@ def test_registration_of_shifted_rotated_scaled_sensors_within_0_2_px_and_colour
         assert np.abs(after - truth)[valid].mean() < 0.4 * np.abs(before - truth)[valid].mean()
 
 
+def test_registration_over_a_smooth_background_within_0_2_px():
+    # Behind the background-focused sensor's blurred foreground a smooth background gives ECC little
+    # texture; a full homography then fits its perspective terms to the blur and tilts the warp over the
+    # frame (measured: background sensor 0.235 px), the affine map holds (0.152 px; foreground 0.042).
+    camera = synth.camera_for_radius(4.0)
+    scene = synth.noise_scene(H, W, seed=2, background="smooth")
+    ideal = synth.render_thin_lens(scene, camera, seed=1)
+    f, mf = moved(ideal[1], *FOREGROUND_FAULT)
+    b, mb = moved(ideal[2], *BACKGROUND_FAULT)
+    reg = calibrate.register(ideal[0], f, b, radius=4.0)
+    ys, xs = np.mgrid[0:H:4, 0:W:4]
+    points = np.stack([xs.ravel(), ys.ravel(), np.ones(xs.size)])
+    rms = {}
+    for name, matrix in (("foreground", mf), ("background", mb)):
+        back = np.array(reg["align"][name]) @ (np.vstack([matrix, [0, 0, 1]]) @ points)
+        rms[name] = np.sqrt(((back[:2] / back[2] - points[:2]) ** 2).sum(axis=0).mean())
+    assert max(rms.values()) < 0.2, rms
+    assert all(np.allclose(np.array(m)[2], [0.0, 0.0, 1.0]) for m in reg["align"].values())  # affine maps
+
+
 def test_pull_align_recovers_a_misaligned_rig(ideal_rig):
     # frame SAD /1000 measured (benchmarks/adhoc/align_interpolation.py, its background shifted 7 px, not
     # 7.5): ideal rig 0.60, misaligned 9.0, misaligned with align 1.16

@@ -27,9 +27,16 @@ windows accept best (a periodic texture aliases one plane's fit); a plane
 that shows nothing borrows the other's radius, and `fit` says so.
 
 `register` aligns the foreground- and background-focused images onto the
-pinhole's: a homography each (OpenCV's ECC, coarse to fine over an image
+pinhole's: an affine map each (OpenCV's ECC, coarse to fine over an image
 pyramid, on grey images: the disk blur that tells the sensors apart is
-symmetric, so it lowers the correlation without moving its peak), then an
+symmetric, so it lowers the correlation more than it moves its peak; CAMERA.json
+keeps it as a homography whose last row is 0 0 1, and `apply_camera` takes any
+homography).  Not a full homography: where little of the frame has texture
+(a smooth background behind the background-focused sensor's blurred
+foreground), its two perspective terms are what ECC fits to the blur, and
+they tilt the warp over the rest of the frame (docs/tuning_history.md,
+"Session 26"); the rig faults issue 15 names are shifts, rotations and
+scales, which an affine map holds exactly.  Then an
 affine colour map each, fitted in least squares (trimmed at three median
 deviations, twice) between the images smoothed by a Gaussian of twice the
 larger blur radius, where defocus no longer tells them apart.
@@ -294,9 +301,9 @@ def _grey(image):
     return np.ascontiguousarray(np.asarray(image, np.float32).mean(axis=2))
 
 
-def _homography(reference, moving):
-    """The homography H with moving(H x) ~ reference(x) (x in the reference's pixels), by ECC from the
-    coarsest pyramid level down; ValueError when ECC does not converge."""
+def _affine(reference, moving):
+    """The affine map A (3 x 3, last row 0 0 1) with moving(A x) ~ reference(x) (x in the reference's
+    pixels), by ECC from the coarsest pyramid level down; ValueError when ECC does not converge."""
     h, w = reference.shape
     levels = max(0, int(math.floor(math.log2(max(min(h, w), 1) / ECC_COARSEST))))
     warp = np.eye(3, dtype=np.float32)
@@ -307,12 +314,12 @@ def _homography(reference, moving):
         mov = cv2.resize(moving, size, interpolation=cv2.INTER_AREA) if scale > 1 else moving
         down = np.diag([1.0 / scale, 1.0 / scale, 1.0]).astype(np.float32)
         up = np.diag([float(scale), float(scale), 1.0]).astype(np.float32)
-        level_warp = (down @ warp @ up).astype(np.float32)
+        level_warp = np.ascontiguousarray((down @ warp @ up)[:2], np.float32)
         try:
-            _, level_warp = cv2.findTransformECC(ref, mov, level_warp, cv2.MOTION_HOMOGRAPHY, ECC_CRITERIA, None, 5)
+            _, level_warp = cv2.findTransformECC(ref, mov, level_warp, cv2.MOTION_AFFINE, ECC_CRITERIA, None, 5)
         except cv2.error as e:
             raise ValueError(f"the registration did not converge ({str(e).strip().splitlines()[-1]})") from None
-        warp = (up @ level_warp @ down).astype(np.float32)
+        warp = (up @ np.vstack([level_warp, [0.0, 0.0, 1.0]]) @ down).astype(np.float32)
     return warp.astype(np.float64)
 
 
@@ -393,7 +400,8 @@ def mirror_matrix(mirror, width, height):
 
 
 def register(pinhole, foreground, background, *, radius=None, mirror=None):
-    """``align`` and ``colour`` for CAMERA.json: per sensor, the homography taking its pixel coordinates
+    """``align`` and ``colour`` for CAMERA.json: per sensor, the affine map (a 3 x 3 homography with last
+    row 0 0 1) taking its pixel coordinates
     onto the pinhole's and the affine map of its (aligned) linear colours onto the pinhole's.
 
     `radius` (px, the larger blur radius; default: estimated) sets the smoothing of the colour fit.
@@ -412,7 +420,7 @@ def register(pinhole, foreground, background, *, radius=None, mirror=None):
     for name, image in zip(SENSORS, (f, b)):
         flip = mirror_matrix(mirror.get(name, ""), w, h)
         flipped = _warp(image, flip, (w, h)) if mirror.get(name) else image
-        to_sensor = _homography(_grey(p), _grey(flipped))
+        to_sensor = _affine(_grey(p), _grey(flipped))
         to_pinhole = np.linalg.inv(to_sensor) @ flip
         warped = _warp(image, to_pinhole, (w, h))
         valid = _valid(to_pinhole, (h, w))
