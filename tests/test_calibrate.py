@@ -134,16 +134,19 @@ def test_registration_of_shifted_rotated_scaled_sensors_within_0_2_px_and_colour
         assert np.abs(after - truth)[valid].mean() < 0.4 * np.abs(before - truth)[valid].mean()
 
 
-def test_registration_over_a_smooth_background_within_0_2_px():
+@pytest.mark.parametrize("seed, radius, given", [(2, 4.0, False), (1, 8.0, True)])
+def test_registration_over_a_smooth_background_within_0_2_px(seed, radius, given):
     # Behind the background-focused sensor's blurred foreground a smooth background gives ECC little
-    # texture; a full homography then fits its perspective terms to the blur and tilts the warp over the
-    # frame (measured: background sensor 0.235 px), the affine map holds (0.152 px; foreground 0.042).
-    camera = synth.camera_for_radius(4.0)
-    scene = synth.noise_scene(H, W, seed=2, background="smooth")
+    # texture.  A full homography bends its perspective terms to the blur and tilts the warp over the frame
+    # (measured: background sensor 0.235 / 1.016 px); an affine map against the pinhole itself bends less
+    # (0.152 / 0.908); refined against the pinhole made comparable (blurred where the sensor is), it holds
+    # (0.089 with the radius estimated / 0.125 given).  Foreground sensor 0.03-0.05 px throughout.
+    camera = synth.camera_for_radius(radius)
+    scene = synth.noise_scene(H, W, seed=seed, background="smooth")
     ideal = synth.render_thin_lens(scene, camera, seed=1)
     f, mf = moved(ideal[1], *FOREGROUND_FAULT)
     b, mb = moved(ideal[2], *BACKGROUND_FAULT)
-    reg = calibrate.register(ideal[0], f, b, radius=4.0)
+    reg = calibrate.register(ideal[0], f, b, radius=radius if given else None)
     ys, xs = np.mgrid[0:H:4, 0:W:4]
     points = np.stack([xs.ravel(), ys.ravel(), np.ones(xs.size)])
     rms = {}

@@ -301,12 +301,13 @@ def _grey(image):
     return np.ascontiguousarray(np.asarray(image, np.float32).mean(axis=2))
 
 
-def _affine(reference, moving):
+def _affine(reference, moving, start=None):
     """The affine map A (3 x 3, last row 0 0 1) with moving(A x) ~ reference(x) (x in the reference's
-    pixels), by ECC from the coarsest pyramid level down; ValueError when ECC does not converge."""
+    pixels), by ECC from the coarsest pyramid level down, or at full size only from `start`; ValueError
+    when ECC does not converge."""
     h, w = reference.shape
-    levels = max(0, int(math.floor(math.log2(max(min(h, w), 1) / ECC_COARSEST))))
-    warp = np.eye(3, dtype=np.float32)
+    levels = 0 if start is not None else max(0, int(math.floor(math.log2(max(min(h, w), 1) / ECC_COARSEST))))
+    warp = np.eye(3, dtype=np.float32) if start is None else np.asarray(start, np.float32)
     for level in range(levels, -1, -1):
         scale = 2 ** level
         size = (max(1, w // scale), max(1, h // scale))
@@ -401,10 +402,14 @@ def mirror_matrix(mirror, width, height):
 
 def register(pinhole, foreground, background, *, radius=None, mirror=None):
     """``align`` and ``colour`` for CAMERA.json: per sensor, the affine map (a 3 x 3 homography with last
-    row 0 0 1) taking its pixel coordinates
-    onto the pinhole's and the affine map of its (aligned) linear colours onto the pinhole's.
+    row 0 0 1) taking its pixel coordinates onto the pinhole's and the affine map of its (aligned) linear
+    colours onto the pinhole's.
 
-    `radius` (px, the larger blur radius; default: estimated) sets the smoothing of the colour fit.
+    Each sensor is registered twice: onto the pinhole image itself, then, from there, onto the pinhole
+    image made comparable (`_comparable`: blurred by disk(radius) where that explains the sensor better,
+    its defocused plane).  `radius` (px, the larger blur radius; default: `estimate_radii` on the images
+    as the first registration aligns them and a first colour map corrects them) sets that blur and the
+    smoothing of the colour fit.
     `mirror` maps "foreground" / "background" to "h" or "v" for a sensor whose image is mirrored: it is
     flipped before the registration (which starts from no motion), and ``align`` includes the flip.
     ValueError when the images differ in size or the registration does not converge."""
@@ -412,21 +417,46 @@ def register(pinhole, foreground, background, *, radius=None, mirror=None):
     if set(mirror) - set(SENSORS):
         raise ValueError(f"mirror names sensors foreground / background, got {sorted(mirror)}")
     p, f, b = _check_images((pinhole, foreground, background))
-    if radius is None:
-        c = estimate_radii(p, f, b)
-        radius = max(c.rf.value, c.rb.value)
     h, w = p.shape[:2]
+    flipped, to_sensor = {}, {}
+    for name, image in zip(SENSORS, (f, b)):
+        flipped[name] = _warp(image, mirror_matrix(mirror[name], w, h), (w, h)) if mirror.get(name) else image
+        to_sensor[name] = _affine(_grey(p), _grey(flipped[name]))
+    seen = {name: _warp(flipped[name], np.linalg.inv(to_sensor[name]), (w, h)) for name in SENSORS}
+    if radius is None:
+        # measured on the sensors as the first registration aligns them and a first colour map (smoothed by
+        # the radius the unregistered images suggest) corrects them: the rig's gains alone mislead the fit
+        rough = estimate_radii(p, f, b)
+        smoothing = max(2.0, COLOUR_SMOOTHING * max(rough.rf.value, rough.rb.value))
+        corrected = {}
+        for name in SENSORS:
+            valid = _valid(np.linalg.inv(to_sensor[name]), (h, w))
+            corrected[name] = _apply_colour(seen[name], _fit_colour(p, seen[name], valid, smoothing))
+        c = estimate_radii(p, corrected["foreground"], corrected["background"])
+        radius = max(c.rf.value, c.rb.value)
+    blurred = disk_filter(p, float(radius))
     align, colour = {}, {}
     for name, image in zip(SENSORS, (f, b)):
-        flip = mirror_matrix(mirror.get(name, ""), w, h)
-        flipped = _warp(image, flip, (w, h)) if mirror.get(name) else image
-        to_sensor = _affine(_grey(p), _grey(flipped))
-        to_pinhole = np.linalg.inv(to_sensor) @ flip
+        reference = _comparable(p, blurred, seen[name], float(radius))
+        to_sensor[name] = _affine(_grey(reference), _grey(flipped[name]), start=to_sensor[name])
+        to_pinhole = np.linalg.inv(to_sensor[name]) @ mirror_matrix(mirror.get(name, ""), w, h)
         warped = _warp(image, to_pinhole, (w, h))
         valid = _valid(to_pinhole, (h, w))
         colour[name] = _fit_colour(p, warped, valid, max(2.0, COLOUR_SMOOTHING * float(radius)))
         align[name] = to_pinhole / to_pinhole[2, 2]
     return {"align": {k: v.tolist() for k, v in align.items()}, "colour": {k: v.tolist() for k, v in colour.items()}}
+
+
+def _comparable(pinhole, blurred, sensor, radius):
+    """The pinhole image as a focused sensor records it: `blurred` (the pinhole (x) disk(radius)) where that
+    is closer to the roughly registered `sensor` than the pinhole itself, in a Gaussian window of the radius
+    (at least 2 px), the pinhole elsewhere.  A sensor blurs one plane by about the radius and leaves the
+    other as the pinhole sees it; against the sharp pinhole, ECC bends the warp to that blur where the
+    frame's other plane has little texture."""
+    sigma = max(2.0, radius)
+    sharp_error = cv2.GaussianBlur(((sensor - pinhole) ** 2).sum(axis=2), (0, 0), sigma)
+    blurred_error = cv2.GaussianBlur(((sensor - blurred) ** 2).sum(axis=2), (0, 0), sigma)
+    return np.where((blurred_error < sharp_error)[..., None], blurred, pinhole).astype(np.float32)
 
 
 def _valid(to_pinhole, shape):
