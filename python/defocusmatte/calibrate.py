@@ -27,19 +27,20 @@ windows accept best (a periodic texture aliases one plane's fit); a plane
 that shows nothing borrows the other's radius, and `fit` says so.
 
 `register` aligns the foreground- and background-focused images onto the
-pinhole's: an affine map each (OpenCV's ECC, coarse to fine over an image
-pyramid, on grey images: the disk blur that tells the sensors apart is
-symmetric, so it lowers the correlation more than it moves its peak; CAMERA.json
-keeps it as a homography whose last row is 0 0 1, and `apply_camera` takes any
-homography).  Not a full homography: where little of the frame has texture
-(a smooth background behind the background-focused sensor's blurred
-foreground), its two perspective terms are what ECC fits to the blur, and
-they tilt the warp over the rest of the frame (docs/tuning_history.md,
-"Session 26"); the rig faults issue 15 names are shifts, rotations and
-scales, which an affine map holds exactly.  Then an
-affine colour map each, fitted in least squares (trimmed at three median
-deviations, twice) between the images smoothed by a Gaussian of twice the
-larger blur radius, where defocus no longer tells them apart.
+pinhole's: an affine map each (OpenCV's ECC on grey images, coarse to fine
+over an image pyramid, then once more at full size against the pinhole image
+made comparable: blurred by disk(r) where the sensor is defocused, with r
+measured on the first registration).  CAMERA.json keeps it as a homography
+whose last row is 0 0 1, and `apply_camera` takes any homography.  Not a
+full homography: where little of the frame has texture (a smooth background
+behind the background-focused sensor's blurred foreground), its two
+perspective terms are what ECC bends to the blur, and they tilt the warp
+over the rest of the frame (docs/tuning_history.md, "Session 26"); the rig
+faults issue 15 names are shifts, rotations and scales, which an affine map
+holds exactly.  Then an affine colour map each, fitted in least squares
+(trimmed at three median deviations, twice) between the images smoothed by a
+Gaussian of twice the larger blur radius, where defocus no longer tells them
+apart.
 `apply_camera` warps and colour-maps the two sensors as a CAMERA.json's
 ``align`` and ``colour`` say and reports which pixels the warp could fill.
 
