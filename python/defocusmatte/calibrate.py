@@ -419,9 +419,10 @@ def register(pinhole, foreground, background, *, radius=None, mirror=None):
         raise ValueError(f"mirror names sensors foreground / background, got {sorted(mirror)}")
     p, f, b = _check_images((pinhole, foreground, background))
     h, w = p.shape[:2]
+    flip = {name: mirror_matrix(mirror.get(name, ""), w, h) for name in SENSORS}
     flipped, to_sensor = {}, {}
     for name, image in zip(SENSORS, (f, b)):
-        flipped[name] = _warp(image, mirror_matrix(mirror[name], w, h), (w, h)) if mirror.get(name) else image
+        flipped[name] = _warp(image, flip[name], (w, h)) if mirror.get(name) else image
         to_sensor[name] = _affine(_grey(p), _grey(flipped[name]))
     seen = {name: _warp(flipped[name], np.linalg.inv(to_sensor[name]), (w, h)) for name in SENSORS}
     if radius is None:
@@ -440,7 +441,7 @@ def register(pinhole, foreground, background, *, radius=None, mirror=None):
     for name, image in zip(SENSORS, (f, b)):
         reference = _comparable(p, blurred, seen[name], float(radius))
         to_sensor[name] = _affine(_grey(reference), _grey(flipped[name]), start=to_sensor[name])
-        to_pinhole = np.linalg.inv(to_sensor[name]) @ mirror_matrix(mirror.get(name, ""), w, h)
+        to_pinhole = np.linalg.inv(to_sensor[name]) @ flip[name]
         warped = _warp(image, to_pinhole, (w, h))
         valid = _valid(to_pinhole, (h, w))
         colour[name] = _fit_colour(p, warped, valid, max(2.0, COLOUR_SMOOTHING * float(radius)))

@@ -189,9 +189,10 @@ def _add_pull_command(sub, run):
 def _add_calibrate_command(sub, run):
     k = sub.add_parser("calibrate", help="measure the rig's blur radii from three images (CAMERA.json)",
                        description="Register the focused images onto the pinhole's (align: an affine map "
-                                   "each, as a 3x3 homography; colour: an affine colour map each), estimate the rig's blur radii "
-                                   "from the registered images (rf_px, rb_px and the pinhole's own "
-                                   "background blur pinhole_bg_radius_px, with their fit) and write a "
+                                   "each, as a 3x3 homography; colour: an affine colour map each), estimate "
+                                   "the rig's blur radii from the registered images (rf_px, rb_px and the "
+                                   "pinhole's own background blur pinhole_bg_radius_px, with their fit) and "
+                                   "write a "
                                    "CAMERA.json that pull --camera and video --camera accept.")
     k.add_argument("--pinhole", required=True, metavar="IMAGE", help="small-aperture (pinhole) image")
     k.add_argument("--foreground", required=True, metavar="IMAGE", help="foreground-focused image")
