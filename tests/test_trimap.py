@@ -888,27 +888,9 @@ def test_each_robust_stage_is_needed_on_some_scene(off, scene, measure, bound):
 
 
 def _gap_over_fine_weave(noise):
-    """A flat, faintly mottled brown arch (two legs and a bar, a 40 px gap between the legs) over a two-tone
-    weave of period 3.9 px, rendered at r_F 9 px with the pinhole at f/9.6: its own background blur
-    (1.48 px) sits near the first zero of its disk's response at the weave's frequency, so I_P keeps about
-    a tenth of the weave's contrast and I_F none.  Returns (alpha, sensors, rf, rb, pinhole blur, gap)."""
-    from defocusmatte import synth
-    from defocusmatte.synth.scenes.scene import Scene
-    height, width = 120, 160
-    yy, xx = np.mgrid[0:height, 0:width].astype(np.float64)
-    u, v = np.cos(0.3) * xx + np.sin(0.3) * yy, np.cos(0.3) * yy - np.sin(0.3) * xx
-    weave = (0.5 + 0.5 * np.sin(2 * math.pi * u / 3.9) * np.sin(2 * math.pi * v / 3.9))[..., None]
-    bg = np.float32([0.15, 0.2, 0.25]) * (1 - weave) + np.float32([0.6, 0.65, 0.55]) * weave
-    alpha = np.zeros((height, width), np.float32)
-    alpha[20:, 20:50] = alpha[20:, 90:120] = alpha[20:45, 20:120] = 1.0
-    gap = np.zeros((height, width), bool)
-    gap[45:, 50:90] = True
-    rng = np.random.default_rng(0)
-    fg = np.float32([0.45, 0.3, 0.2]) * (1 + 0.05 * rng.standard_normal((height, width, 1)))
-    scene = Scene("arch", alpha, np.clip(fg, 0, 1).astype(np.float32), bg.astype(np.float32), 3)
-    camera = synth.camera_for_radius(9.0, pinhole_fnumber=9.6)
-    sensors = synth.render_thin_lens(scene, camera, seed=3)
-    sensors = synth.degrade(sensors, synth.DegradeOptions(shot_noise=noise, read_noise=noise / 4), seed=3)
+    """`solver_scenes.arch_over_fine_weave` with its 40 px gap: (alpha, sensors, rf, rb, pinhole blur, gap)."""
+    from solver_scenes import arch_over_fine_weave
+    alpha, sensors, camera, gap = arch_over_fine_weave(noise)
     return (alpha, sensors, *camera.radii(), camera.pinhole_background_radius(), gap)
 
 

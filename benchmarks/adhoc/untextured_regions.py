@@ -9,7 +9,7 @@ wide blur leaves most of a smooth background undecided.  ``all`` is the 52.
 ``fine`` is six more, ``f0``..``f5`` of `fine_blur_specs`: every tuning matte
 over the tuning split's fine weave at r_B 9 px, 0.4 % noise and pinhole f/9.6,
 whose own background blur (1.5 px) leaves a tenth of the weave's contrast in
-I_P and none in I_F: a background textured in I_B alone.
+I_P and none in I_F: a background textured in I_B alone.  ``all+fine`` is the 58.
 
     .venv/bin/python benchmarks/adhoc/untextured_regions.py trimap CACHE all '{}' '{"fill_radius":0}'
     .venv/bin/python benchmarks/adhoc/untextured_regions.py pull CACHE all \
@@ -96,6 +96,8 @@ def scene_names(arg):
         return [f"t{k}" for k in range(10)] + tuning.scene_names("smooth") + [f"g{k}" for k in range(12)]
     if arg == "fine":
         return [f"f{k}" for k in range(len(validation_split.TUNING_MATTES))]
+    if arg == "all+fine":
+        return scene_names("all") + scene_names("fine")
     return tuning.scene_names(arg)
 
 
