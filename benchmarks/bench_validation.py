@@ -385,10 +385,7 @@ TUNING_STATUS = ("Chosen on the tuning split since it was fixed (docs/tuning_his
                  "test of the definite foreground (session 18), the trimap's allowance for a demosaic's aliasing "
                  "and its agreement of three segmentation runs (session 20), the colour mixtures' minimum "
                  "share of the frame and the removal of cross_margin (session 21), the exact disk kernel and, with "
-                 "a user trimap, the start at 1/2 over texture-less background (session 22), the trimap's "
-                 "background seeds where only I_B shows the background's texture (session 25), the solver "
-                 "pyramid's anti-aliasing and its coarse levels without the discrimination row (session 27: a "
-                 "tie on the tuning split, adopted for the failure a test shows, then judged here). The defaults before "
+                 "a user trimap, the start at 1/2 over texture-less background (session 22). The defaults before "
                  "the split "
                  "existed were chosen on the six tuning mattes and five tuning photographs. Nothing has been "
                  "chosen on the validation split; each change was judged on it after it was committed.")

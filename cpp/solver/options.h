@@ -16,7 +16,7 @@ struct RegularizationWeights {
   double alpha_coherence = 0.001;      // d alpha / dx, dy (relaxed at pinhole edges)
   double foreground_coherence = 0.001; // d F / dx, dy (x10 where |grad alpha| is large)
   double background_coherence = 0.001; // d B / dx, dy
-  double discrimination = 0.001;       // alpha - alpha^2 (the full-size level's only: coarse levels drop it)
+  double discrimination = 0.001;       // alpha - alpha^2
   double background_frequency = 0.0;   // d B - d G, G = I_B - I_F (x) disk(r_F)
   double matting_laplacian = 0.0;      // 1/2 w^2 alpha^T L alpha, L of Levin et al. 2008 on I_P
   double laplacian_epsilon = 1e-7;     // window covariance regulariser of that L
@@ -71,8 +71,7 @@ struct SolveOptions {
   int backtracking_steps = 0;          // a failed step is halved up to this often before the damping grows
   double bound_margin = 0.0;           // a variable this close to a bound, pushed towards it, is held for the step
   double damping_floor = 0.0;          // D >= this share of the mean diagonal of alpha / F / B
-  int levels = 3;                      // coarse-to-fine levels (1 = the full size only), each half the size,
-                                       // its images low-passed (Gaussian sigma 1 px) before the 2 x 2 average
+  int levels = 3;                      // coarse-to-fine levels (1 = the full size only)
   bool start_at_every_level = false;   // a given start seeds every level (averaged down), not only the full size
   int min_level_size = 48;             // no level smaller than this (pixels, shorter side)
   int num_threads = 0;                 // <= 0: all cores; more than the cores: the cores

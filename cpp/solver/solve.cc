@@ -50,15 +50,8 @@ cv::Mat Wrap(const float* data, int H, int W, int C) {
   return cv::Mat(H, W, CV_32FC(C), const_cast<float*>(data));
 }
 
-// The sensor images are low-passed by this Gaussian (sigma in the finer
-// level's pixels) before the 2 x 2 average: texture finer than the coarse
-// grid (a fine weave) would otherwise alias into a moire that the coarse
-// level's model, the same disks at half the radii, cannot explain.
-constexpr double kAntiAliasSigma = 1.0;
-
-// Half size: images low-passed and averaged, a trimap pixel known only if all
-// its sources agree; with `start`, the level's start is that (the finer
-// level's) averaged.
+// Half size: images averaged, a trimap pixel known only if all its sources
+// agree; with `start`, the level's start is that (the finer level's) averaged.
 Level Downsample(const MattingInput& in, const Unknowns* start) {
   Level out;
   const int H = in.height / 2, W = in.width / 2, C = in.channels;
@@ -76,13 +69,7 @@ Level Downsample(const MattingInput& in, const Unknowns* start) {
                0, 0, cv::INTER_AREA);
     return small;
   };
-  std::vector<float> smooth(static_cast<size_t>(in.height) * in.width * C);
-  for (const float* image : in.images) {
-    cv::Mat low(in.height, in.width, CV_32FC(C), smooth.data());
-    cv::GaussianBlur(Wrap(image, in.height, in.width, C), low, cv::Size(0, 0), kAntiAliasSigma, kAntiAliasSigma,
-                     cv::BORDER_REFLECT);
-    out.images.push_back(half(smooth.data(), C));
-  }
+  for (const float* image : in.images) out.images.push_back(half(image, C));
   if (start) {
     out.start[0] = half(start->alpha(), 1);
     out.start[1] = half(start->fg(), C);
@@ -133,18 +120,6 @@ void Prolong(const Unknowns& coarse, Unknowns* fine) {
       if (fine->free[idx]) fine->values[idx] = std::clamp(fine->values[idx] + up[k], 0.0f, 1.0f);
     }
   }
-}
-
-// A coarse level's options: no discrimination row.  alpha - alpha^2 is a
-// prior of the full-size matte; a coarse pixel averages 4^k of its pixels, so
-// its true alpha is mixed all along an edge, and the row would close a gap a
-// few coarse pixels wide wherever the coarse data cannot see the background
-// through it (texture finer than the coarse grid), a start the full-size
-// level does not leave.
-SolveOptions CoarseLevelOptions(const SolveOptions& options) {
-  SolveOptions coarse = options;
-  coarse.regularization.discrimination = 0.0;
-  return coarse;
 }
 
 // A level's start: the initial estimate with the level's given start (if any) on the free entries.
@@ -299,15 +274,14 @@ MattingResult SolveMatte(const MattingInput& input, const SolveOptions& options)
     SolveSummary level_summary;
     ThrowIfInterrupted();
     if (k == 0) summary.initial_costs = EvaluateTerms(level, options, u);
-    const SolveOptions level_options = k == 0 ? options : CoarseLevelOptions(options);
     if (options.path == SolverPath::kProjectedGradient) {
-      MinimizeLevelProjectedGradient(level, level_options, &u, &level_summary);
+      MinimizeLevelProjectedGradient(level, options, &u, &level_summary);
       summary.level_paths.insert(summary.level_paths.begin(), "projected_gradient");
     } else if (UseCeres(level, options, u)) {
-      MinimizeLevelCeres(level, level_options, &u, &level_summary);
+      MinimizeLevelCeres(level, options, &u, &level_summary);
       summary.level_paths.insert(summary.level_paths.begin(), "ceres");
     } else {
-      MinimizeLevel(level, level_options, k, &u, &level_summary);
+      MinimizeLevel(level, options, k, &u, &level_summary);
       summary.level_paths.insert(summary.level_paths.begin(), "matrix_free");
     }
     summary.seconds["solve_level" + std::to_string(k)] = Seconds(t0);

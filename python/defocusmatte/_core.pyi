@@ -84,7 +84,7 @@ class RegularizationWeights:
     @property
     def discrimination(self) -> float:
         """
-        alpha - alpha^2 (the full-size level's only: coarse levels drop it) (default: 0.001)
+        alpha - alpha^2 (default: 0.001)
         """
     @discrimination.setter
     def discrimination(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -381,7 +381,7 @@ class SolveOptions:
     @property
     def levels(self) -> int:
         """
-        coarse-to-fine levels (1 = the full size only), each half the size, its images low-passed (Gaussian sigma 1 px) before the 2 x 2 average (default: 3)
+        coarse-to-fine levels (1 = the full size only) (default: 3)
         """
     @levels.setter
     def levels(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
