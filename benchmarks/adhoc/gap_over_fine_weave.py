@@ -41,13 +41,13 @@ def main(argv):
         for period in periods:
             alpha, sensors, camera, gap = arch(gap_width, period)
             line = f"gap {gap_width:3d} px, period {period:.2f} px |"
-            result = None
+            trimaps = {}
             for levels in (3, 1):
                 pulled = pipeline.pull(*sensors, camera=camera, options=pipeline.PullOptions(solve={"levels": levels}))
-                result = result or pulled
+                trimaps[levels] = pulled.trimap
                 line += (f" pull levels {levels}: gap alpha raw {pulled.raw_alpha[gap].mean():.3f}"
                          f" shipped {pulled.alpha[gap].mean():.3f} |")
-            tri = result.trimap
+            tri = trimaps[3]  # (the trimap does not depend on the levels)
             line += f" gap unknown {np.mean(tri[gap] == 128):.2f} |"
             rf, rb = pipeline.radii_from_camera(camera)
             options = pipeline.real_camera_solve_options(None, camera)
