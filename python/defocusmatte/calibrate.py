@@ -28,10 +28,12 @@ that shows nothing borrows the other's radius, and `fit` says so.
 
 `register` aligns the foreground- and background-focused images onto the
 pinhole's: an affine map each (OpenCV's ECC on grey images, coarse to fine
-over an image pyramid, then once more at full size against the pinhole image
-made comparable: blurred by disk(r) where the sensor is defocused, with r
-measured on the first registration).  CAMERA.json keeps it as a homography
-whose last row is 0 0 1, and `apply_camera` takes any homography.  Not a
+over an image pyramid, then once more at full size, without ECC's Gaussian
+pre-filter, against the pinhole image made comparable: blurred by disk(r)
+where the sensor is defocused, with r measured on the first registration,
+and the sensor through the first registration's colour map).  CAMERA.json
+keeps it as a homography whose last row is 0 0 1, and `apply_camera` takes
+any homography.  Not a
 full homography: where little of the frame has texture (a smooth background
 behind the background-focused sensor's blurred foreground), its two
 perspective terms are what ECC bends to the blur, and they tilt the warp
@@ -295,7 +297,15 @@ def estimate_radii(pinhole, foreground, background, *, max_radius=None, fnumber_
 SENSORS = ("foreground", "background")  # the sensors registered onto the pinhole, in CAMERA.json's order
 ECC_COARSEST = 40  # px: the smallest side of the coarsest pyramid level of the registration
 ECC_CRITERIA = (cv2.TERM_CRITERIA_EPS | cv2.TERM_CRITERIA_COUNT, 200, 1e-6)  # 200 iterations or a step below 1e-6
+# findTransformECC's gaussFiltSize (its Gaussian pre-filter) in the coarse-to-fine pass (OpenCV's default)
+# and in the full-size refinement from it: none (1) there.  The default blurs away the fine texture that pins
+# the last tenths of a pixel (tuning split: a fine weave's background sensor 0.18 -> 0.02 px); the correlation
+# over the frame averages the noise.  (Off in the coarse-to-fine pass as well: the same alignment, but `pull
+# --align` on the tuning split worse, rocket 1.20 -> 1.64: docs/tuning_history.md, session 28.)
+ECC_FILTER = 5
+ECC_REFINE_FILTER = 1
 COLOUR_SMOOTHING = 2.0  # the colour fit's Gaussian, in units of the larger blur radius
+REFINE_COLOUR_CORRECTED = True  # the full-size registration compares the sensor colour-corrected (`register`)
 
 
 def _grey(image):
@@ -318,7 +328,8 @@ def _affine(reference, moving, start=None):
         up = np.diag([float(scale), float(scale), 1.0]).astype(np.float32)
         level_warp = np.ascontiguousarray((down @ warp @ up)[:2], np.float32)
         try:
-            _, level_warp = cv2.findTransformECC(ref, mov, level_warp, cv2.MOTION_AFFINE, ECC_CRITERIA, None, 5)
+            _, level_warp = cv2.findTransformECC(ref, mov, level_warp, cv2.MOTION_AFFINE, ECC_CRITERIA, None,
+                                                 ECC_FILTER if start is None else ECC_REFINE_FILTER)
         except cv2.error as e:
             raise ValueError(f"the registration did not converge ({str(e).strip().splitlines()[-1]})") from None
         warp = (up @ np.vstack([level_warp, [0.0, 0.0, 1.0]]) @ down).astype(np.float32)
@@ -425,22 +436,28 @@ def register(pinhole, foreground, background, *, radius=None, mirror=None):
         flipped[name] = _warp(image, flip[name], (w, h)) if mirror.get(name) else image
         to_sensor[name] = _affine(_grey(p), _grey(flipped[name]))
     seen = {name: _warp(flipped[name], np.linalg.inv(to_sensor[name]), (w, h)) for name in SENSORS}
+    seen_valid = {name: _valid(np.linalg.inv(to_sensor[name]), (h, w)) for name in SENSORS}
     if radius is None:
         # measured on the sensors as the first registration aligns them and a first colour map (smoothed by
         # the radius the unregistered images suggest) corrects them: the rig's gains alone mislead the fit
         rough = estimate_radii(p, f, b)
         smoothing = max(2.0, COLOUR_SMOOTHING * max(rough.rf.value, rough.rb.value))
-        corrected = {}
-        for name in SENSORS:
-            valid = _valid(np.linalg.inv(to_sensor[name]), (h, w))
-            corrected[name] = _apply_colour(seen[name], _fit_colour(p, seen[name], valid, smoothing))
+        corrected = {name: _apply_colour(seen[name], _fit_colour(p, seen[name], seen_valid[name], smoothing))
+                     for name in SENSORS}
         c = estimate_radii(p, corrected["foreground"], corrected["background"])
         radius = max(c.rf.value, c.rb.value)
     blurred = disk_filter(p, float(radius))
+    smoothing = max(2.0, COLOUR_SMOOTHING * float(radius))
     align, colour = {}, {}
     for name, image in zip(SENSORS, (f, b)):
         reference = _comparable(p, blurred, seen[name], float(radius))
-        to_sensor[name] = _affine(_grey(reference), _grey(flipped[name]), start=to_sensor[name])
+        # ECC compares grey images: the rig's per-channel gains and cross-talk make the sensor's grey differ
+        # from the pinhole's with the local colour, and the warp bends to that; the colour map of the first
+        # registration takes them out first (tuning split: worst sensor 0.206 -> 0.156 px)
+        moving = flipped[name]
+        if REFINE_COLOUR_CORRECTED:
+            moving = _apply_colour(moving, _fit_colour(p, seen[name], seen_valid[name], smoothing))
+        to_sensor[name] = _affine(_grey(reference), _grey(moving), start=to_sensor[name])
         to_pinhole = np.linalg.inv(to_sensor[name]) @ flip[name]
         warped = _warp(image, to_pinhole, (w, h))
         valid = _valid(to_pinhole, (h, w))
