@@ -107,6 +107,18 @@ FOREGROUND_FAULT = (5.0, -3.0, 2.0, 1.015, (1.04, 0.98, 1.01))  # shift x, y (px
 BACKGROUND_FAULT = (-7.5, 4.0, -3.0, 0.985, (0.96, 1.02, 0.99))
 
 
+def _registration_rms(reg, *matrices):
+    """Per sensor (foreground, background), the RMS px over a 4-px grid of the frame between each pixel and
+    its image through `moved`'s matrix and back through the registration's ``align``."""
+    ys, xs = np.mgrid[0:H:4, 0:W:4]
+    points = np.stack([xs.ravel(), ys.ravel(), np.ones(xs.size)])
+    rms = []
+    for name, matrix in zip(("foreground", "background"), matrices):
+        back = np.array(reg["align"][name]) @ (np.vstack([matrix, [0, 0, 1]]) @ points)
+        rms.append(float(np.sqrt(((back[:2] / back[2] - points[:2]) ** 2).sum(axis=0).mean())))
+    return rms
+
+
 def test_registration_of_shifted_rotated_scaled_sensors_within_0_2_px_and_colour_within_2_percent(ideal_rig):
     # issue 15's bar: alignment within 0.2 px RMS over the frame for shifts <= 8 px, rotations <= 3 deg,
     # scale <= 2 %; colour maps within 2 %.  Measured here: 0.014 / 0.004 px; with ECC's own Gaussian
@@ -116,14 +128,11 @@ def test_registration_of_shifted_rotated_scaled_sensors_within_0_2_px_and_colour
     f, mf = moved(ideal[1], *FOREGROUND_FAULT)
     b, mb = moved(ideal[2], *BACKGROUND_FAULT)
     reg = calibrate.register(ideal[0], f, b, radius=4.0)
-    ys, xs = np.mgrid[0:H:4, 0:W:4]
-    points = np.stack([xs.ravel(), ys.ravel(), np.ones(xs.size)])
+    rms = _registration_rms(reg, mf, mb)  # pinhole -> sensor -> back
+    assert max(rms) < 0.03, rms
     rng = np.random.default_rng(0)
     colours = rng.uniform(0.2, 0.9, (500, 3))
-    for name, matrix, gain in (("foreground", mf, FOREGROUND_FAULT[4]), ("background", mb, BACKGROUND_FAULT[4])):
-        back = np.array(reg["align"][name]) @ (np.vstack([matrix, [0, 0, 1]]) @ points)  # pinhole -> sensor -> back
-        rms = np.sqrt(((back[:2] / back[2] - points[:2]) ** 2).sum(axis=0).mean())
-        assert rms < 0.03, (name, rms)
+    for name, gain in (("foreground", FOREGROUND_FAULT[4]), ("background", BACKGROUND_FAULT[4])):
         colour = np.array(reg["colour"][name])
         mapped = (colours * gain) @ colour[:, :3].T + colour[:, 3]
         assert np.abs(mapped / colours - 1).mean() < 0.02, name
@@ -150,26 +159,9 @@ def test_registration_over_a_smooth_background_within_0_2_px(seed, radius, given
     f, mf = moved(ideal[1], *FOREGROUND_FAULT)
     b, mb = moved(ideal[2], *BACKGROUND_FAULT)
     reg = calibrate.register(ideal[0], f, b, radius=radius if given else None)
-    ys, xs = np.mgrid[0:H:4, 0:W:4]
-    points = np.stack([xs.ravel(), ys.ravel(), np.ones(xs.size)])
-    rms = {}
-    for name, matrix in (("foreground", mf), ("background", mb)):
-        back = np.array(reg["align"][name]) @ (np.vstack([matrix, [0, 0, 1]]) @ points)
-        rms[name] = np.sqrt(((back[:2] / back[2] - points[:2]) ** 2).sum(axis=0).mean())
-    assert max(rms.values()) < 0.2, rms
+    rms = _registration_rms(reg, mf, mb)
+    assert max(rms) < 0.2, rms
     assert all(np.allclose(np.array(m)[2], [0.0, 0.0, 1.0]) for m in reg["align"].values())  # affine maps
-
-
-def _registration_rms(reg, *matrices):
-    """Per sensor (foreground, background), the RMS px over a 4-px grid of the frame between each pixel and
-    its image through `moved`'s matrix and back through the registration's ``align``."""
-    ys, xs = np.mgrid[0:H:4, 0:W:4]
-    points = np.stack([xs.ravel(), ys.ravel(), np.ones(xs.size)])
-    rms = []
-    for name, matrix in zip(("foreground", "background"), matrices):
-        back = np.array(reg["align"][name]) @ (np.vstack([matrix, [0, 0, 1]]) @ points)
-        rms.append(float(np.sqrt(((back[:2] / back[2] - points[:2]) ** 2).sum(axis=0).mean())))
-    return rms
 
 
 def test_registration_compares_the_sensor_colour_corrected(monkeypatch):
