@@ -30,7 +30,8 @@ from common import fmt, table  # noqa: E402
 import validation_split as split_module  # noqa: E402
 from bench_validation import _render  # noqa: E402
 
-BARS = {"radius": 0.03, "pinhole": 0.3, "sad_ratio": 1.2, "align_rms": 0.2, "colour": 0.02, "bayer_psnr": 38.0}
+BARS = {"radius": 0.03, "pinhole": 0.3, "sad_ratio": 1.2, "align_rms": 0.2, "colour": 0.02, "aligned_ratio": 1.3,
+        "bayer_psnr": 38.0}
 
 
 def _psnr(a, b):
@@ -135,11 +136,14 @@ def measure_scene(spec, pull=True):
         estimated = pipeline.pull(*sensors)
         given = pipeline.pull(*sensors, camera=camera.to_dict())
         aligned = pipeline.pull(*faulty, camera=camera.to_dict(), options=pipeline.PullOptions(align=True))
+        blind = pipeline.pull(*faulty, options=pipeline.PullOptions(align=True))  # no lens information
         row["sad_estimated"] = metrics.sad(estimated.alpha, scene.alpha)
         row["sad_given"] = metrics.sad(given.alpha, scene.alpha)
         row["sad_aligned"] = metrics.sad(aligned.alpha, scene.alpha)
         row["sad_ratio"] = row["sad_estimated"] / max(row["sad_given"], 1e-12)
         row["aligned_ratio"] = row["sad_aligned"] / max(row["sad_given"], 1e-12)
+        row["sad_aligned_blind"] = metrics.sad(blind.alpha, scene.alpha)
+        row["aligned_blind_ratio"] = row["sad_aligned_blind"] / max(row["sad_given"], 1e-12)
     return row
 
 
@@ -187,17 +191,20 @@ def measure(split, quick=False, pull=True):
                   "misregistered rig (`rig_faults`: background-focused sensor 8 px / 3 deg / 2 %, "
                   "foreground-focused 5 px / 2 deg / 1.5 %, gains up to 5 %, 3 % cross-talk; applied before "
                   "the sensors' noise), against the truth (`synth.sensor_registration`): RMS px over the "
-                  "frame and colour error (over the scene's own colours, relative to their mean)" + ("; then `pull --align --camera` on it, frame SAD "
-                  "over the ideal rig's (`pull --camera`)" if pull else "") + ". Bars: 0.2 px RMS, 2 %.", ""]
+                  "frame and colour error (over the scene's own colours, relative to their mean)" + ("; then `pull --align --camera` and "
+                  "`pull --align` with no lens information on it, frame SAD over the ideal rig's (`pull --camera`)"
+                  if pull else "") + ". Bars: 0.2 px RMS, 2 %" + (", `pull --align` with no lens information within "
+                  "1.3x" if pull else "") + ".", ""]
         headers = ["scene", "fg RMS px", "fg colour", "bg RMS px", "bg colour"] + \
-            (["SAD, --align", "SAD, ideal rig", "ratio"] if pull else [])
+            (["SAD, --align --camera", "SAD, ideal rig", "ratio", "SAD, --align, no lens info", "ratio"] if pull else [])
         body = []
         for r in rows:
             reg = r["registration"]
             line = [r["scene"]] + [v for name in ("foreground", "background")
                                    for v in (f"{reg[name][0]:.3f}", f"{100 * reg[name][1]:.2f} %")]
             if pull:
-                line += [fmt(r["sad_aligned"]), fmt(r["sad_given"]), fmt(r["aligned_ratio"])]
+                line += [fmt(r["sad_aligned"]), fmt(r["sad_given"]), fmt(r["aligned_ratio"]),
+                         fmt(r["sad_aligned_blind"]), fmt(r["aligned_blind_ratio"])]
             body.append(line)
         lines += [table(headers, body), ""]
         rms = max(v[0] for r in rows for v in r["registration"].values())
@@ -207,8 +214,14 @@ def measure(split, quick=False, pull=True):
                      f"**{'met' if colour <= BARS['colour'] else 'not met'}**")
         if pull:
             ratios = np.array([r["aligned_ratio"] for r in rows])
-            lines.append(f"- `pull --align` on the misregistered rig over `pull` on the ideal one: mean "
-                         f"{ratios.mean():.2f}, median {np.median(ratios):.2f}, worst {ratios.max():.2f} (no bar)")
+            lines.append(f"- `pull --align --camera` on the misregistered rig over `pull --camera` on the ideal one: "
+                         f"mean {ratios.mean():.2f}, median {np.median(ratios):.2f}, worst {ratios.max():.2f}")
+            blind = np.array([r["aligned_blind_ratio"] for r in rows])
+            within = int(np.sum(blind <= BARS["aligned_ratio"]))
+            lines.append(f"- `pull --align` with no lens information on the misregistered rig over `pull --camera` on "
+                         f"the ideal one: mean {blind.mean():.2f}, median {np.median(blind):.2f}, worst "
+                         f"{blind.max():.2f}; within 1.3x on {within} of {len(rows)} scenes (bar: every scene) -> "
+                         f"**{'met' if within == len(rows) else 'not met'}**")
     if len(rows) < (4 if quick else len(specs)):
         lines.append(f"- {len(rows)} of {len(specs)} scenes (time budget).")
     lines += ["", bayer_round_trip(alphamatting.ALL_SCENES[:4] if quick else alphamatting.ALL_SCENES)]
