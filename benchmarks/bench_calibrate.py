@@ -30,7 +30,7 @@ from common import fmt, table  # noqa: E402
 import validation_split as split_module  # noqa: E402
 from bench_validation import _render  # noqa: E402
 
-BARS = {"radius": 0.03, "pinhole": 0.3, "sad_ratio": 1.2, "align_rms": 0.2, "colour": 0.02, "aligned_ratio": 1.3,
+BARS = {"radius": 0.03, "pinhole": 0.3, "sad_ratio": 1.2, "align_rms": 0.2, "colour": 0.02, "aligned_blind_ratio": 1.3,
         "bayer_psnr": 38.0}
 
 
@@ -194,7 +194,7 @@ def measure(split, quick=False, pull=True):
                   "frame and colour error (over the scene's own colours, relative to their mean)" + ("; then `pull --align --camera` and "
                   "`pull --align` with no lens information on it, frame SAD over the ideal rig's (`pull --camera`)"
                   if pull else "") + ". Bars: 0.2 px RMS, 2 %" + (", `pull --align` with no lens information within "
-                  "1.3x" if pull else "") + ".", ""]
+                  f"{BARS['aligned_blind_ratio']}x" if pull else "") + ".", ""]
         headers = ["scene", "fg RMS px", "fg colour", "bg RMS px", "bg colour"] + \
             (["SAD, --align --camera", "SAD, ideal rig", "ratio", "SAD, --align, no lens info", "ratio"] if pull else [])
         body = []
@@ -217,10 +217,10 @@ def measure(split, quick=False, pull=True):
             lines.append(f"- `pull --align --camera` on the misregistered rig over `pull --camera` on the ideal one: "
                          f"mean {ratios.mean():.2f}, median {np.median(ratios):.2f}, worst {ratios.max():.2f}")
             blind = np.array([r["aligned_blind_ratio"] for r in rows])
-            within = int(np.sum(blind <= BARS["aligned_ratio"]))
+            within = int(np.sum(blind <= BARS["aligned_blind_ratio"]))
             lines.append(f"- `pull --align` with no lens information on the misregistered rig over `pull --camera` on "
                          f"the ideal one: mean {blind.mean():.2f}, median {np.median(blind):.2f}, worst "
-                         f"{blind.max():.2f}; within 1.3x on {within} of {len(rows)} scenes (bar: every scene) -> "
+                         f"{blind.max():.2f}; within {BARS['aligned_blind_ratio']}x on {within} of {len(rows)} scenes (bar: every scene) -> "
                          f"**{'met' if within == len(rows) else 'not met'}**")
     if len(rows) < (4 if quick else len(specs)):
         lines.append(f"- {len(rows)} of {len(specs)} scenes (time budget).")
