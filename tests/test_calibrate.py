@@ -230,6 +230,28 @@ def test_the_pinhole_as_a_registered_sensor_sees_it_shares_that_sensors_resampli
     assert calibrate.moves_off_the_grid([[1.0, 0.0, 0.5], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]])
 
 
+@pytest.mark.parametrize("rf, rb, p", [(4.0, 4.0, 0.7), (6.7, 6.6, 0.9)])
+def test_the_pinhole_blur_of_a_registered_rig_is_measured_as_the_background_sensor_sees_the_pinhole(rf, rb, p):
+    # The registration's resampling spreads the background sensor's edges, which the pinhole's blur fit read
+    # as less blur of the pinhole's own; measured against the pinhole sent through the same round trip
+    # (calibrate.pinholes_as_registered) it is what the ideal rig gives.  Measured, p 0.7 / 0.9: ideal rig
+    # 0.700 / 0.897, calibrate on the misaligned rig 0.701 / 0.908, against the pinhole itself 0.000 / 0.742.
+    # (Tuning split, `pull --align` with no lens information over the ideal rig's `pull --camera`: geometric
+    # mean 1.589 -> 1.449, docs/tuning_history.md session 29.)
+    scene = synth.noise_scene(H, W, seed=5)
+    ideal = filter_model_images(scene, rf, rb, p)
+    f, mf = moved(ideal[1], *FOREGROUND_FAULT)
+    b, mb = moved(ideal[2], *BACKGROUND_FAULT)
+    assert calibrate.calibrate(ideal[0], f, b)["pinhole_bg_radius_px"] == pytest.approx(p, abs=0.07)
+    # pull's own path: the sensors registered first, then measured told the registration they went through
+    registration = _true_registration(mf, mb)
+    *registered, _ = calibrate.apply_camera(ideal[0], f, b, registration)
+    _, _, found = pipeline.resolve_radii(None, None, None, images=registered, registration=registration)
+    assert found["pinhole_bg_radius_px"] == pytest.approx(p, abs=0.07)
+    as_it_was = calibrate.estimate_radii(*registered).pinhole_bg.value
+    assert as_it_was < p - 0.12
+
+
 def test_the_trimap_of_a_registered_rig_allows_for_what_the_registration_leaves(ideal_rig, monkeypatch):
     # The same misaligned rig, given its TRUE registration: the trimap compares each registered sensor with
     # the pinhole as it sees it and allows TrimapOptions.registration_px (0.2) of misalignment at edges.

@@ -6,6 +6,10 @@ applied to compare them (session 28: `per_sensor_pixel_weights.patch`, `registra
 whose prototype skips its gains with DM_NOGAIN=1 in the environment).
 
     .venv/bin/python benchmarks/adhoc/align_ratio.py 0,1,2,3,4,5,6,7,8,9
+    .venv/bin/python benchmarks/adhoc/align_ratio.py 0,1,2,3,4,5,6,7,8,9 blind
+
+With ``blind`` the misregistered rig is pulled with no lens information (bench_calibrate's
+``aligned_blind_ratio``, issue 15's 1.3x bar) and its estimated radii are printed beside the true ones.
 
 Never run on the validation split.
 """
@@ -23,11 +27,19 @@ from defocusmatte import metrics, pipeline  # noqa: E402
 
 def main(argv):
     ratios = []
-    for k in (int(a) for a in argv[0].split(",")):
+    blind = len(argv) > 1 and argv[1] == "blind"
+    for k in (int(a) if a.isdigit() else a for a in argv[0].split(",")):
         spec, scene, sensors, camera, faulty = misregistered_tuning_scene(k)
         ideal = metrics.sad(pipeline.pull(*sensors, camera=camera.to_dict()).alpha, scene.alpha)
-        result = pipeline.pull(*faulty, camera=camera.to_dict(), options=pipeline.PullOptions(align=True))
+        given = None if blind else camera.to_dict()
+        result = pipeline.pull(*faulty, camera=given, options=pipeline.PullOptions(align=True))
         sad = metrics.sad(result.alpha, scene.alpha)
+        if blind:
+            found = result.calibration or {}
+            rf, rb = camera.radii()
+            print(f"{'':30s} radii true {rf:.2f} / {rb:.2f} / {camera.pinhole_background_radius():.2f}, "
+                  f"found {found.get('rf_px', float('nan')):.2f} / {found.get('rb_px', float('nan')):.2f} / "
+                  f"{found.get('pinhole_bg_radius_px', float('nan')):.2f}", flush=True)
         errors = metrics.trimap_errors(result.trimap, scene.alpha)
         ratios.append(sad / ideal)
         print(f"{spec.label:30s} ideal {ideal:6.3f} | --align {sad:6.3f} ({sad / ideal:5.2f}; unknown "

@@ -218,7 +218,8 @@ def _borrowed(fit, source):
 DEFAULT_MAX_RADIUS = 20.0  # px: the largest radius considered, unless the frame allows less
 
 
-def estimate_radii(pinhole, foreground, background, *, max_radius=None, fnumber_ratio=None):
+def estimate_radii(pinhole, foreground, background, *, max_radius=None, fnumber_ratio=None,
+                   pinhole_as_background=None):
     """The rig's three blur radii from its three images.
 
     Parameters
@@ -232,6 +233,11 @@ def estimate_radii(pinhole, foreground, background, *, max_radius=None, fnumber_
     fnumber_ratio : float, optional
         lens f-number / pinhole f-number, for the pinhole's blur when no
         part of the frame shows it (default: the core's default rig).
+    pinhole_as_background : (H, W, 3) float array, optional
+        The pinhole image as a registered background sensor sees it
+        (`pinhole_as_registered`), which the pinhole's blur is measured on:
+        the registration's resampling spreads that sensor's edges, and the
+        pinhole itself would read that spread as less blur of its own.
 
     Returns
     -------
@@ -283,7 +289,8 @@ def estimate_radii(pinhole, foreground, background, *, max_radius=None, fnumber_
     background = windows["rb"]
     # The pinhole's blur (maybe none) over the background windows of the r_B fit, when that fit stands.
     if fits["rb"].source == "fit":
-        pinhole = _Relation(b, p, margin)
+        seen = p if pinhole_as_background is None else _check_images((p, pinhole_as_background, b))[1]
+        pinhole = _Relation(b, seen, margin)
         grid = np.arange(0.0, min(PINHOLE_MAX_RADIUS, max_radius) + 1e-9, FINE_STEP)
         fits["pinhole_bg"] = _joint_fit(grid, np.stack([pinhole.errors(r) for r in grid]), background)
     else:
@@ -377,6 +384,17 @@ def pinhole_as_registered(pinhole, to_pinhole):
     on_sensor = cv2.warpPerspective(image, np.linalg.inv(to_pinhole), (w, h), flags=cv2.INTER_LINEAR,
                                     borderMode=cv2.BORDER_REPLICATE)
     return _warp(on_sensor, to_pinhole, (w, h))
+
+
+def pinholes_as_registered(pinhole, registration):
+    """(the foreground sensor's, the background sensor's) view of the pinhole image under `registration`'s
+    ``align``: `pinhole_as_registered` for a sensor it resamples (`moves_off_the_grid`), the pinhole itself
+    for one it does not; None when it resamples neither (or has no ``align``)."""
+    align = {name: matrix for name, matrix in ((registration or {}).get("align") or {}).items()
+             if moves_off_the_grid(matrix)}
+    if not align:
+        return None
+    return tuple(pinhole_as_registered(pinhole, align[name]) if name in align else pinhole for name in SENSORS)
 
 
 def _apply_colour(image, colour):
@@ -513,7 +531,8 @@ def apply_camera(pinhole, foreground, background, camera):
     return (*out, valid)
 
 
-def calibrate(pinhole, foreground, background, camera=None, *, max_radius=None, align=True, mirror=None):
+def calibrate(pinhole, foreground, background, camera=None, *, max_radius=None, align=True, mirror=None,
+              registration=None):
     """CAMERA.json contents for the rig that took the three images.
 
     `camera` (a partial CAMERA.json mapping, optional) is kept and the
@@ -521,15 +540,20 @@ def calibrate(pinhole, foreground, background, camera=None, *, max_radius=None, 
     are set on top (they override the radii its lens keys would give).  With
     `align` (the default) the sensors are registered first (`register`:
     ``align`` and ``colour``; `mirror` as there) and the radii measured on
-    the registered images.
+    the registered images.  `registration` (``align`` / ``colour``, with
+    `align` False): the registration the images already went through.  On
+    registered images the pinhole's blur is measured against the pinhole as
+    the background sensor sees it (`pinholes_as_registered`).
     """
     out = dict(camera or {})
     if align:
-        out.update(register(pinhole, foreground, background, mirror=mirror))
+        registration = register(pinhole, foreground, background, mirror=mirror)
+        out.update(registration)
         pinhole, foreground, background, _ = apply_camera(pinhole, foreground, background, out)
+    seen = pinholes_as_registered(pinhole, registration)
     ratio = None
     if all(isinstance(out.get(k), (int, float)) and out.get(k) > 0 for k in ("lens_fnumber", "pinhole_fnumber")):
         ratio = float(out["lens_fnumber"]) / float(out["pinhole_fnumber"])
-    out.update(estimate_radii(pinhole, foreground, background, max_radius=max_radius,
-                              fnumber_ratio=ratio).camera_keys())
+    out.update(estimate_radii(pinhole, foreground, background, max_radius=max_radius, fnumber_ratio=ratio,
+                              pinhole_as_background=None if seen is None else seen[1]).camera_keys())
     return out

@@ -209,15 +209,16 @@ def camera_dict(camera):
     return dict(camera.to_dict() if hasattr(camera, "to_dict") else camera)
 
 
-def resolve_radii(rf, rb, camera, images=None):
+def resolve_radii(rf, rb, camera, images=None, registration=None):
     """(rf, rb, camera as a dict or None) from either the radii or a camera
     (a CAMERA.json mapping or an object with ``to_dict``); ValueError when
     both are given.  With neither, the radii are estimated from `images`
-    (`calibrate.calibrate`; the camera returned holds what it found), or
-    ValueError when there are none."""
+    (`calibrate.calibrate`, told the `registration` they went through; the
+    camera returned holds what it found), or ValueError when there are none."""
     if camera is None and rf is None and rb is None and images is not None:
         from .calibrate import calibrate
-        camera = calibrate(*images, align=False)  # (pull registers the sensors itself, with PullOptions.align)
+        # (pull registers the sensors itself, with PullOptions.align)
+        camera = calibrate(*images, align=False, registration=registration)
     if camera is not None:
         if rf is not None or rb is not None:
             raise ValueError("give either rf/rb or camera, not both")
@@ -268,7 +269,7 @@ def pull(pinhole, foreground, background, *, rf=None, rb=None, camera=None, trim
     t0 = time.perf_counter()
     images, registration, valid = registered_images(images, rf, rb, camera, opts.align, opts.mirror)
     estimated = camera is None and rf is None and rb is None
-    rf, rb, camera = resolve_radii(rf, rb, camera, images=images)
+    rf, rb, camera = resolve_radii(rf, rb, camera, images=images, registration=registration)
     calibration = {**camera, **(registration or {})} if estimated else None
     seconds = {"calibrate": time.perf_counter() - t0} if estimated or opts.align else {}
     check_radii(rf, rb, images[0].shape)
@@ -304,12 +305,7 @@ def automatic_trimap(images, rf, rb, trimap_options, valid, registration=None):
     compared with the pinhole as it sees it (`calibrate.pinhole_as_registered`)
     and the cues allow for ``TrimapOptions.registration_px``."""
     from . import calibrate
-    align = {name: matrix for name, matrix in ((registration or {}).get("align") or {}).items()
-             if calibrate.moves_off_the_grid(matrix)}
-    pinholes = None
-    if align:
-        pinholes = tuple(calibrate.pinhole_as_registered(images[0], align[name]) if name in align else images[0]
-                         for name in ("foreground", "background"))
+    pinholes = calibrate.pinholes_as_registered(images[0], registration)
     tri = trimap_module.trimap_from_defocus(*images, rf, rb, trimap_options, pinholes=pinholes)
     if not np.any((tri == 0) | (tri == 255)):
         height, width = tri.shape
