@@ -34,6 +34,26 @@ def test_radii_of_the_filter_model(rf, rb, p):
     assert 0 < c.rb.support <= 1 and np.isfinite(c.rb.uncertainty) and c.rb.uncertainty < 0.01 * rb
 
 
+@pytest.mark.parametrize("p", [0.0, 0.8, 1.5])
+def test_the_pinhole_blur_over_a_weakly_textured_noisy_background_is_not_biased_by_the_noise(p, monkeypatch):
+    # The scan of p compares I_P with I_B (x) disk(p): a wider disk averages more of I_B's noise away, which
+    # over a weak texture reads as a better fit.  With the share of I_B's noise that disk(p) keeps taken off
+    # (calibrate.NOISE_CORRECTED_PINHOLE), measured: 0.00 / 0.81 / 1.49 for p 0 / 0.8 / 1.5; without it
+    # 0.59 / 0.86 / 1.54.
+    scene = synth.noise_scene(H, W, seed=5)
+    mean = scene.background.mean()
+    scene.background[:] = mean + 0.2 * (scene.background - mean)
+    rng = np.random.default_rng(0)
+    noisy = [np.clip(im + rng.normal(0.0, 0.01, im.shape), 0, 1).astype(np.float32)
+             for im in filter_model_images(scene, 6.0, 6.0, p)]
+    c = calibrate.estimate_radii(*noisy)
+    assert c.pinhole_bg.source == "fit" and c.pinhole_bg.value == pytest.approx(p, abs=0.05)
+    assert c.pinhole_bg.residual >= 0
+    monkeypatch.setattr(calibrate, "NOISE_CORRECTED_PINHOLE", False)
+    if p == 0.0:
+        assert calibrate.estimate_radii(*noisy).pinhole_bg.value > 0.4
+
+
 @pytest.mark.parametrize("radius", [3.0, 7.0, 13.0])
 def test_radii_of_ray_traced_scenes_within_3_percent(radius):
     # issue 15's bar: radii within 3 %, the pinhole's blur within 0.3 px, r from 3 to 13 px

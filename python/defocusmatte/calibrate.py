@@ -20,8 +20,9 @@ it explains: a window of the other plane is explained best by no blur and
 has no say, one that mixes the planes stays mostly unexplained.  The mode of
 the votes picks the plane; the windows near it fit the radius jointly.  The
 pinhole's blur (scanned from 0 in 0.05 px steps) is fitted on the windows
-that voted for r_B.  The four quadrants of the frame are fitted on their own
-too; their spread gives the uncertainty (a standard error).  When r_F and
+that voted for r_B, each disk's share of I_B's noise taken off its scores.
+The four quadrants of the frame are fitted on their own too; their spread
+gives the uncertainty (a standard error).  When r_F and
 r_B disagree by more than 10 %, both take the value that both planes'
 windows accept best (a periodic texture aliases one plane's fit); a plane
 that shows nothing borrows the other's radius, and `fit` says so.
@@ -71,6 +72,10 @@ FINE_STEP = 0.05  # px: the scan of the pinhole's small background blur (from 0:
 # mixes the planes stays unexplained at every radius.
 EXPLAINED_SHARE = 0.9
 PINHOLE_MAX_RADIUS = 4.0  # px: the largest pinhole background blur considered
+# The pinhole's blur scan has I_B's noise that disk(p) keeps taken off (`estimate_radii`): without it a
+# weakly textured background biases p upward (tuning split, 18 scenes whose blur is fitted: median error
+# 0.26 -> 0.05 px; docs/tuning_history.md, session 29).
+NOISE_CORRECTED_PINHOLE = True
 # r_F and r_B of one lens focused at two distant planes differ by (z_F - f) z_B / ((z_B - f) z_F), about 1 %
 # for f = 50 mm at 2 and 5 m: when the two fits disagree by more than this share, one of them is taken to be
 # misled (a texture-less or periodic plane) and both get the value that both planes' windows accept.
@@ -86,7 +91,7 @@ class RadiusFit:
 
     value: float  # the radius (px)
     uncertainty: float  # standard error (px) from the spread of the four quadrants' fits
-    residual: float  # RMS of the relation (linear units) over the windows it explains
+    residual: float  # RMS of the relation (linear units) over the windows it explains (the pinhole's: beyond the noise)
     support: float  # share of the frame's windows that voted for this radius and fitted it
     quadrants: tuple = ()  # the four quadrants' own estimates (px); NaN where one has too little support
     source: str = "fit"  # "fit", or where the value came from when the frame could not show it
@@ -195,7 +200,7 @@ def _joint_fit(grid, costs, chosen):
     joint = costs[:, chosen].sum(axis=1)
     value = float(_refined_argmin(grid, joint[:, None])[0])
     at = int(np.argmin(np.abs(grid - value)))
-    residual = float(np.sqrt(costs[at][chosen].mean()))
+    residual = float(np.sqrt(max(costs[at][chosen].mean(), 0.0)))
     h, w = chosen.shape
     quadrants = []
     for rows in (slice(0, h // 2), slice(h // 2, h)):
@@ -208,6 +213,18 @@ def _joint_fit(grid, costs, chosen):
     uncertainty = float(np.std(good, ddof=1) / math.sqrt(len(good))) if len(good) >= 2 else float("nan")
     return RadiusFit(value=value, uncertainty=uncertainty, residual=residual, support=float(chosen.mean()),
                      quadrants=tuple(quadrants))
+
+
+def _kernel_energy(radius):
+    """sum of squares of disk(radius)'s weights (1 for no blur): the share of a white noise's variance that
+    the blur keeps."""
+    if radius <= 0:
+        return 1.0
+    n = 2 * int(math.ceil(radius)) + 3
+    delta = np.zeros((n, n, 1), np.float32)
+    delta[n // 2, n // 2, 0] = 1.0
+    k = disk_filter(delta, float(radius))
+    return float(np.sum(np.asarray(k, np.float64) ** 2))
 
 
 def _borrowed(fit, source):
@@ -292,7 +309,14 @@ def estimate_radii(pinhole, foreground, background, *, max_radius=None, fnumber_
         seen = p if pinhole_as_background is None else _check_images((p, pinhole_as_background, b))[1]
         pinhole = _Relation(b, seen, margin)
         grid = np.arange(0.0, min(PINHOLE_MAX_RADIUS, max_radius) + 1e-9, FINE_STEP)
-        fits["pinhole_bg"] = _joint_fit(grid, np.stack([pinhole.errors(r) for r in grid]), background)
+        # E_p holds I_B's noise as much as disk(p) keeps of it (the sum of its weights squared): a wider p
+        # averages more of it away, which a weakly textured background reads as a better fit.  The r_B
+        # relation's residual at its fit is the other wide-aperture sensor's noise (disk(r_B) keeps next
+        # to none of I_B's), taken for I_B's: each p's share of it taken off leaves the scan unbiased.
+        noise = relations["rb"].errors(fits["rb"].value)
+        costs = np.stack([pinhole.errors(r) - (_kernel_energy(r) if NOISE_CORRECTED_PINHOLE else 0.0) * noise
+                          for r in grid])
+        fits["pinhole_bg"] = _joint_fit(grid, costs, background)
     else:
         ratio = fnumber_ratio or DEFAULT_FNUMBER_RATIO  # no background window to measure it on
         fits["pinhole_bg"] = RadiusFit(value=ratio * fits["rb"].value, uncertainty=float("nan"),
