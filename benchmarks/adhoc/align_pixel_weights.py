@@ -26,8 +26,9 @@ from defocusmatte import calibrate, metrics, pipeline, synth  # noqa: E402
 
 def misregistered_tuning_scene(k):
     """(spec, scene, the ideal rig's sensors, camera, the misregistered rig's sensors) of tuning scene k (an
-    index of the tuning split, or ``"fN"``: untextured_regions.py's fine-weave scenes), as bench_calibrate.py
-    renders them (`rig_faults` before the sensors' noise)."""
+    index of the tuning split, or a scene name of untextured_regions.py: ``"fN"`` its fine-weave scenes,
+    ``"xN"`` the extended tuning scenes), as bench_calibrate.py renders them (`rig_faults` before the
+    sensors' noise)."""
     if isinstance(k, str):
         import untextured_regions
 
