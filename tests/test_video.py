@@ -288,6 +288,33 @@ def test_a_clip_without_lens_information_is_calibrated_on_its_first_frame(sequen
     assert measured["rf_px"] == pytest.approx(RADIUS, rel=0.05)  # measured 1.7 %
 
 
+def test_a_misaligned_clip_without_lens_information_is_calibrated_as_registered(tmp_path):
+    # With PullOptions.align every frame is registered before its solve, so the radii are measured on the
+    # registered frame too: on the misaligned sensors themselves the filter model's relations do not hold
+    # (measured here, r_F / r_B: 17.1 / 16.8 px measured on the misaligned frame against 4.00 / 3.98;
+    # registered 4.02 / 3.86).
+    import dataclasses
+
+    near = synth.camera_for_radius(4.0)
+    frames = list(synth.render_clip(2, 120, 160, near, seed=4, renderer="filter"))
+    matrices = [cv2.getRotationMatrix2D((79.5, 59.5), degrees, scale) for degrees, scale in ((2.0, 1.015),
+                                                                                           (-3.0, 0.985))]
+    for matrix, shift in zip(matrices, ((5.0, -3.0), (-7.5, 4.0))):
+        matrix[:, 2] += shift
+    for frame in frames:
+        frame.sensors = (frame.sensors[0],) + tuple(
+            cv2.warpAffine(image, matrix, (160, 120), flags=cv2.INTER_LINEAR, borderMode=cv2.BORDER_REFLECT)
+            for image, matrix in zip(frame.sensors[1:], matrices))
+    streams = write_sequences(tmp_path / "seq", frames)
+    aligned = options()
+    aligned.pull = dataclasses.replace(aligned.pull, align=True)
+    result = video.pull_video(*streams, tmp_path / "out", frames="0:1", options=aligned)
+    rf, rb = near.radii()
+    assert result.report["rf_px"] == pytest.approx(rf, rel=0.05) and result.report["rb_px"] == pytest.approx(rb, rel=0.05)
+    assert "align" not in result.report["camera"]  # each frame registers itself
+    assert result.frames[0]["registration"]["align"]["background"] is not None
+
+
 def test_recalibrate_every_n_frames_follows_a_change_of_focus(tmp_path):
     # frames 0-3 at one depth of background, 4-5 at another (a refocus mid-clip): re-checked every 2 frames,
     # the radii change from frame 4 on, and the checks at frame 2 keep the first calibration

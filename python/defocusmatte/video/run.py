@@ -120,7 +120,7 @@ def pull_video(pinhole, foreground, background, out, *, rf=None, rb=None, camera
         if min(width, height) < 8:
             raise ValueError(f"the frames are too small ({width}x{height})")
         if estimate:  # the paper calibrates once per rig set-up: here once per clip (or every N frames)
-            schedule = _calibrations(clip, opts.recalibrate_every)
+            schedule = _calibrations(clip, opts.recalibrate_every, opts.pull.align, opts.pull.mirror)
         else:
             schedule = [ClipCalibration(clip.positions[0], rf, rb, camera)]
         for c in schedule:
@@ -156,15 +156,19 @@ class ClipCalibration:
     checked: list = field(default_factory=list)
 
 
-def _calibrations(clip, every):
+def _calibrations(clip, every, align=False, mirror=None):
     """The radii measured on the clip's first frame and, with `every`, re-checked on every `every`-th
     frame to be pulled: a check that moves r_F or r_B past RECALIBRATE_TOLERANCE (or the estimates'
-    uncertainty) starts a new ClipCalibration from its frame on."""
+    uncertainty) starts a new ClipCalibration from its frame on.  With `align` (PullOptions.align, which
+    registers every frame) the radii are measured on the frame as registered (`calibrate`'s own
+    registration, `mirror` as there), not on the misaligned sensors; the registration itself is not kept:
+    each frame's pull finds its own."""
     from ..calibrate import calibrate
 
     def measure(position):
-        return ClipCalibration(position, *pipeline.resolve_radii(None, None, calibrate(*clip.read(position),
-                                                                                   align=False)))
+        found = calibrate(*clip.read(position), align=bool(align), mirror=mirror if align else None)
+        found = {k: v for k, v in found.items() if k not in ("align", "colour")}
+        return ClipCalibration(position, *pipeline.resolve_radii(None, None, found))
 
     def moved(found, current, key):
         a, b = found.camera[key], current.camera[key]
