@@ -288,15 +288,11 @@ def test_a_clip_without_lens_information_is_calibrated_on_its_first_frame(sequen
     assert measured["rf_px"] == pytest.approx(RADIUS, rel=0.05)  # measured 1.7 %
 
 
-def test_a_misaligned_clip_without_lens_information_is_calibrated_as_registered(tmp_path):
-    # With PullOptions.align every frame is registered before its solve, so the radii are measured on the
-    # registered frame too: on the misaligned sensors themselves the filter model's relations do not hold
-    # (measured here, r_F / r_B: 17.1 / 16.8 px measured on the misaligned frame against 4.00 / 3.98;
-    # registered 4.02 / 3.86).
-    import dataclasses
-
-    near = synth.camera_for_radius(4.0)
-    frames = list(synth.render_clip(2, 120, 160, near, seed=4, renderer="filter"))
+def misaligned_sequences(folder):
+    """(the camera, 16-bit PNG sequences of a 2-frame filter-model clip at r = 4) whose focused sensors are
+    shifted, rotated and scaled as issue 15's faults are (the registration must undo several px)."""
+    camera = synth.camera_for_radius(4.0)
+    frames = list(synth.render_clip(2, 120, 160, camera, seed=4, renderer="filter"))
     matrices = [cv2.getRotationMatrix2D((79.5, 59.5), degrees, scale) for degrees, scale in ((2.0, 1.015),
                                                                                            (-3.0, 0.985))]
     for matrix, shift in zip(matrices, ((5.0, -3.0), (-7.5, 4.0))):
@@ -305,14 +301,34 @@ def test_a_misaligned_clip_without_lens_information_is_calibrated_as_registered(
         frame.sensors = (frame.sensors[0],) + tuple(
             cv2.warpAffine(image, matrix, (160, 120), flags=cv2.INTER_LINEAR, borderMode=cv2.BORDER_REFLECT)
             for image, matrix in zip(frame.sensors[1:], matrices))
-    streams = write_sequences(tmp_path / "seq", frames)
+    return camera, write_sequences(folder, frames)
+
+
+def test_a_misaligned_clip_without_lens_information_is_calibrated_as_registered(tmp_path):
+    # With PullOptions.align every frame is registered before its solve, so the radii are measured on the
+    # registered frame too, as `pull` measures them: on the misaligned sensors themselves the filter model's
+    # relations do not hold (measured here, r_F / r_B: 17.1 / 16.8 px on the misaligned frame against
+    # 4.00 / 3.98; registered 4.02 / 3.86).
+    import dataclasses
+
+    camera, streams = misaligned_sequences(tmp_path / "seq")
     aligned = options()
     aligned.pull = dataclasses.replace(aligned.pull, align=True)
     result = video.pull_video(*streams, tmp_path / "out", frames="0:1", options=aligned)
-    rf, rb = near.radii()
+    rf, rb = camera.radii()
     assert result.report["rf_px"] == pytest.approx(rf, rel=0.05) and result.report["rb_px"] == pytest.approx(rb, rel=0.05)
     assert "align" not in result.report["camera"]  # each frame registers itself
     assert result.frames[0]["registration"]["align"]["background"] is not None
+
+
+def test_cli_video_align_registers_a_misaligned_clip(tmp_path, capsys):
+    camera, streams = misaligned_sequences(tmp_path / "seq")
+    out = tmp_path / "out"
+    code = main(["video", *streams_args(streams), "--align", "--out", str(out), "--frames", "0:1", "--quiet",
+                 "--preview", "none"])
+    assert code == 0 and capsys.readouterr().err == ""
+    report = json.loads((out / "report.json").read_text())
+    assert report["rf_px"] == pytest.approx(camera.radii()[0], rel=0.05)  # 17.1 px without --align
 
 
 def test_recalibrate_every_n_frames_follows_a_change_of_focus(tmp_path):

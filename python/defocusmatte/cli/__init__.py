@@ -354,7 +354,8 @@ def run_video(args):
     temporal = video.TemporalOptions(background_frames=args.temporal_background or 0,
                                      propagate_trimap=args.propagate_trimap,
                                      start_from_previous=args.start_from_previous)
-    options = video.VideoOptions(pull=pipeline.PullOptions(post_process=not args.no_post,
+    options = video.VideoOptions(pull=pipeline.PullOptions(post_process=not args.no_post, align=args.align,
+                                                           mirror=dict(args.mirror) or None,
                                                            solve=_memory_option(args)), temporal=temporal,
                                  bayer=_bayer_patterns(args, camera) or None,
                                  format=args.format, preview=args.preview, encoding=_encoding(args),

@@ -290,6 +290,10 @@ def _add_video_command(sub, run):
                    help="start each solve from the previous frame's matte (sequential)")
     _add_encoding(v, "input files hold linear values", "input files are sRGB-encoded")
     v.add_argument("--no-post", action="store_true", help="write the raw solves")
+    v.add_argument("--align", action="store_true",
+                   help="register each frame's focused images (geometry and colour) onto its pinhole image "
+                        "first (or give a CAMERA.json from calibrate, which holds one registration for the rig)")
+    _add_mirror(v)
     _add_bayer(v)  # (image sequences)
     _add_filters(v)  # OUT/filtered/: each frame's layers through them, over its recovered background
     _add_memory(v)

@@ -159,16 +159,15 @@ class ClipCalibration:
 def _calibrations(clip, every, align=False, mirror=None):
     """The radii measured on the clip's first frame and, with `every`, re-checked on every `every`-th
     frame to be pulled: a check that moves r_F or r_B past RECALIBRATE_TOLERANCE (or the estimates'
-    uncertainty) starts a new ClipCalibration from its frame on.  With `align` (PullOptions.align, which
-    registers every frame) the radii are measured on the frame as registered (`calibrate`'s own
-    registration, `mirror` as there), not on the misaligned sensors; the registration itself is not kept:
+    uncertainty) starts a new ClipCalibration from its frame on.  With `align` or `mirror` (PullOptions'),
+    the radii are measured on the frame registered (or flipped) as `pull` does it before its own estimate
+    (`pipeline.registered_images`), not on the misaligned sensors; the registration itself is not kept:
     each frame's pull finds its own."""
-    from ..calibrate import calibrate
-
     def measure(position):
-        found = calibrate(*clip.read(position), align=bool(align), mirror=mirror if align else None)
-        found = {k: v for k, v in found.items() if k not in ("align", "colour")}
-        return ClipCalibration(position, *pipeline.resolve_radii(None, None, found))
+        images = pipeline.check_sensor_images(*clip.read(position))
+        images, registration, _ = pipeline.registered_images(images, None, None, None, align, mirror)
+        return ClipCalibration(position, *pipeline.resolve_radii(None, None, None, images=images,
+                                                                 registration=registration))
 
     def moved(found, current, key):
         a, b = found.camera[key], current.camera[key]
