@@ -288,9 +288,10 @@ def test_a_clip_without_lens_information_is_calibrated_on_its_first_frame(sequen
     assert measured["rf_px"] == pytest.approx(RADIUS, rel=0.05)  # measured 1.7 %
 
 
-def misaligned_sequences(folder):
+def misaligned_sequences(folder, mirrored=False):
     """(the camera, 16-bit PNG sequences of a 2-frame filter-model clip at r = 4) whose focused sensors are
-    shifted, rotated and scaled as issue 15's faults are (the registration must undo several px)."""
+    shifted, rotated and scaled as issue 15's faults are (the registration must undo several px); with
+    `mirrored`, instead only the background-focused sensor's images mirrored left-right."""
     camera = synth.camera_for_radius(4.0)
     frames = list(synth.render_clip(2, 120, 160, camera, seed=4, renderer="filter"))
     matrices = [cv2.getRotationMatrix2D((79.5, 59.5), degrees, scale) for degrees, scale in ((2.0, 1.015),
@@ -298,6 +299,9 @@ def misaligned_sequences(folder):
     for matrix, shift in zip(matrices, ((5.0, -3.0), (-7.5, 4.0))):
         matrix[:, 2] += shift
     for frame in frames:
+        if mirrored:
+            frame.sensors = (*frame.sensors[:2], np.ascontiguousarray(frame.sensors[2][:, ::-1]))
+            continue
         frame.sensors = (frame.sensors[0],) + tuple(
             cv2.warpAffine(image, matrix, (160, 120), flags=cv2.INTER_LINEAR, borderMode=cv2.BORDER_REFLECT)
             for image, matrix in zip(frame.sensors[1:], matrices))
@@ -319,6 +323,13 @@ def test_a_misaligned_clip_without_lens_information_is_calibrated_as_registered(
     assert result.report["rf_px"] == pytest.approx(rf, rel=0.05) and result.report["rb_px"] == pytest.approx(rb, rel=0.05)
     assert "align" not in result.report["camera"]  # each frame registers itself
     assert result.frames[0]["registration"]["align"]["background"] is not None
+    # a mirror alone (no registration): the radii are measured on the flipped sensor, as pull measures them
+    # (measured: r_F 18.2 px on the sensor as recorded)
+    camera, streams = misaligned_sequences(tmp_path / "mirrored", mirrored=True)
+    flipped = options()
+    flipped.pull = dataclasses.replace(flipped.pull, mirror={"background": "h"})
+    result = video.pull_video(*streams, tmp_path / "out-mirrored", frames="0:1", options=flipped)
+    assert result.report["rf_px"] == pytest.approx(rf, rel=0.05) and result.report["rb_px"] == pytest.approx(rb, rel=0.05)
 
 
 def test_cli_video_align_registers_a_misaligned_clip(tmp_path, capsys):
