@@ -24,6 +24,12 @@ from bench_validation import _render  # noqa: E402
 from defocusmatte import calibrate, metrics, pipeline, synth  # noqa: E402
 
 
+def scene_keys(arg):
+    """The scenes of a comma-separated argument as `misregistered_tuning_scene` takes them: tuning indices
+    as ints, untextured_regions.py names as they are."""
+    return [int(a) if a.isdigit() else a for a in arg.split(",")]
+
+
 def misregistered_tuning_scene(k):
     """(spec, scene, the ideal rig's sensors, camera, the misregistered rig's sensors) of tuning scene k (an
     index of the tuning split, or a scene name of untextured_regions.py: ``"fN"`` its fine-weave scenes,

@@ -24,8 +24,7 @@ from defocusmatte import calibrate, metrics, pipeline  # noqa: E402
 
 
 def main(argv):
-    cache, names = argv[0], untextured_regions.scene_names(argv[1]) if argv[1] in ("all", "all+fine") \
-        else argv[1].split(",")
+    cache, names = argv[0], untextured_regions.scene_names(argv[1])
     if len(argv) > 2 and argv[2] == "plain":
         calibrate.NOISE_CORRECTED_PINHOLE = False
     ratios = []

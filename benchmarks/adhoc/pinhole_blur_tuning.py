@@ -21,8 +21,7 @@ from defocusmatte import calibrate, pipeline  # noqa: E402
 
 
 def main(argv):
-    cache, names = argv[0], untextured_regions.scene_names(argv[1]) if argv[1] in ("all", "all+fine") \
-        else argv[1].split(",")
+    cache, names = argv[0], untextured_regions.scene_names(argv[1])
     errors = {False: [], True: []}
     for name in names:
         label, sensors, camera, _, _ = untextured_regions.load(name, cache)
