@@ -309,20 +309,26 @@ def misaligned_sequences(folder, mirrored=False):
 
 
 def test_a_misaligned_clip_without_lens_information_is_calibrated_as_registered(tmp_path):
-    # With PullOptions.align every frame is registered before its solve, so the radii are measured on the
-    # registered frame too, as `pull` measures them: on the misaligned sensors themselves the filter model's
-    # relations do not hold (measured here, r_F / r_B: 17.1 / 16.8 px on the misaligned frame against
-    # 4.00 / 3.98; registered 4.02 / 3.86).
+    # With PullOptions.align the clip is registered once, on the frame its radii are measured on (as `pull`
+    # measures them, after its registration), and every frame applies that registration: on the misaligned
+    # sensors themselves the filter model's relations do not hold (measured here, r_F / r_B: 17.1 / 16.8 px
+    # on the misaligned frame against 4.00 / 3.98; registered 4.02 / 3.86).
     import dataclasses
 
     camera, streams = misaligned_sequences(tmp_path / "seq")
     aligned = options()
     aligned.pull = dataclasses.replace(aligned.pull, align=True)
-    result = video.pull_video(*streams, tmp_path / "out", frames="0:1", options=aligned)
+    result = video.pull_video(*streams, tmp_path / "out", options=aligned)
     rf, rb = camera.radii()
     assert result.report["rf_px"] == pytest.approx(rf, rel=0.05) and result.report["rb_px"] == pytest.approx(rb, rel=0.05)
-    assert "align" not in result.report["camera"]  # each frame registers itself
-    assert result.frames[0]["registration"]["align"]["background"] is not None
+    registration = {k: result.report["camera"][k] for k in ("align", "colour")}
+    assert [frame["registration"] for frame in result.frames] == [registration, registration]
+    # the radii given: the clip's first frame registers it all the same
+    given = video.pull_video(*streams, tmp_path / "given", rf=rf, rb=rb, options=aligned)
+    once = {k: given.report["camera"][k] for k in ("align", "colour")}
+    assert [frame["registration"] for frame in given.frames] == [once, once]
+    for name in ("foreground", "background"):  # (registered with the given radii' blur: the same to 1e-3)
+        assert np.allclose(once["align"][name], registration["align"][name], atol=1e-3)
     # a mirror alone (no registration): the radii are measured on the flipped sensor, as pull measures them
     # (measured: r_F 18.2 px on the sensor as recorded)
     camera, streams = misaligned_sequences(tmp_path / "mirrored", mirrored=True)

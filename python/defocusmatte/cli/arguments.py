@@ -291,8 +291,8 @@ def _add_video_command(sub, run):
     _add_encoding(v, "input files hold linear values", "input files are sRGB-encoded")
     v.add_argument("--no-post", action="store_true", help="write the raw solves")
     v.add_argument("--align", action="store_true",
-                   help="register each frame's focused images (geometry and colour) onto its pinhole image "
-                        "first (or give a CAMERA.json from calibrate, which holds one registration for the rig)")
+                   help="register the focused streams (geometry and colour) onto the pinhole stream: once, "
+                        "on the clip's first frame (and at each --recalibrate-every change), for every frame")
     _add_mirror(v)
     _add_bayer(v)  # (image sequences)
     _add_filters(v)  # OUT/filtered/: each frame's layers through them, over its recovered background

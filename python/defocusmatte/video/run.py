@@ -70,7 +70,10 @@ def pull_video(pinhole, foreground, background, out, *, rf=None, rb=None, camera
         on the clip's first frame (`defocusmatte.calibrate`) and report.json's
         ``camera`` holds what was found.
     camera : dict or Camera, optional
-        CAMERA.json contents (the radii follow from Eq. 2).
+        CAMERA.json contents (the radii follow from Eq. 2).  With
+        ``options.pull.align`` the clip is registered once, on the frame
+        its radii come from (`calibrate.register`), and every frame applies
+        that registration (report.json's ``camera`` holds it).
     frames : str or (int, int), optional
         ``"A:B"``: frames numbered A <= n < B; None: all.
     options : VideoOptions, optional
@@ -123,6 +126,10 @@ def pull_video(pinhole, foreground, background, out, *, rf=None, rb=None, camera
             schedule = _calibrations(clip, opts.recalibrate_every, opts.pull.align, opts.pull.mirror)
         else:
             schedule = [ClipCalibration(clip.positions[0], rf, rb, camera)]
+            if opts.pull.align:
+                schedule = [_registered(clip, schedule[0], opts.pull.mirror)]
+        if opts.pull.align:  # each calibration's camera holds its registration (a mirror's flip included)
+            opts.pull = dataclasses.replace(opts.pull, align=False, mirror=None)
         for c in schedule:
             pipeline.check_radii(c.rf, c.rb, (height, width))  # the same limits as a single pull
         if state == "previous" and not opts.resume:  # replace a previous run whole, at the end
@@ -161,13 +168,14 @@ def _calibrations(clip, every, align=False, mirror=None):
     frame to be pulled: a check that moves r_F or r_B past RECALIBRATE_TOLERANCE (or the estimates'
     uncertainty) starts a new ClipCalibration from its frame on.  With `align` or `mirror` (PullOptions'),
     the radii are measured on the frame registered (or flipped) as `pull` does it before its own estimate
-    (`pipeline.registered_images`), not on the misaligned sensors; the registration itself is not kept:
-    each frame's pull finds its own."""
+    (`pipeline.registered_images`), not on the misaligned sensors; with `align` the calibration's camera
+    keeps that registration, which every frame of its stretch then applies (the paper registers once
+    per rig set-up)."""
     def measure(position):
         images = pipeline.check_sensor_images(*clip.read(position))
         images, registration, _ = pipeline.registered_images(images, None, None, None, align, mirror)
-        return ClipCalibration(position, *pipeline.resolve_radii(None, None, None, images=images,
-                                                                 registration=registration))
+        rf, rb, found = pipeline.resolve_radii(None, None, None, images=images, registration=registration)
+        return ClipCalibration(position, rf, rb, {**found, **registration} if align else found)
 
     def moved(found, current, key):
         a, b = found.camera[key], current.camera[key]
@@ -185,6 +193,17 @@ def _calibrations(clip, every, align=False, mirror=None):
         else:
             current.checked.append(position)
     return schedule
+
+
+def _registered(clip, calibration, mirror):
+    """`calibration` (radii given, not measured) with the registration of its first frame
+    (`calibrate.register`, `mirror` as there) in its camera, for every frame of the clip to apply."""
+    from ..calibrate import register
+    images = pipeline.check_sensor_images(*clip.read(calibration.start))
+    registration = register(*images, radius=max(calibration.rf, calibration.rb), mirror=mirror)
+    camera = (pipeline.camera_dict(calibration.camera) if calibration.camera is not None
+              else {"rf_px": calibration.rf, "rb_px": calibration.rb})
+    return dataclasses.replace(calibration, camera={**camera, **registration})
 
 
 def _calibration_at(schedule, position):
