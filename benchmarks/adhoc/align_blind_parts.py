@@ -17,13 +17,12 @@ import sys
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
-from align_pixel_weights import misregistered_tuning_scene, scene_keys  # noqa: E402
+from align_pixel_weights import misregistered_scenes  # noqa: E402
 from defocusmatte import calibrate, metrics, pipeline  # noqa: E402
 
 
 def main(argv):
-    for k in scene_keys(argv[0]):
-        spec, scene, sensors, camera, faulty = misregistered_tuning_scene(k)
+    for spec, scene, sensors, camera, faulty in misregistered_scenes(argv[0]):
         ideal = metrics.sad(pipeline.pull(*sensors, camera=camera.to_dict()).alpha, scene.alpha)
         registration = calibrate.register(*faulty)
         *registered, _ = calibrate.apply_camera(*faulty, registration)

@@ -17,14 +17,13 @@ import numpy as np
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
-from align_pixel_weights import misregistered_tuning_scene, scene_keys  # noqa: E402
-from defocusmatte import metrics, pipeline  # noqa: E402
+from align_pixel_weights import aligned_pull, misregistered_scenes  # noqa: E402
+from defocusmatte import metrics  # noqa: E402
 
 
 def main(argv):
-    for k in scene_keys(argv[0]):
-        spec, scene, _, camera, faulty = misregistered_tuning_scene(k)
-        result = pipeline.pull(*faulty, camera=camera.to_dict(), options=pipeline.PullOptions(align=True))
+    for spec, scene, _, camera, faulty in misregistered_scenes(argv[0]):
+        result = aligned_pull(faulty, camera)
         truth, tri = scene.alpha, result.trimap
         error = np.abs(result.alpha - truth)
         parts = {"known fg wrong": (tri == 255) & (truth < 0.95), "known bg wrong": (tri == 0) & (truth > 0.05),

@@ -30,6 +30,17 @@ def scene_keys(arg):
     return [int(a) if a.isdigit() else a for a in arg.split(",")]
 
 
+def misregistered_scenes(arg):
+    """`misregistered_tuning_scene` of each scene of a comma-separated argument (`scene_keys`)."""
+    for k in scene_keys(arg):
+        yield misregistered_tuning_scene(k)
+
+
+def aligned_pull(faulty, camera):
+    """`pull --align` on the misregistered rig's sensors, the true camera's lens keys given."""
+    return pipeline.pull(*faulty, camera=camera.to_dict(), options=pipeline.PullOptions(align=True))
+
+
 def misregistered_tuning_scene(k):
     """(spec, scene, the ideal rig's sensors, camera, the misregistered rig's sensors) of tuning scene k (an
     index of the tuning split, or a scene name of untextured_regions.py: ``"fN"`` its fine-weave scenes,

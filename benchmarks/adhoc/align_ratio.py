@@ -21,15 +21,14 @@ import numpy as np
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
-from align_pixel_weights import misregistered_tuning_scene, scene_keys  # noqa: E402
+from align_pixel_weights import misregistered_scenes  # noqa: E402
 from defocusmatte import metrics, pipeline  # noqa: E402
 
 
 def main(argv):
     ratios = []
     blind = len(argv) > 1 and argv[1] == "blind"
-    for k in scene_keys(argv[0]):
-        spec, scene, sensors, camera, faulty = misregistered_tuning_scene(k)
+    for spec, scene, sensors, camera, faulty in misregistered_scenes(argv[0]):
         ideal = metrics.sad(pipeline.pull(*sensors, camera=camera.to_dict()).alpha, scene.alpha)
         given = None if blind else camera.to_dict()
         result = pipeline.pull(*faulty, camera=given, options=pipeline.PullOptions(align=True))

@@ -18,13 +18,12 @@ import numpy as np
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
-from align_pixel_weights import misregistered_tuning_scene, scene_keys  # noqa: E402
+from align_pixel_weights import misregistered_scenes  # noqa: E402
 from defocusmatte import pipeline  # noqa: E402
 
 
 def main(argv):
-    for k in scene_keys(argv[0]):
-        spec, scene, sensors, camera, faulty = misregistered_tuning_scene(k)
+    for spec, scene, sensors, camera, faulty in misregistered_scenes(argv[0]):
         images, registration, valid = pipeline.registered_images(tuple(faulty), None, None, camera.to_dict(), True)
         rf, rb, given = pipeline.resolve_radii(None, None, camera.to_dict())
         base = pipeline.trimap_options_for(None, pipeline.real_camera_solve_options(None, given))

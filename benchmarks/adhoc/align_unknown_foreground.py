@@ -17,16 +17,15 @@ import numpy as np
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
-from align_pixel_weights import misregistered_tuning_scene, scene_keys  # noqa: E402
+from align_pixel_weights import aligned_pull, misregistered_scenes  # noqa: E402
 from defocusmatte import metrics, pipeline  # noqa: E402
 
 
 def main(argv):
-    for k in scene_keys(argv[0]):
-        spec, scene, sensors, camera, faulty = misregistered_tuning_scene(k)
+    for spec, scene, sensors, camera, faulty in misregistered_scenes(argv[0]):
         opaque = scene.alpha >= 0.99
         ideal = pipeline.pull(*sensors, camera=camera.to_dict())
-        aligned = pipeline.pull(*faulty, camera=camera.to_dict(), options=pipeline.PullOptions(align=True))
+        aligned = aligned_pull(faulty, camera)
         unknown = opaque & (aligned.trimap == 128)
         raw = aligned.raw_alpha[unknown]
         print(f"{spec.label:30s} opaque unknown: ideal {np.mean(ideal.trimap[opaque] == 128):.2f}, registered "
