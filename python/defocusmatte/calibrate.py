@@ -218,13 +218,10 @@ def _joint_fit(grid, costs, chosen):
 def _kernel_energy(radius):
     """sum of squares of disk(radius)'s weights (1 for no blur): the share of a white noise's variance that
     the blur keeps."""
+    from .trimap.helpers import _disk, _impulse
     if radius <= 0:
         return 1.0
-    n = 2 * int(math.ceil(radius)) + 3
-    delta = np.zeros((n, n, 1), np.float32)
-    delta[n // 2, n // 2, 0] = 1.0
-    k = disk_filter(delta, float(radius))
-    return float(np.sum(np.asarray(k, np.float64) ** 2))
+    return float(np.sum(_disk(_impulse(int(math.ceil(radius)) + 1, np.float32), float(radius)) ** 2))
 
 
 def _borrowed(fit, source):
@@ -410,15 +407,21 @@ def pinhole_as_registered(pinhole, to_pinhole):
     return _warp(on_sensor, to_pinhole, (w, h))
 
 
+def pinhole_as_seen_by(pinhole, registration, name):
+    """`pinhole_as_registered` for sensor `name` ("foreground" / "background") when `registration`'s
+    ``align`` resamples it (`moves_off_the_grid`), else None."""
+    matrix = ((registration or {}).get("align") or {}).get(name)
+    return pinhole_as_registered(pinhole, matrix) if matrix is not None and moves_off_the_grid(matrix) else None
+
+
 def pinholes_as_registered(pinhole, registration):
     """(the foreground sensor's, the background sensor's) view of the pinhole image under `registration`'s
-    ``align``: `pinhole_as_registered` for a sensor it resamples (`moves_off_the_grid`), the pinhole itself
-    for one it does not; None when it resamples neither (or has no ``align``)."""
-    align = {name: matrix for name, matrix in ((registration or {}).get("align") or {}).items()
-             if moves_off_the_grid(matrix)}
-    if not align:
+    ``align``: `pinhole_as_seen_by` for a sensor it resamples, the pinhole itself for one it does not; None
+    when it resamples neither (or has no ``align``)."""
+    seen = [pinhole_as_seen_by(pinhole, registration, name) for name in SENSORS]
+    if all(s is None for s in seen):
         return None
-    return tuple(pinhole_as_registered(pinhole, align[name]) if name in align else pinhole for name in SENSORS)
+    return tuple(pinhole if s is None else s for s in seen)
 
 
 def _apply_colour(image, colour):
@@ -567,17 +570,17 @@ def calibrate(pinhole, foreground, background, camera=None, *, max_radius=None, 
     the registered images.  `registration` (``align`` / ``colour``, with
     `align` False): the registration the images already went through.  On
     registered images the pinhole's blur is measured against the pinhole as
-    the background sensor sees it (`pinholes_as_registered`).
+    the background sensor sees it (`pinhole_as_seen_by`).
     """
     out = dict(camera or {})
     if align:
         registration = register(pinhole, foreground, background, mirror=mirror)
         out.update(registration)
         pinhole, foreground, background, _ = apply_camera(pinhole, foreground, background, out)
-    seen = pinholes_as_registered(pinhole, registration)
+    seen = pinhole_as_seen_by(pinhole, registration, "background")
     ratio = None
     if all(isinstance(out.get(k), (int, float)) and out.get(k) > 0 for k in ("lens_fnumber", "pinhole_fnumber")):
         ratio = float(out["lens_fnumber"]) / float(out["pinhole_fnumber"])
     out.update(estimate_radii(pinhole, foreground, background, max_radius=max_radius, fnumber_ratio=ratio,
-                              pinhole_as_background=None if seen is None else seen[1]).camera_keys())
+                              pinhole_as_background=seen).camera_keys())
     return out
