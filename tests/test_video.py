@@ -15,7 +15,7 @@ import cv2
 import numpy as np
 import pytest
 
-from defocusmatte import io, metrics, pipeline, solver, synth, video
+from defocusmatte import calibrate, io, metrics, pipeline, solver, synth, video
 from defocusmatte import trimap as trimap_module
 from defocusmatte.cli import main
 
@@ -289,9 +289,15 @@ def test_a_clip_without_lens_information_is_calibrated_on_its_first_frame(sequen
 
 
 def misaligned_sequences(folder, mirrored=False):
-    """(the camera, 16-bit PNG sequences of a 2-frame filter-model clip at r = 4) whose focused sensors are
-    shifted, rotated and scaled as issue 15's faults are (the registration must undo several px); with
-    `mirrored`, instead only the background-focused sensor's images mirrored left-right."""
+    """(the camera, 16-bit PNG sequences of `misaligned_frames`)."""
+    camera, frames = misaligned_frames(mirrored)
+    return camera, write_sequences(folder, frames)
+
+
+def misaligned_frames(mirrored=False):
+    """(the camera, a 2-frame filter-model clip at r = 4) whose focused sensors are shifted, rotated and
+    scaled as issue 15's faults are (the registration must undo several px); with `mirrored`, instead only
+    the background-focused sensor's images mirrored left-right."""
     camera = synth.camera_for_radius(4.0)
     frames = list(synth.render_clip(2, 120, 160, camera, seed=4, renderer="filter"))
     matrices = [cv2.getRotationMatrix2D((79.5, 59.5), degrees, scale) for degrees, scale in ((2.0, 1.015),
@@ -305,7 +311,7 @@ def misaligned_sequences(folder, mirrored=False):
         frame.sensors = (frame.sensors[0],) + tuple(
             cv2.warpAffine(image, matrix, (160, 120), flags=cv2.INTER_LINEAR, borderMode=cv2.BORDER_REFLECT)
             for image, matrix in zip(frame.sensors[1:], matrices))
-    return camera, write_sequences(folder, frames)
+    return camera, frames
 
 
 def test_a_misaligned_clip_without_lens_information_is_calibrated_as_registered(tmp_path):
@@ -336,6 +342,26 @@ def test_a_misaligned_clip_without_lens_information_is_calibrated_as_registered(
     flipped.pull = dataclasses.replace(flipped.pull, mirror={"background": "h"})
     result = video.pull_video(*streams, tmp_path / "out-mirrored", frames="0:1", options=flipped)
     assert result.report["rf_px"] == pytest.approx(rf, rel=0.05) and result.report["rb_px"] == pytest.approx(rb, rel=0.05)
+
+
+def test_a_registered_clips_neighbour_sees_the_background_its_own_pull_would_label():
+    # The temporal background fill reads a neighbour frame's definite background from its automatic trimap
+    # (when it has no solved matte yet); in a registered clip that trimap must be the one `pull` makes of the
+    # frame, on the sensors through the clip's registration.  On the sensors as recorded the cues compare
+    # misaligned images (measured: 37 % of the frame called background, 4,304 of those pixels foreground;
+    # registered: 15 %, 1 such pixel).
+    camera, frames = misaligned_frames()
+    rf, rb = camera.radii()
+    sensors, truth = frames[1].sensors, frames[1].scene.alpha
+    registration = calibrate.register(*sensors, radius=max(rf, rb))
+    registered_camera = {**camera.to_dict(), **registration}
+    trimap_options = pipeline.trimap_options_for(None, pipeline.real_camera_solve_options(None, registered_camera))
+    seen = video.background_seen(sensors, rf, rb, trimap_options, camera=registered_camera)
+    pulled = pipeline.pull(*sensors, camera=registered_camera)
+    assert np.array_equal(seen, pulled.trimap == trimap_module.BACKGROUND)
+    assert seen.sum() > 0.1 * seen.size and np.sum(seen & (truth > 0.5)) <= 0.001 * seen.sum()
+    as_recorded = video.background_seen(sensors, rf, rb, trimap_options)
+    assert np.sum(as_recorded & (truth > 0.5)) > 1000
 
 
 def test_cli_video_align_registers_a_misaligned_clip(tmp_path, capsys):

@@ -304,15 +304,21 @@ def automatic_trimap(images, rf, rb, trimap_options, valid, registration=None):
     sensor (`calibrate.moves_off_the_grid`: not a mirror's flip), each is
     compared with the pinhole as it sees it (`calibrate.pinhole_as_registered`)
     and the cues allow for ``TrimapOptions.registration_px``."""
-    from . import calibrate
-    pinholes = calibrate.pinholes_as_registered(images[0], registration)
-    tri = trimap_module.trimap_from_defocus(*images, rf, rb, trimap_options, pinholes=pinholes)
+    tri = registered_trimap(images, rf, rb, trimap_options, registration)
     if not np.any((tri == 0) | (tri == 255)):
         height, width = tri.shape
         raise ValueError(f"the automatic trimap found no definite foreground or background in this "
                          f"{width}x{height} frame (the background needs texture, and the frame must be "
                          f"several blur radii wide); give a trimap (--trimap)")
     return _unknown_outside(tri, valid)
+
+
+def registered_trimap(images, rf, rb, trimap_options, registration=None):
+    """The trimap from defocus of `images` that `registration` (or None) registered, each resampled
+    sensor compared with the pinhole as it sees it (`automatic_trimap`, before its checks)."""
+    from . import calibrate
+    pinholes = calibrate.pinholes_as_registered(images[0], registration)
+    return trimap_module.trimap_from_defocus(*images, rf, rb, trimap_options, pinholes=pinholes)
 
 
 def _unknown_outside(tri, valid):

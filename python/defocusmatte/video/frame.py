@@ -14,12 +14,15 @@ from .. import trimap as trimap_module
 from .options import FrameResult, TemporalOptions
 
 
-def background_seen(images, rf, rb, trimap_options=None, *, alpha=None, temporal=None):
+def background_seen(images, rf, rb, trimap_options=None, *, alpha=None, temporal=None, camera=None):
     """Where a frame shows its background for sure: (H, W) bool.
 
     With a solved matte (`alpha`), the pixels with alpha below
     ``temporal.background_alpha``, shrunk by ``temporal.background_margin``;
-    otherwise the frame's automatic trimap's definite background.
+    otherwise the definite background of the automatic trimap `pull` makes
+    of the frame: with the `camera`'s ``align`` / ``colour`` (a registered
+    clip) applied to its sensors first (`pipeline.registered_trimap`), and
+    only where the registration filled the pixel.
     """
     temporal = temporal or TemporalOptions()
     if alpha is not None:
@@ -29,8 +32,9 @@ def background_seen(images, rf, rb, trimap_options=None, *, alpha=None, temporal
             seen = cv2.erode(seen.astype(np.uint8), trimap_module.disk_footprint(margin),
                              borderType=cv2.BORDER_CONSTANT, borderValue=1).astype(bool)
         return seen
-    tri = trimap_module.trimap_from_defocus(*images, rf, rb, trimap_options)
-    return tri == trimap_module.BACKGROUND
+    registered, registration, valid = pipeline.registered_images(tuple(images), rf, rb, camera, False)
+    tri = pipeline.registered_trimap(registered, rf, rb, trimap_options, registration)
+    return (tri == trimap_module.BACKGROUND) & valid
 
 
 def background_fill(trimap, neighbours):
