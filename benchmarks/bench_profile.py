@@ -130,13 +130,15 @@ def sgemm_gflops(n=1024, repeats=5):
     return 2.0 * n ** 3 / float(np.median(seconds)) / 1e9
 
 
-def normal_product_setup(width=320, height=240, radius=6.7, pinhole_radius=0.9):
+def normal_product_setup(width=320, height=240, radius=6.7, pinhole_radius=0.9, num_threads=0):
     """(model, direction) for timing J^T J v: the solver's rig (pinhole with its own background blur, both
-    focused sensors at `radius`) on a random full-frame scene, and a random direction (alpha, F, B)."""
+    focused sensors at `radius`) on a random full-frame scene, and a random direction (alpha, F, B);
+    `num_threads` as `model.Model`'s (0: all cores)."""
     from defocusmatte import model
 
     rng = np.random.default_rng(0)
-    m = model.Model([(0.0, pinhole_radius, 1.0), (0.0, radius, 1.0), (radius, 0.0, 1.0)], height, width)
+    m = model.Model([(0.0, pinhole_radius, 1.0), (0.0, radius, 1.0), (radius, 0.0, 1.0)], height, width,
+                    num_threads=num_threads)
     alpha = rng.random((height, width), dtype=np.float32)
     fg, bg = (rng.random((height, width, 3), dtype=np.float32) for _ in range(2))
     m.set_scene(alpha, fg, bg)
@@ -145,10 +147,10 @@ def normal_product_setup(width=320, height=240, radius=6.7, pinhole_radius=0.9):
     return m, v
 
 
-def normal_product_ms(width=320, height=240, radius=6.7, pinhole_radius=0.9, repeats=21):
-    """Milliseconds of one J^T J v (`normal_product_setup`), all cores, the median of `repeats` after a
-    warm-up."""
-    m, v = normal_product_setup(width, height, radius, pinhole_radius)
+def normal_product_ms(width=320, height=240, radius=6.7, pinhole_radius=0.9, repeats=21, num_threads=0):
+    """Milliseconds of one J^T J v (`normal_product_setup`), all cores unless `num_threads`, the median of
+    `repeats` after a warm-up."""
+    m, v = normal_product_setup(width, height, radius, pinhole_radius, num_threads)
     m.normal_times(*v)
     seconds = []
     for _ in range(repeats):

@@ -8,30 +8,10 @@ caches says the product waits on memory.
 """
 import os
 import sys
-import time
-
-import numpy as np
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
 
-from defocusmatte import model  # noqa: E402
-
-
-def product_ms(width, height, threads, repeats=15, radius=6.7, pinhole_radius=0.9):
-    rng = np.random.default_rng(0)
-    m = model.Model([(0.0, pinhole_radius, 1.0), (0.0, radius, 1.0), (radius, 0.0, 1.0)], height, width,
-                    num_threads=threads)
-    m.set_scene(rng.random((height, width), dtype=np.float32), rng.random((height, width, 3), dtype=np.float32),
-                rng.random((height, width, 3), dtype=np.float32))
-    v = (rng.random((height, width), dtype=np.float32), rng.random((height, width, 3), dtype=np.float32),
-         rng.random((height, width, 3), dtype=np.float32))
-    m.normal_times(*v)
-    seconds = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        m.normal_times(*v)
-        seconds.append(time.perf_counter() - start)
-    return 1000.0 * float(np.median(seconds))
+from bench_profile import normal_product_ms  # noqa: E402
 
 
 def main(argv):
@@ -39,7 +19,7 @@ def main(argv):
         width, height = (int(v) for v in size.split("x"))
         line = f"{width}x{height}:"
         for threads in (1, 0):
-            ms = product_ms(width, height, threads)
+            ms = normal_product_ms(width, height, repeats=15, num_threads=threads)
             line += f" {'1 thread' if threads == 1 else 'all cores'} {ms:.2f} ms ({1e6 * ms / (width * height):.1f} ns/px)"
         print(line, flush=True)
 
