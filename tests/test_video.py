@@ -362,6 +362,14 @@ def test_a_registered_clips_neighbour_sees_the_background_its_own_pull_would_lab
     assert seen.sum() > 0.1 * seen.size and np.sum(seen & (truth > 0.5)) <= 0.001 * seen.sum()
     as_recorded = video.background_seen(sensors, rf, rb, trimap_options)
     assert np.sum(as_recorded & (truth > 0.5)) > 1000
+    # a mirrored sensor (PullOptions.mirror, no registration): flipped as pull flips it (measured: 24 % of the
+    # frame seen as background, none of it foreground; unflipped, none at all)
+    camera, frames = misaligned_frames(mirrored=True)
+    sensors = frames[1].sensors
+    mirror = {"background": "h"}
+    seen = video.background_seen(sensors, rf, rb, trimap_options, camera=camera.to_dict(), mirror=mirror)
+    pulled = pipeline.pull(*sensors, camera=camera.to_dict(), options=pipeline.PullOptions(mirror=mirror))
+    assert np.array_equal(seen, pulled.trimap == trimap_module.BACKGROUND) and seen.sum() > 0.1 * seen.size
 
 
 def test_cli_video_align_registers_a_misaligned_clip(tmp_path, capsys):

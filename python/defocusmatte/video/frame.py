@@ -14,15 +14,18 @@ from .. import trimap as trimap_module
 from .options import FrameResult, TemporalOptions
 
 
-def background_seen(images, rf, rb, trimap_options=None, *, alpha=None, temporal=None, camera=None):
+def background_seen(images, rf, rb, trimap_options=None, *, alpha=None, temporal=None, camera=None,
+                    mirror=None):
     """Where a frame shows its background for sure: (H, W) bool.
 
     With a solved matte (`alpha`), the pixels with alpha below
     ``temporal.background_alpha``, shrunk by ``temporal.background_margin``;
     otherwise the definite background of the automatic trimap `pull` makes
     of the frame: with the `camera`'s ``align`` / ``colour`` (a registered
-    clip) applied to its sensors first (`pipeline.registered_trimap`), and
-    only where the registration filled the pixel.
+    clip) or `mirror` (``PullOptions.mirror``) applied to its sensors first,
+    as `pull` applies them (`pipeline.registered_images`,
+    `pipeline.registered_trimap`), and only where the registration filled
+    the pixel.
     """
     temporal = temporal or TemporalOptions()
     if alpha is not None:
@@ -32,7 +35,7 @@ def background_seen(images, rf, rb, trimap_options=None, *, alpha=None, temporal
             seen = cv2.erode(seen.astype(np.uint8), trimap_module.disk_footprint(margin),
                              borderType=cv2.BORDER_CONSTANT, borderValue=1).astype(bool)
         return seen
-    registered, registration, valid = pipeline.registered_images(tuple(images), rf, rb, camera, False)
+    registered, registration, valid = pipeline.registered_images(tuple(images), rf, rb, camera, False, mirror)
     tri = pipeline.registered_trimap(registered, rf, rb, trimap_options, registration)
     return (tri == trimap_module.BACKGROUND) & valid
 

@@ -89,7 +89,7 @@ def run_frame_task(task):
         for refs, alpha in task.neighbours:
             other = _load_all(refs, task)
             seen = background_seen(other, task.rf, task.rb, trimap_options, alpha=alpha,
-                                   temporal=task.temporal, camera=task.camera)
+                                   temporal=task.temporal, camera=task.camera, mirror=task.pull.mirror)
             neighbours.append((other[0], seen))
     frame = pull_frame(*images, rf=task.rf, rb=task.rb, camera=task.camera, options=task.pull,
                        temporal=task.temporal, neighbours=neighbours, previous=task.previous)
