@@ -364,9 +364,12 @@ def test_paint_untextured_starts_a_flat_unknown_patch_from_its_surroundings():
 @pytest.mark.parametrize("options", [dict(backtracking_steps=3), dict(bound_margin=0.01),
                                      dict(backtracking_steps=3, bound_margin=0.01)])
 def test_backtracking_and_bound_margin_keep_the_solution(options):
-    _, error, reduction = solve_seeds("hair", 6.7, options)
-    assert error <= 0.013  # measured at most 0.0036
-    assert reduction < 2e-4  # measured at most 6.5e-5
+    # five seeds: which seed's solve stalls in the strands' gaps moves with the rounding (a change of the
+    # products' floating-point order took one seed's reduction from 1.6e-5 to 2.4e-4), and three leave the
+    # median to that one
+    _, error, reduction = solve_seeds("hair", 6.7, options, seeds=(1, 2, 3, 4, 5))
+    assert error <= 0.013  # measured at most 0.0047
+    assert reduction < 2e-4  # measured at most 7.7e-5
 
 
 

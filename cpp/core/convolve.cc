@@ -24,33 +24,61 @@ DM_MULTIVERSION void BoxSums(const float* padded, int n, int stride, int pad, in
   }
 }
 
-// out += w_inner * inner + w_outer * outer (inner may be null: S_-1 = 0).
-DM_MULTIVERSION void AddRow(const float* inner, float w_inner, const float* outer, float w_outer,
-                            int n, float* out) {
-  if (inner == nullptr) {
-    for (int j = 0; j < n; ++j) out[j] += w_outer * outer[j];
-  } else {
-    for (int j = 0; j < n; ++j) out[j] += w_inner * inner[j] + w_outer * outer[j];
-  }
-}
-
-// The same into two output rows at once (the rows dy above and below a source row share its box sums):
-// the sums are read once for both.
-DM_MULTIVERSION void AddRowPair(const float* inner, float w_inner, const float* outer, float w_outer,
-                                int n, float* out_a, float* out_b) {
+// out = (kSet) or += (otherwise) w_inner * inner + w_outer * outer (inner may be null: S_-1 = 0).
+template <bool kSet>
+inline __attribute__((always_inline)) void AddRowT(const float* __restrict inner, float w_inner,
+                                                   const float* __restrict outer, float w_outer, int n,
+                                                   float* __restrict out) {
   if (inner == nullptr) {
     for (int j = 0; j < n; ++j) {
       const float v = w_outer * outer[j];
-      out_a[j] += v;
-      out_b[j] += v;
+      out[j] = kSet ? v : out[j] + v;
     }
   } else {
     for (int j = 0; j < n; ++j) {
       const float v = w_inner * inner[j] + w_outer * outer[j];
-      out_a[j] += v;
-      out_b[j] += v;
+      out[j] = kSet ? v : out[j] + v;
     }
   }
+}
+DM_MULTIVERSION void AddRow(const float* inner, float w_inner, const float* outer, float w_outer, int n,
+                            bool set, float* out) {
+  if (set)
+    AddRowT<true>(inner, w_inner, outer, w_outer, n, out);
+  else
+    AddRowT<false>(inner, w_inner, outer, w_outer, n, out);
+}
+
+// The same into two output rows at once (the rows dy above and below a source row share its box sums):
+// the sums are read once for both.  Each output row is set or added to as kSetA / kSetB say.
+template <bool kSetA, bool kSetB>
+inline __attribute__((always_inline)) void AddRowPairT(const float* __restrict inner, float w_inner,
+                                                       const float* __restrict outer, float w_outer, int n,
+                                                       float* __restrict out_a, float* __restrict out_b) {
+  if (inner == nullptr) {
+    for (int j = 0; j < n; ++j) {
+      const float v = w_outer * outer[j];
+      out_a[j] = kSetA ? v : out_a[j] + v;
+      out_b[j] = kSetB ? v : out_b[j] + v;
+    }
+  } else {
+    for (int j = 0; j < n; ++j) {
+      const float v = w_inner * inner[j] + w_outer * outer[j];
+      out_a[j] = kSetA ? v : out_a[j] + v;
+      out_b[j] = kSetB ? v : out_b[j] + v;
+    }
+  }
+}
+DM_MULTIVERSION void AddRowPair(const float* inner, float w_inner, const float* outer, float w_outer, int n,
+                                bool set_a, bool set_b, float* out_a, float* out_b) {
+  if (set_a && set_b)
+    AddRowPairT<true, true>(inner, w_inner, outer, w_outer, n, out_a, out_b);
+  else if (set_a)
+    AddRowPairT<true, false>(inner, w_inner, outer, w_outer, n, out_a, out_b);
+  else if (set_b)
+    AddRowPairT<false, true>(inner, w_inner, outer, w_outer, n, out_a, out_b);
+  else
+    AddRowPairT<false, false>(inner, w_inner, outer, w_outer, n, out_a, out_b);
 }
 
 // Filters output rows [y_begin, y_end) of an image whose output domain is the
@@ -66,7 +94,9 @@ void FilterBlock(ConstImageView in, const DiskKernel& k, bool zero_border, int m
   const int max_a = std::max(k.MaxFull() + 1, 0);
   std::vector<float> padded(static_cast<size_t>(out_w + 2 * pad) * C);
   std::vector<float> box(static_cast<size_t>(max_a + 1) * n);
-  std::fill(out.data + static_cast<size_t>(y_begin) * n, out.data + static_cast<size_t>(y_end) * n, 0.0f);
+  // each output row is written by the first source row that reaches it and added to after (no zeroing
+  // pass); a row no source row reaches is zeroed at the end
+  std::vector<char> written(static_cast<size_t>(std::max(y_end - y_begin, 0)), 0);
 
   for (int yi = y_begin - margin - R; yi < y_end - margin + R; ++yi) {
     if (zero_border && (yi < 0 || yi >= H)) continue;
@@ -90,14 +120,22 @@ void FilterBlock(ConstImageView in, const DiskKernel& k, bool zero_border, int m
       const bool has_above = above >= y_begin && above < y_end;
       const bool has_below = dy > 0 && below >= y_begin && below < y_end;
       if (has_above && has_below) {
-        AddRowPair(inner, row.w_inner, outer, row.w_outer, n, out.data + static_cast<size_t>(above) * n,
-                   out.data + static_cast<size_t>(below) * n);
+        char& set_a = written[above - y_begin];
+        char& set_b = written[below - y_begin];
+        AddRowPair(inner, row.w_inner, outer, row.w_outer, n, !set_a, !set_b,
+                   out.data + static_cast<size_t>(above) * n, out.data + static_cast<size_t>(below) * n);
+        set_a = set_b = 1;
       } else if (has_above || has_below) {
-        AddRow(inner, row.w_inner, outer, row.w_outer, n,
-               out.data + static_cast<size_t>(has_above ? above : below) * n);
+        const int y = has_above ? above : below;
+        AddRow(inner, row.w_inner, outer, row.w_outer, n, !written[y - y_begin],
+               out.data + static_cast<size_t>(y) * n);
+        written[y - y_begin] = 1;
       }
     }
   }
+  for (int y = y_begin; y < y_end; ++y)
+    if (!written[y - y_begin])
+      std::fill(out.data + static_cast<size_t>(y) * n, out.data + static_cast<size_t>(y + 1) * n, 0.0f);
 }
 
 void CheckShapes(ConstImageView in, ImageView out) {

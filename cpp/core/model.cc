@@ -15,6 +15,127 @@ double KernelKey(double r) { return r < 0.5 ? 0.0 : r; }
 // a parallel region costs more than it saves (a 320 x 240 frame is above it).
 bool ParallelWorth(size_t pixels, size_t channels) { return pixels * (channels + 1) >= (size_t{1} << 16); }
 
+// body(begin, end) over pixels [0, n), one contiguous range per thread (one
+// thread when the loop is too short to be worth a parallel region).
+template <typename Body>
+void ForPixelRanges(size_t n, size_t channels, int threads, const Body& body) {
+  const long long count = static_cast<long long>(n);
+  const int parts = ParallelWorth(n, channels) ? threads : 1;
+  if (parts <= 1) {
+    body(0, count);
+    return;
+  }
+#pragma omp parallel for num_threads(parts) schedule(static, 1)
+  for (int t = 0; t < parts; ++t) body(count * t / parts, count * (t + 1) / parts);
+}
+
+// The per-pixel passes of the products.  Each is written once as an inlined
+// template over the channel count (kC > 0: known when compiled, so its
+// loops unroll; 0: `channels` at run time) and compiled into the
+// DM_MULTIVERSION functions below it, for C = 3 and for any C.
+#define DM_INLINE inline __attribute__((always_inline))
+
+// [d(alpha F), d alpha]: packed[i] = [d_alpha F + alpha d_F, d_alpha] (stride C + 1).
+template <int kC>
+DM_INLINE void PackStepT(const float* __restrict d_alpha, const float* __restrict d_fg,
+                         const float* __restrict alpha, const float* __restrict fg, int channels,
+                         long long begin, long long end, float* __restrict packed) {
+  const int C = kC > 0 ? kC : channels, P = C + 1;
+  for (long long i = begin; i < end; ++i) {
+    for (int c = 0; c < C; ++c) packed[i * P + c] = d_alpha[i] * fg[i * C + c] + alpha[i] * d_fg[i * C + c];
+    packed[i * P + C] = d_alpha[i];
+  }
+}
+DM_MULTIVERSION void PackStep3(const float* d_alpha, const float* d_fg, const float* alpha, const float* fg,
+                               long long begin, long long end, float* packed) {
+  PackStepT<3>(d_alpha, d_fg, alpha, fg, 3, begin, end, packed);
+}
+DM_MULTIVERSION void PackStepAny(const float* d_alpha, const float* d_fg, const float* alpha, const float* fg,
+                                 int channels, long long begin, long long end, float* packed) {
+  PackStepT<0>(d_alpha, d_fg, alpha, fg, channels, begin, end, packed);
+}
+
+// One sensor's planes in J^T J v: its weight squared, the scene's filtered
+// planes, the step's, its pixel weights (or null) and the adjoint inputs it
+// accumulates into; `first_h` / `first_g`: no earlier sensor shares that
+// accumulator, so this one writes it instead of adding (no zeroing pass).
+struct NormalSensorPlanes {
+  float w2;
+  const float *ph, *bgf, *dp, *db, *m;
+  float *ah, *ag;
+  bool first_h, first_g;
+};
+
+// y_s = J_s v for every sensor, straight into the adjoint inputs.
+template <int kC>
+DM_INLINE void NormalPixelsT(const NormalSensorPlanes* sp, int sensors, int channels, long long begin,
+                             long long end) {
+  const int C = kC > 0 ? kC : channels, P = C + 1;
+  for (long long i = begin; i < end; ++i) {
+    for (int s = 0; s < sensors; ++s) {
+      const NormalSensorPlanes& q = sp[s];
+      const float w2 = q.m ? q.w2 * q.m[i] * q.m[i] : q.w2;
+      const float* __restrict ph = q.ph + i * P;
+      const float* __restrict bgf = q.bgf + i * C;
+      const float* __restrict dps = q.dp + i * P;
+      const float* __restrict dbs = q.db + i * C;
+      float* __restrict ah = q.ah + i * P;
+      float* __restrict ag = q.ag + i * C;
+      const float open = 1.0f - ph[C], d_coverage = dps[C];
+      float dot = 0.0f;
+      for (int c = 0; c < C; ++c) {
+        const float v = w2 * (dps[c] - d_coverage * bgf[c] + open * dbs[c]);
+        ah[c] = q.first_h ? v : ah[c] + v;
+        dot += v * bgf[c];
+        ag[c] = q.first_g ? v * open : ag[c] + v * open;
+      }
+      ah[C] = q.first_h ? dot : ah[C] + dot;
+    }
+  }
+}
+DM_MULTIVERSION void NormalPixels3(const NormalSensorPlanes* sp, int sensors, long long begin, long long end) {
+  NormalPixelsT<3>(sp, sensors, 3, begin, end);
+}
+DM_MULTIVERSION void NormalPixelsAny(const NormalSensorPlanes* sp, int sensors, int channels, long long begin,
+                                     long long end) {
+  NormalPixelsT<0>(sp, sensors, channels, begin, end);
+}
+
+// J^T from the adjoint-filtered inputs: th[k] per fg blur (stride C + 1),
+// tg[k] per bg blur (stride C), summed over the blurs.
+template <int kC>
+DM_INLINE void FoldAdjointsT(const float* const* th, int fg_blurs, const float* const* tg, int bg_blurs,
+                             const float* __restrict alpha, const float* __restrict fg, int channels,
+                             long long begin, long long end, float* __restrict g_alpha, float* __restrict g_fg,
+                             float* __restrict g_bg) {
+  const int C = kC > 0 ? kC : channels, P = C + 1;
+  for (long long i = begin; i < end; ++i) {
+    float ga = 0.0f;
+    for (int c = 0; c < C; ++c) {
+      float t = 0.0f, b = 0.0f;
+      for (int k = 0; k < fg_blurs; ++k) t += th[k][i * P + c];
+      for (int k = 0; k < bg_blurs; ++k) b += tg[k][i * C + c];
+      g_fg[i * C + c] = alpha[i] * t;
+      ga += fg[i * C + c] * t;
+      g_bg[i * C + c] = b;
+    }
+    for (int k = 0; k < fg_blurs; ++k) ga -= th[k][i * P + C];
+    g_alpha[i] = ga;
+  }
+}
+DM_MULTIVERSION void FoldAdjoints3(const float* const* th, int fg_blurs, const float* const* tg, int bg_blurs,
+                                   const float* alpha, const float* fg, long long begin, long long end,
+                                   float* g_alpha, float* g_fg, float* g_bg) {
+  FoldAdjointsT<3>(th, fg_blurs, tg, bg_blurs, alpha, fg, 3, begin, end, g_alpha, g_fg, g_bg);
+}
+DM_MULTIVERSION void FoldAdjointsAny(const float* const* th, int fg_blurs, const float* const* tg, int bg_blurs,
+                                     const float* alpha, const float* fg, int channels, long long begin,
+                                     long long end, float* g_alpha, float* g_fg, float* g_bg) {
+  FoldAdjointsT<0>(th, fg_blurs, tg, bg_blurs, alpha, fg, channels, begin, end, g_alpha, g_fg, g_bg);
+}
+
+#undef DM_INLINE
+
 }  // namespace
 
 int CompositeModel::FindOrAdd(std::vector<Blur>* blurs, double radius) {
@@ -116,12 +237,12 @@ void CompositeModel::FilterStep(const float* d_alpha, const float* d_fg, const f
   const size_t n = pixels(), C = channels_, P = C + 1;
   std::vector<float>& packed = packed_;
   packed.resize(n * P);
-#pragma omp parallel for num_threads(threads_) schedule(static) if (ParallelWorth(n, C))
-  for (long long i = 0; i < static_cast<long long>(n); ++i) {
-    for (size_t c = 0; c < C; ++c)
-      packed[i * P + c] = d_alpha[i] * fg_[i * C + c] + alpha_[i] * d_fg[i * C + c];
-    packed[i * P + C] = d_alpha[i];
-  }
+  ForPixelRanges(n, C, threads_, [&](long long begin, long long end) {
+    if (C == 3)
+      PackStep3(d_alpha, d_fg, alpha_.data(), fg_.data(), begin, end, packed.data());
+    else
+      PackStepAny(d_alpha, d_fg, alpha_.data(), fg_.data(), channels_, begin, end, packed.data());
+  });
   work_h_.resize(fg_blurs_.size());
   work_g_.resize(bg_blurs_.size());
   dp->assign(fg_blurs_.size(), packed.data());
@@ -211,54 +332,24 @@ void CompositeModel::NormalTimes(const float* d_alpha, const float* d_fg, const 
   FilterStep(d_alpha, d_fg, d_bg, &dp, &db);
   acc_h_.resize(fg_blurs_.size());
   acc_g_.resize(bg_blurs_.size());
-  for (auto& a : acc_h_) a.resize(n * P);  // zeroed per pixel in the loop below
+  for (auto& a : acc_h_) a.resize(n * P);  // written by the first sensor that uses it (no zeroing)
   for (auto& a : acc_g_) a.resize(n * C);
   const int S = num_sensors();
-  struct SensorPlanes {
-    float w2;
-    const float *ph, *bgf, *dp, *db, *m;
-    float *ah, *ag;
-  };
-  std::vector<SensorPlanes> planes(S);
+  std::vector<NormalSensorPlanes> planes(S);
+  std::vector<bool> seen_h(fg_blurs_.size()), seen_g(bg_blurs_.size());
   for (int s = 0; s < S; ++s) {
     const double w = rig_.sensors[s].weight;
-    planes[s] = {static_cast<float>(w * w), fg_blurs_[fg_index_[s]].filtered.data(),
-                 bg_blurs_[bg_index_[s]].filtered.data(), dp[fg_index_[s]], db[bg_index_[s]], PixelWeights(s),
-                 acc_h_[fg_index_[s]].data(), acc_g_[bg_index_[s]].data()};
+    const int h = fg_index_[s], g = bg_index_[s];
+    planes[s] = {static_cast<float>(w * w), fg_blurs_[h].filtered.data(), bg_blurs_[g].filtered.data(),
+                 dp[h], db[g], PixelWeights(s), acc_h_[h].data(), acc_g_[g].data(), !seen_h[h], !seen_g[g]};
+    seen_h[h] = seen_g[g] = true;
   }
-  const SensorPlanes* sp = planes.data();
-  std::vector<float*> acc_h(acc_h_.size()), acc_g(acc_g_.size());
-  for (size_t k = 0; k < acc_h.size(); ++k) acc_h[k] = acc_h_[k].data();
-  for (size_t k = 0; k < acc_g.size(); ++k) acc_g[k] = acc_g_[k].data();
-  const size_t AH = acc_h.size(), AG = acc_g.size();
-  float* const* ah_all = acc_h.data();
-  float* const* ag_all = acc_g.data();
-  // per pixel: y_s = J_s v for every sensor, straight into the adjoint inputs
-#pragma omp parallel for num_threads(threads_) schedule(static) if (ParallelWorth(n, C))
-  for (long long i = 0; i < static_cast<long long>(n); ++i) {
-    for (size_t k = 0; k < AH; ++k)
-      for (size_t c = 0; c < P; ++c) ah_all[k][i * P + c] = 0.0f;
-    for (size_t k = 0; k < AG; ++k)
-      for (size_t c = 0; c < C; ++c) ag_all[k][i * C + c] = 0.0f;
-    for (int s = 0; s < S; ++s) {
-      const float w2 = sp[s].m ? sp[s].w2 * sp[s].m[i] * sp[s].m[i] : sp[s].w2;
-      const float* ph = sp[s].ph + i * P;
-      const float* bgf = sp[s].bgf + i * C;
-      const float* dps = sp[s].dp + i * P;
-      const float* dbs = sp[s].db + i * C;
-      float* ah = sp[s].ah + i * P;
-      float* ag = sp[s].ag + i * C;
-      const float open = 1.0f - ph[C], d_coverage = dps[C];
-      float dot = 0.0f;
-      for (size_t c = 0; c < C; ++c) {
-        const float v = w2 * (dps[c] - d_coverage * bgf[c] + open * dbs[c]);
-        ah[c] += v;
-        dot += v * bgf[c];
-        ag[c] += v * open;
-      }
-      ah[C] += dot;
-    }
-  }
+  ForPixelRanges(n, C, threads_, [&](long long begin, long long end) {
+    if (C == 3)
+      NormalPixels3(planes.data(), S, begin, end);
+    else
+      NormalPixelsAny(planes.data(), S, channels_, begin, end);
+  });
   ApplyAdjoints(out_alpha, out_fg, out_bg);
 }
 
@@ -284,21 +375,14 @@ void CompositeModel::ApplyAdjoints(float* g_alpha, float* g_fg, float* g_bg) con
                       ImageView{adjoint_g_[k].data(), height_, width_, channels_}, threads_);
     tg[k] = adjoint_g_[k].data();
   }
-  const size_t H = th.size(), G = tg.size();
-#pragma omp parallel for num_threads(threads_) schedule(static) if (ParallelWorth(n, C))
-  for (long long i = 0; i < static_cast<long long>(n); ++i) {
-    float ga = 0.0f;
-    for (size_t c = 0; c < C; ++c) {
-      float t = 0.0f, b = 0.0f;
-      for (size_t k = 0; k < H; ++k) t += th[k][i * P + c];
-      for (size_t k = 0; k < G; ++k) b += tg[k][i * C + c];
-      g_fg[i * C + c] = alpha_[i] * t;
-      ga += fg_[i * C + c] * t;
-      g_bg[i * C + c] = b;
-    }
-    for (size_t k = 0; k < H; ++k) ga -= th[k][i * P + C];
-    g_alpha[i] = ga;
-  }
+  const int H = static_cast<int>(th.size()), G = static_cast<int>(tg.size());
+  ForPixelRanges(n, C, threads_, [&](long long begin, long long end) {
+    if (C == 3)
+      FoldAdjoints3(th.data(), H, tg.data(), G, alpha_.data(), fg_.data(), begin, end, g_alpha, g_fg, g_bg);
+    else
+      FoldAdjointsAny(th.data(), H, tg.data(), G, alpha_.data(), fg_.data(), channels_, begin, end, g_alpha,
+                      g_fg, g_bg);
+  });
 }
 
 }  // namespace dm
