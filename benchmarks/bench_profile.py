@@ -10,6 +10,10 @@ with the user trimap for scale.  Medians over the repeats of: report.json's seco
 post) and the solver's own per-level seconds (initial_levelK: the start at level K, solve_levelK: its
 minimisation, K = 0 the full size; alpha_sigma), LM steps and CG iterations of the whole solve, and the
 unknown share.  Absolute seconds on the shared 2-core machine are noisy: read the shares and ratios.
+Then `frame_sizes`: the first tuning scene rendered at each of `SIZES` (the same camera, so the same radii: a
+wider view, not a finer one), one `pull` per size in a fresh process (`common.run_solve_worker`: wall and CPU
+seconds, peak memory), against issue 16's bars, and a chart of seconds against frame size and against the
+unknown share (benchmarks/plots/speed_seconds.png).
 The section ends with `physical_limit`: the arithmetic of one J^T J product against what the cores sustain.
 """
 from __future__ import annotations
@@ -60,11 +64,100 @@ def profile_scene(spec, repeats):
 #: The bars of issue 16 at 320x240.
 BAR_SECONDS = 2.0
 BAR_OVER_CLOSED_FORM = 13.0
+#: Its bars at larger frames: (width, height) -> (seconds, MiB of the pull's process at its peak).
+SIZE_BARS = {(640, 480): (10.0, 1024.0), (1280, 720): (30.0, 3072.0)}
+SIZES = ((320, 240), (640, 480), (1280, 720))
 
 
-def measure(scenes=5, repeats=3):
+def frame_size_row(spec, size):
+    """One `pull` of `spec` rendered at `size` (width, height) with the spec's camera (its radii and the
+    pinhole's own blur, as CAMERA.json gives them) and its automatic trimap, in a fresh process."""
+    import common
+    from defocusmatte import pipeline
+
+    scene, _ = split_module.build_scene(spec, size)
+    sensors, camera = _render(scene, spec)
+    rf, rb = pipeline.radii_from_camera(camera.to_dict())
+    options = {"pinhole_bg_radius": pipeline.pinhole_background_radius(camera.to_dict())}
+    stats = common.run_solve_worker(sensors, None, rf, rb, options, mode="pull")
+    return {"size": size, "wall": stats["wall_s"], "cpu": stats["cpu_s"], "peak_mb": stats["peak_rss_mb"],
+            "own_mb": stats["solve_own_mb"], "unknown": float(np.mean(stats["trimap"] == 128)),
+            "iterations": stats["iterations"], "cg": stats["cg_iterations"],
+            "trimap": stats["seconds"].get("pull_trimap", 0.0), "solve": stats["seconds"].get("pull_solve", 0.0)}
+
+
+def frame_sizes(spec, scene_rows, sizes=SIZES):
+    """The frame-size part of the section (markdown) and its chart: seconds against the frame's pixels (the
+    rows of `frame_size_row`) and against the unknown share (those rows and `scene_rows`, the 320x240 table's)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    import common
+
+    rows = [frame_size_row(spec, size) for size in sizes]
+    body = [[f"{r['size'][0]}×{r['size'][1]}", f"{r['unknown']:.0%}", fmt(r["wall"]), fmt(r["cpu"]),
+             fmt(r["trimap"]), fmt(r["solve"]), f"{r['iterations']}", f"{r['cg']}",
+             fmt(1000 * r["solve"] / max(r["cg"], 1)), f"{r['peak_mb']:.0f}",
+             "—" if r["own_mb"] is None else f"{r['own_mb']:.0f}"] for r in rows]
+    verdicts = []
+    for r in rows:
+        if r["size"] not in SIZE_BARS:
+            continue
+        seconds, megabytes = SIZE_BARS[r["size"]]
+        met = r["wall"] <= seconds and r["peak_mb"] <= megabytes
+        verdicts.append(f"- Bar: {r['size'][0]}×{r['size'][1]} in ≤ {seconds:g} s within {megabytes / 1024:g} GB: "
+                        f"{fmt(r['wall'])} s, process peak {r['peak_mb']:.0f} MiB -> **{'met' if met else 'not met'}**.")
+    common.PLOTS_DIR.mkdir(parents=True, exist_ok=True)
+    name = "speed_seconds.png"
+    figure, (by_size, by_share) = plt.subplots(1, 2, figsize=(10, 4))
+    pixels = [r["size"][0] * r["size"][1] / 1e6 for r in rows]
+    by_size.plot(pixels, [r["wall"] for r in rows], "o-", label="pull, end to end")
+    by_size.plot(pixels, [r["solve"] for r in rows], "s--", label="its solve")
+    for r, x in zip(rows, pixels):
+        by_size.annotate(f"{r['size'][0]}×{r['size'][1]}", (x, r["wall"]), textcoords="offset points",
+                         xytext=(4, -12), fontsize=8)
+    bars = [(r["size"][0] * r["size"][1] / 1e6, SIZE_BARS[r["size"]][0]) for r in rows if r["size"] in SIZE_BARS]
+    bars.insert(0, (sizes[0][0] * sizes[0][1] / 1e6, BAR_SECONDS))
+    by_size.plot(*zip(*bars), "x:", color="grey", label="issue 16's bars")
+    by_size.set_xlabel("frame (megapixels)")
+    by_size.set_ylabel("seconds (wall, both cores)")
+    by_size.set_title(f"{spec.label}: the same camera at each size", fontsize=10)
+    by_size.legend(fontsize=8)
+    by_size.grid(True, alpha=0.3)
+    shares = [(r["unknown"], r["wall"], "size") for r in rows[:1]] + [(r["unknown"], r["wall"], "scene")
+                                                                       for r in scene_rows]
+    by_share.plot([u for u, _, k in shares if k == "scene"], [w for _, w, k in shares if k == "scene"], "o",
+                  label="tuning scenes, 320×240 (the table above)")
+    by_share.plot([u for u, _, k in shares if k == "size"], [w for _, w, k in shares if k == "size"], "s",
+                  label=f"{spec.label}, 320×240, fresh process")
+    by_share.set_xlabel("unknown share of the automatic trimap")
+    by_share.set_ylabel("seconds (wall, both cores)")
+    by_share.set_title("320×240: seconds against the unknown share", fontsize=10)
+    by_share.legend(fontsize=8)
+    by_share.grid(True, alpha=0.3)
+    figure.tight_layout()
+    figure.savefig(common.PLOTS_DIR / name, dpi=110)
+    plt.close(figure)
+    return "\n".join([
+        f"Frame size: {spec.label} (the first tuning scene) rendered at each size with the same camera (r_F / r_B "
+        "as at 320×240: a wider view, not a finer one), `pull` with its automatic trimap, one run per size, each in "
+        "a fresh process (wall and CPU seconds of the call; 'peak MiB' = the process's ru_maxrss over its life, "
+        "'own MiB' = its high-water mark during the pull less its size before).",
+        "",
+        table(["frame", "unknown", "pull s", "CPU s", "trimap s", "solve s", "LM steps", "CG iterations",
+               "ms per CG", "peak MiB", "own MiB"], body),
+        "",
+        *verdicts,
+        "",
+        f"![seconds against frame size and unknown share](benchmarks/plots/{name})",
+    ])
+
+
+def measure(scenes=5, repeats=3, sizes=SIZES):
     """The section's markdown: one row per scene, then where the bars stand and how many CG iterations
-    they leave room for at the measured cost of one."""
+    they leave room for at the measured cost of one, then the frame sizes (`frame_sizes`)."""
     rows = [profile_scene(spec, repeats) for spec in split_module.scene_specs("tuning")[:scenes]]
     body = []
     for r in rows:
@@ -103,6 +196,8 @@ def measure(scenes=5, repeats=3):
         f"against a median of {cg:.0f} now.",
         "",
         physical_limit(1000 * per_cg, cg, max(BAR_SECONDS - fixed, 0.0)),
+        "",
+        frame_sizes(split_module.scene_specs("tuning")[0], rows, sizes),
     ]
     return "\n".join(lines)
 
@@ -193,7 +288,8 @@ def run(quick=False):
     if not alphamatting.available(names=alphamatting.ALL_SCENES):
         return (f"**Skipped:** the alphamatting mattes are not at `{alphamatting.DATA_DIR}` "
                 "(research data, not part of the repository).\n")
-    return measure(scenes=2 if quick else 5, repeats=1 if quick else 3) + "\n"
+    return measure(scenes=2 if quick else 5, repeats=1 if quick else 3,
+                   sizes=SIZES[:2] if quick else SIZES) + "\n"
 
 
 def main(argv=None):
