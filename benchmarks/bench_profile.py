@@ -262,8 +262,9 @@ def physical_limit(per_cg_ms, cg, budget_s, width=320, height=240, radius=6.7, p
     # foreground-focused one and B (3) at the pinhole's own blur; J^T w runs the same filters' adjoints.
     per_pixel = 2 * (4 * filter_flops(radius) + 3 * filter_flops(radius) + 3 * filter_flops(pinhole_radius))
     flops = per_pixel * width * height
-    roof = sgemm_gflops()
+    # the product first: BLAS's threads keep spinning for a while after the matrix product, on the same cores
     product = normal_product_ms(width, height, radius, pinhole_radius)
+    roof = sgemm_gflops()
     at_roof = 1000.0 * flops / (roof * 1e9)
     products_at_roof = 1000.0 * budget_s / at_roof
     verdict = ("so products at that rate would meet the bar with today's count" if products_at_roof >= cg else

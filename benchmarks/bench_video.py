@@ -36,6 +36,8 @@ HEIGHT, WIDTH = 240, 320
 FG_VELOCITY = (3.0, 0.0)
 SEED = 7
 BAR_FRAMES = 30
+BAR_SECONDS = 120.0        # the video bar: 30 frames in under 2 minutes
+SPEED_BAR_SECONDS = 40.0   # issue 16's: the same 30 frames with two local processes in at most 40 s
 
 
 def _clip(n_frames, camera):
@@ -96,7 +98,9 @@ def _bar_run(tmp, camera, radii, solve, quick):
     result, wall = _run(patterns, folder / "out", radii, solve, jobs=2)
     sad = float(np.mean(_sads(result, frames)))
     return (f"{label}: {wall:.1f} s ({result.report['frames_per_minute']:.2f} frames/min, mean SAD "
-            f"{sad:.3f}) → {'**met**' if wall < 120.0 else '**not met**'}.")
+            f"{sad:.3f}) → {'**met**' if wall < BAR_SECONDS else '**not met**'}.\n"
+            f"- Issue 16's bar, the same run in ≤ {SPEED_BAR_SECONDS:g} s: {wall:.1f} s → "
+            f"{'**met**' if wall <= SPEED_BAR_SECONDS else '**not met**'}.")
 
 
 def _background_from_neighbours(patterns, tmp, frames, radii, solve, k, base):
