@@ -20,7 +20,12 @@ def _srgb8(image):
 
 
 COLOUR_COMPONENTS = 5  # Gaussians per layer's colour mixture (GrabCut's own number)
-COLOUR_SAMPLES = 20000  # at most this many known pixels fit each mixture
+COLOUR_SAMPLES = 20000  # at most about this many known pixels fit the k-means of a layer's colours (robust.py)
+# ... and at most about this many each layer's mixture (OpenCV's EM, the trimap's slowest step): against 20000,
+# the trimap stage over the 58 tuning scenes 42.7 -> 31.9 s, 48 with the same figures, wrong known
+# pixels mean 0.815 -> 0.813 %; `pull` on the 10 that moved within 0.01 of closed form but x8 0.70 -> 0.81
+# (docs/tuning_history.md, session 31)
+COLOUR_EM_SAMPLES = 5000
 # A layer's colour mixture stands for the layer only when its definite pixels cover at least this share of
 # the frame: a small patch of a smooth background (the cues label little of a texture-less one) holds one
 # of its colours, so the foreground's mixture, with its few wrongly labelled background pixels, explains
@@ -80,7 +85,7 @@ def _colour_log_likelihood_ratio(image, fg, bg):
     known = [np.flatnonzero(layer) for layer in (fg.ravel(), bg.ravel())]
 
     def log_likelihood(known):
-        samples = colours[known[:: max(1, known.size // COLOUR_SAMPLES)]]
+        samples = colours[known[:: max(1, known.size // COLOUR_EM_SAMPLES)]]
         cv2.setRNGSeed(0)  # EM starts from k-means: seeded, so the trimap is reproducible
         em = cv2.ml.EM_create()
         em.setClustersNumber(COLOUR_COMPONENTS)
