@@ -10,7 +10,10 @@ renders it): `defocusmatte.calibrate.estimate_radii` on the three images against
 r_B and pinhole background blur (where a value was not fitted, the table says where it came from); then
 `pull` (automatic trimap, defaults) with no lens information and with the true CAMERA.json, frame SAD /1000
 against the ground truth and their ratio.  Bars (issue 15): radii within 3 %, the pinhole's blur within
-0.3 px; `pull` with no lens information within 1.2x of the SAD with the true camera.
+0.3 px; `pull` with no lens information within 1.2x of the SAD with the true camera.  The misregistered rig
+(`rig_faults`) is judged over `ALIGN_DRAWS` draws of its gains, cross-talk and noise (`rig_draw`; its
+geometry fixed), each against the ideal rig of the same draw: one draw's ratio moved by up to 17x on the
+tuning split (docs/tuning_history.md, session 30), so the bar reads each scene's median over the draws.
 
 A measurement, not a tuning: calibrate's constants were set on synthetic scenes and the tuning split.
 Needs ``../shared/data/alphamatting``; without it, says so and exits 0.
@@ -32,6 +35,7 @@ from bench_validation import _render  # noqa: E402
 
 BARS = {"radius": 0.03, "pinhole": 0.3, "sad_ratio": 1.2, "align_rms": 0.2, "colour": 0.02, "aligned_blind_ratio": 1.3,
         "bayer_psnr": 38.0}
+ALIGN_DRAWS = 3  # noise draws of the misregistered rig per scene (draw 0: the scene's own seed)
 
 
 def _psnr(a, b):
@@ -92,6 +96,19 @@ def rig_faults(spec):
     return dict(shift_px=shifts, rotation_deg=rotations, scale=scales, random_gain=0.05, random_colour=0.03)
 
 
+def rig_draw(spec, ideal, seed):
+    """(the ideal rig's sensors, the misregistered rig's) of the ray-traced `ideal` images with the noise, and
+    for the misregistered rig also the gains and cross-talk, of `seed` (`rig_faults`' geometry is the spec's
+    own whatever the seed); seed = spec.seed gives the scene as bench_validation.py renders it."""
+    import dataclasses
+
+    from defocusmatte import synth
+
+    faults = dataclasses.replace(spec.degrade_options(), **rig_faults(spec))
+    return tuple(tuple(np.ascontiguousarray(s, np.float32) for s in synth.degrade(tuple(ideal), options, seed=seed))
+                 for options in (spec.degrade_options(), faults))
+
+
 def registration_errors(found, truth, pinhole):
     """(RMS px over a 4-px grid of the frame, colour error) per sensor of a registration `found` against the
     `truth` (synth.sensor_registration).  The colour error is over the scene's own colours (2000 pinhole
@@ -128,22 +145,29 @@ def measure_scene(spec, pull=True):
     from defocusmatte import synth
     faults = dataclasses.replace(spec.degrade_options(), **rig_faults(spec))
     ideal = common.render_thin_lens(scene, camera, seed=spec.seed)
-    faulty = tuple(np.ascontiguousarray(s, np.float32) for s in synth.degrade(tuple(ideal), faults, seed=spec.seed))
+    faulty = rig_draw(spec, ideal, spec.seed)[1]
     truth = synth.sensor_registration(faults, scene.alpha.shape, seed=spec.seed)
     found = calibrate.register(*faulty)
     row["registration"] = registration_errors(found, truth, sensors[0])
     if pull:
         estimated = pipeline.pull(*sensors)
         given = pipeline.pull(*sensors, camera=camera.to_dict())
-        aligned = pipeline.pull(*faulty, camera=camera.to_dict(), options=pipeline.PullOptions(align=True))
-        blind = pipeline.pull(*faulty, options=pipeline.PullOptions(align=True))  # no lens information
         row["sad_estimated"] = metrics.sad(estimated.alpha, scene.alpha)
         row["sad_given"] = metrics.sad(given.alpha, scene.alpha)
-        row["sad_aligned"] = metrics.sad(aligned.alpha, scene.alpha)
         row["sad_ratio"] = row["sad_estimated"] / max(row["sad_given"], 1e-12)
-        row["aligned_ratio"] = row["sad_aligned"] / max(row["sad_given"], 1e-12)
-        row["sad_aligned_blind"] = metrics.sad(blind.alpha, scene.alpha)
-        row["aligned_blind_ratio"] = row["sad_aligned_blind"] / max(row["sad_given"], 1e-12)
+        aligned, blind = [], []  # per draw: (SAD, over the ideal rig's of the same draw)
+        for draw in range(ALIGN_DRAWS):
+            ideal_rig, faulty_rig = rig_draw(spec, ideal, spec.seed + draw)
+            reference = row["sad_given"] if draw == 0 else metrics.sad(
+                pipeline.pull(*ideal_rig, camera=camera.to_dict()).alpha, scene.alpha)
+            for out, options in ((aligned, {"camera": camera.to_dict()}), (blind, {})):
+                result = pipeline.pull(*faulty_rig, options=pipeline.PullOptions(align=True), **options)
+                sad = metrics.sad(result.alpha, scene.alpha)
+                out.append((sad, sad / max(reference, 1e-12)))
+        row["aligned_draws"], row["aligned_blind_draws"] = aligned, blind
+        row["sad_aligned"], row["sad_aligned_blind"] = aligned[0][0], blind[0][0]
+        row["aligned_ratio"] = float(np.median([r for _, r in aligned]))
+        row["aligned_blind_ratio"] = float(np.median([r for _, r in blind]))
     return row
 
 
@@ -192,19 +216,24 @@ def measure(split, quick=False, pull=True):
                   "foreground-focused 5 px / 2 deg / 1.5 %, gains up to 5 %, 3 % cross-talk; applied before "
                   "the sensors' noise), against the truth (`synth.sensor_registration`): RMS px over the "
                   "frame and colour error (over the scene's own colours, relative to their mean)" + ("; then `pull --align --camera` and "
-                  "`pull --align` with no lens information on it, frame SAD over the ideal rig's (`pull --camera`)"
+                  "`pull --align` with no lens information on it, frame SAD over the ideal rig's (`pull --camera`), "
+                  f"over {ALIGN_DRAWS} draws of the rig's gains, cross-talk and noise (`rig_draw`, seeds spec.seed + "
+                  "0, 1, ...; its geometry and so the registration columns are draw 0's), each over the ideal rig "
+                  "of the same draw; SAD columns draw 0, ratios per draw and their median"
                   if pull else "") + ". Bars: 0.2 px RMS, 2 %" + (", `pull --align` with no lens information within "
-                  f"{BARS['aligned_blind_ratio']}x" if pull else "") + ".", ""]
+                  f"{BARS['aligned_blind_ratio']}x (each scene's median over the draws)" if pull else "") + ".", ""]
         headers = ["scene", "fg RMS px", "fg colour", "bg RMS px", "bg colour"] + \
-            (["SAD, --align --camera", "SAD, ideal rig", "ratio", "SAD, --align, no lens info", "ratio"] if pull else [])
+            (["SAD, --align --camera", "SAD, ideal rig", "ratio per draw (median)", "SAD, --align, no lens info",
+              "ratio per draw (median)"] if pull else [])
         body = []
         for r in rows:
             reg = r["registration"]
             line = [r["scene"]] + [v for name in ("foreground", "background")
                                    for v in (f"{reg[name][0]:.3f}", f"{100 * reg[name][1]:.2f} %")]
             if pull:
-                line += [fmt(r["sad_aligned"]), fmt(r["sad_given"]), fmt(r["aligned_ratio"]),
-                         fmt(r["sad_aligned_blind"]), fmt(r["aligned_blind_ratio"])]
+                per_draw = lambda draws, median: " / ".join(fmt(q) for _, q in draws) + f" ({fmt(median)})"  # noqa: E731
+                line += [fmt(r["sad_aligned"]), fmt(r["sad_given"]), per_draw(r["aligned_draws"], r["aligned_ratio"]),
+                         fmt(r["sad_aligned_blind"]), per_draw(r["aligned_blind_draws"], r["aligned_blind_ratio"])]
             body.append(line)
         lines += [table(headers, body), ""]
         rms = max(v[0] for r in rows for v in r["registration"].values())
@@ -214,14 +243,20 @@ def measure(split, quick=False, pull=True):
                      f"**{'met' if colour <= BARS['colour'] else 'not met'}**")
         if pull:
             ratios = np.array([r["aligned_ratio"] for r in rows])
-            lines.append(f"- `pull --align --camera` on the misregistered rig over `pull --camera` on the ideal one: "
-                         f"mean {ratios.mean():.2f}, median {np.median(ratios):.2f}, worst {ratios.max():.2f}")
+            every = np.array([q for r in rows for _, q in r["aligned_draws"]])
+            lines.append(f"- `pull --align --camera` on the misregistered rig over `pull --camera` on the ideal one, "
+                         f"per-scene medians: mean {ratios.mean():.2f}, median {np.median(ratios):.2f}, worst "
+                         f"{ratios.max():.2f} (over all {every.size} draws: median {np.median(every):.2f}, worst "
+                         f"{every.max():.2f})")
             blind = np.array([r["aligned_blind_ratio"] for r in rows])
+            every = np.array([q for r in rows for _, q in r["aligned_blind_draws"]])
             within = int(np.sum(blind <= BARS["aligned_blind_ratio"]))
             lines.append(f"- `pull --align` with no lens information on the misregistered rig over `pull --camera` on "
-                         f"the ideal one: mean {blind.mean():.2f}, median {np.median(blind):.2f}, worst "
-                         f"{blind.max():.2f}; within {BARS['aligned_blind_ratio']}x on {within} of {len(rows)} scenes (bar: every scene) -> "
-                         f"**{'met' if within == len(rows) else 'not met'}**")
+                         f"the ideal one, per-scene medians: mean {blind.mean():.2f}, median {np.median(blind):.2f}, "
+                         f"worst {blind.max():.2f}; within {BARS['aligned_blind_ratio']}x on {within} of {len(rows)} "
+                         f"scenes (bar: every scene) -> **{'met' if within == len(rows) else 'not met'}**; over all "
+                         f"{every.size} draws within it on {int(np.sum(every <= BARS['aligned_blind_ratio']))}, worst "
+                         f"{every.max():.2f}")
     if len(rows) < (4 if quick else len(specs)):
         lines.append(f"- {len(rows)} of {len(specs)} scenes (time budget).")
     lines += ["", bayer_round_trip(alphamatting.ALL_SCENES[:4] if quick else alphamatting.ALL_SCENES)]

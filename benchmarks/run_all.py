@@ -44,7 +44,7 @@ TOTAL_MIN = (29.0, 4.5)
 WEIGHTS = {"model": 3.0, "solver": 11.0, "quality": 8.0, "video": 7.0, "validation": 45.0, "refocus": 10.0,
            "calibrate": 15.0, "speed": 8.0}
 #: Sections that run only when named, and the minutes each adds to the run's budget (full, quick).
-NAMED_ONLY_MIN = {"validation": (45.0, 10.0), "refocus": (10.0, 4.0), "calibrate": (20.0, 5.0),
+NAMED_ONLY_MIN = {"validation": (45.0, 10.0), "refocus": (10.0, 4.0), "calibrate": (40.0, 8.0),
                   "speed": (8.0, 2.5)}
 
 

@@ -22,19 +22,11 @@ import numpy as np
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
-import bench_calibrate  # noqa: E402
+from bench_calibrate import rig_draw as draw  # noqa: E402  (also imported from here by other adhoc scripts)
 import common  # noqa: E402
 import validation_split  # noqa: E402
 from bench_validation import _render  # noqa: E402
-from defocusmatte import metrics, pipeline, synth  # noqa: E402
-
-
-def draw(spec, ideal, seed):
-    """(the ideal rig's sensors, the misregistered rig's) of one noise draw."""
-    faults = dataclasses.replace(spec.degrade_options(), **bench_calibrate.rig_faults(spec))
-    sensors, faulty = ([np.ascontiguousarray(s, np.float32) for s in synth.degrade(ideal, options, seed=seed)]
-                       for options in (spec.degrade_options(), faults))
-    return sensors, faulty
+from defocusmatte import metrics, pipeline  # noqa: E402
 
 
 def main(argv):
