@@ -25,13 +25,18 @@ from bench_validation import _render  # noqa: E402
 from defocusmatte import pipeline  # noqa: E402
 
 
-def main(argv):
-    k, d = int(argv[0]), int(argv[1])
+def scene_draw(k, d):
+    """(spec, scene, camera, the ideal rig's sensors, the misregistered rig's) of tuning scene k, noise draw d."""
     spec = validation_split.scene_specs("tuning")[k]
     scene, _ = validation_split.build_scene(spec)
     _, camera = _render(scene, spec)
     ideal = common.render_thin_lens(scene, camera, seed=spec.seed)
-    sensors, faulty = draw(spec, ideal, spec.seed + d)
+    return (spec, scene, camera, *draw(spec, ideal, spec.seed + d))
+
+
+def main(argv):
+    k, d = int(argv[0]), int(argv[1])
+    spec, scene, camera, sensors, faulty = scene_draw(k, d)
     if argv[2:] == ["ideal"]:
         result = pipeline.pull(*sensors, camera=camera.to_dict())
     else:

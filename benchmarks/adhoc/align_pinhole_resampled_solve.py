@@ -18,20 +18,13 @@ import numpy as np
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
-import common  # noqa: E402
-import validation_split  # noqa: E402
-from align_noise_draws import draw  # noqa: E402
-from bench_validation import _render  # noqa: E402
+from align_opaque_bias import scene_draw  # noqa: E402
 from defocusmatte import calibrate, metrics, pipeline  # noqa: E402
 
 
 def main(argv):
     k, d = int(argv[0]), int(argv[1])
-    spec = validation_split.scene_specs("tuning")[k]
-    scene, _ = validation_split.build_scene(spec)
-    _, camera = _render(scene, spec)
-    ideal = common.render_thin_lens(scene, camera, seed=spec.seed)
-    _, faulty = draw(spec, ideal, spec.seed + d)
+    spec, scene, camera, _, faulty = scene_draw(k, d)
     cam = camera.to_dict()
     trimap = pipeline.pull(*faulty, camera=cam, options=pipeline.PullOptions(align=True)).trimap
     registered, registration, valid = pipeline.registered_images(
