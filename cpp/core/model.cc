@@ -19,14 +19,14 @@ bool ParallelWorth(size_t pixels, size_t channels) { return pixels * (channels +
 // thread when the loop is too short to be worth a parallel region).
 template <typename Body>
 void ForPixelRanges(size_t n, size_t channels, int threads, const Body& body) {
-  const long long count = static_cast<long long>(n);
+  const int count = static_cast<int>(n);  // (the frame's height x width, both int)
   const int parts = ParallelWorth(n, channels) ? threads : 1;
   if (parts <= 1) {
     body(0, count);
     return;
   }
 #pragma omp parallel for num_threads(parts) schedule(static, 1)
-  for (int t = 0; t < parts; ++t) body(count * t / parts, count * (t + 1) / parts);
+  for (int t = 0; t < parts; ++t) body(SplitStart(count, parts, t), SplitStart(count, parts, t + 1));
 }
 
 // The per-pixel passes of the products.  Each is written once as an inlined
