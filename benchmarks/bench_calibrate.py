@@ -96,17 +96,21 @@ def rig_faults(spec):
     return dict(shift_px=shifts, rotation_deg=rotations, scale=scales, random_gain=0.05, random_colour=0.03)
 
 
+def fault_options(spec):
+    """The spec's sensor degradation (its noise) with `rig_faults` added: the misregistered rig's."""
+    import dataclasses
+
+    return dataclasses.replace(spec.degrade_options(), **rig_faults(spec))
+
+
 def rig_draw(spec, ideal, seed):
     """(the ideal rig's sensors, the misregistered rig's) of the ray-traced `ideal` images with the noise, and
     for the misregistered rig also the gains and cross-talk, of `seed` (`rig_faults`' geometry is the spec's
     own whatever the seed); seed = spec.seed gives the scene as bench_validation.py renders it."""
-    import dataclasses
-
     from defocusmatte import synth
 
-    faults = dataclasses.replace(spec.degrade_options(), **rig_faults(spec))
     return tuple(tuple(np.ascontiguousarray(s, np.float32) for s in synth.degrade(tuple(ideal), options, seed=seed))
-                 for options in (spec.degrade_options(), faults))
+                 for options in (spec.degrade_options(), fault_options(spec)))
 
 
 def registration_errors(found, truth, pinhole):
@@ -141,12 +145,10 @@ def measure_scene(spec, pull=True):
     row = {"scene": spec.label, "rf": rf, "rb": rb, "p": p, "fit": c,
            "rf_err": c.rf.value / rf - 1, "rb_err": c.rb.value / rb - 1, "p_err": c.pinhole_bg.value - p}
     # the same scene through a misregistered rig (faults before the sensors' noise), registered
-    import dataclasses
     from defocusmatte import synth
-    faults = dataclasses.replace(spec.degrade_options(), **rig_faults(spec))
     ideal = common.render_thin_lens(scene, camera, seed=spec.seed)
     faulty = rig_draw(spec, ideal, spec.seed)[1]
-    truth = synth.sensor_registration(faults, scene.alpha.shape, seed=spec.seed)
+    truth = synth.sensor_registration(fault_options(spec), scene.alpha.shape, seed=spec.seed)
     found = calibrate.register(*faulty)
     row["registration"] = registration_errors(found, truth, sensors[0])
     if pull:

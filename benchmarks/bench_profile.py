@@ -28,6 +28,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 import alphamatting  # noqa: E402
+import common  # noqa: E402
 from common import fmt, table  # noqa: E402
 import validation_split as split_module  # noqa: E402
 from bench_validation import _render  # noqa: E402
@@ -72,7 +73,6 @@ SIZES = ((320, 240), (640, 480), (1280, 720))
 def frame_size_row(spec, size):
     """One `pull` of `spec` rendered at `size` (width, height) with the spec's camera (its radii and the
     pinhole's own blur, as CAMERA.json gives them) and its automatic trimap, in a fresh process."""
-    import common
     from defocusmatte import pipeline
 
     scene, _ = split_module.build_scene(spec, size)
@@ -93,8 +93,6 @@ def frame_sizes(spec, scene_rows, sizes=SIZES):
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-
-    import common
 
     rows = [frame_size_row(spec, size) for size in sizes]
     body = [[f"{r['size'][0]}×{r['size'][1]}", f"{r['unknown']:.0%}", fmt(r["wall"]), fmt(r["cpu"]),
@@ -126,12 +124,9 @@ def frame_sizes(spec, scene_rows, sizes=SIZES):
     by_size.set_title(f"{spec.label}: the same camera at each size", fontsize=10)
     by_size.legend(fontsize=8)
     by_size.grid(True, alpha=0.3)
-    shares = [(r["unknown"], r["wall"], "size") for r in rows[:1]] + [(r["unknown"], r["wall"], "scene")
-                                                                       for r in scene_rows]
-    by_share.plot([u for u, _, k in shares if k == "scene"], [w for _, w, k in shares if k == "scene"], "o",
+    by_share.plot([r["unknown"] for r in scene_rows], [r["wall"] for r in scene_rows], "o",
                   label="tuning scenes, 320×240 (the table above)")
-    by_share.plot([u for u, _, k in shares if k == "size"], [w for _, w, k in shares if k == "size"], "s",
-                  label=f"{spec.label}, 320×240, fresh process")
+    by_share.plot([rows[0]["unknown"]], [rows[0]["wall"]], "s", label=f"{spec.label}, 320×240, fresh process")
     by_share.set_xlabel("unknown share of the automatic trimap")
     by_share.set_ylabel("seconds (wall, both cores)")
     by_share.set_title("320×240: seconds against the unknown share", fontsize=10)

@@ -1,5 +1,5 @@
 """Tuning scenes only (issues 15 / 19): where `pull --align` loses its matte on one noise draw of the
-misregistered rig (`align_noise_draws.draw`: tuning scene K, noise seed spec.seed + DRAW), split by the
+misregistered rig (`align_pixel_weights.misregistered_tuning_scene`: tuning scene K, noise draw DRAW), split by the
 automatic trimap's label and the truth (frame SAD /1000 over unknown opaque / unknown background / unknown
 mixed / known pixels), and the raw and shipped alpha over the unknown pixels whose truth is opaque (mean, and
 how many lie under 0.9 and 0.98).  Run with the product's package, and with a patched one (a /tmp copy of
@@ -18,25 +18,13 @@ import numpy as np
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
-import common  # noqa: E402
-import validation_split  # noqa: E402
-from align_noise_draws import draw  # noqa: E402
-from bench_validation import _render  # noqa: E402
+from align_pixel_weights import misregistered_tuning_scene  # noqa: E402
 from defocusmatte import pipeline  # noqa: E402
-
-
-def scene_draw(k, d):
-    """(spec, scene, camera, the ideal rig's sensors, the misregistered rig's) of tuning scene k, noise draw d."""
-    spec = validation_split.scene_specs("tuning")[k]
-    scene, _ = validation_split.build_scene(spec)
-    _, camera = _render(scene, spec)
-    ideal = common.render_thin_lens(scene, camera, seed=spec.seed)
-    return (spec, scene, camera, *draw(spec, ideal, spec.seed + d))
 
 
 def main(argv):
     k, d = int(argv[0]), int(argv[1])
-    spec, scene, camera, sensors, faulty = scene_draw(k, d)
+    spec, scene, sensors, camera, faulty = misregistered_tuning_scene(k, d)
     if argv[2:] == ["ideal"]:
         result = pipeline.pull(*sensors, camera=camera.to_dict())
     else:

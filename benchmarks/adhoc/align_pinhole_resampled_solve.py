@@ -1,6 +1,6 @@
 """Tuning scenes only (issue 15): whether the registered foreground sensor's resampling blur, which the pinhole
 image does not share, is what biases `pull --align`'s alpha low over opaque foreground.  One noise draw of the
-misregistered rig (`align_noise_draws.draw`: tuning scene K, seed spec.seed + DRAW), its `--align` pull's
+misregistered rig (`align_pixel_weights.misregistered_tuning_scene`: tuning scene K, noise draw DRAW), its `--align` pull's
 trimap given to two pulls of the registered sensors (no registration, so no pixel weights): with the pinhole
 as recorded, and with the pinhole as the foreground sensor sees it (`calibrate.pinholes_as_registered`, the
 round trip the trimap's cues already use).  Prints each pull's raw and shipped SAD (/1000) and its raw alpha
@@ -18,13 +18,13 @@ import numpy as np
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
-from align_opaque_bias import scene_draw  # noqa: E402
+from align_pixel_weights import misregistered_tuning_scene  # noqa: E402
 from defocusmatte import calibrate, metrics, pipeline  # noqa: E402
 
 
 def main(argv):
     k, d = int(argv[0]), int(argv[1])
-    spec, scene, camera, _, faulty = scene_draw(k, d)
+    spec, scene, _, camera, faulty = misregistered_tuning_scene(k, d)
     cam = camera.to_dict()
     trimap = pipeline.pull(*faulty, camera=cam, options=pipeline.PullOptions(align=True)).trimap
     registered, registration, valid = pipeline.registered_images(

@@ -9,7 +9,6 @@ the ratios to the ideal rig; then the mean and median ratio.
 
 Never run on the validation split.
 """
-import dataclasses
 import os
 import sys
 
@@ -21,7 +20,7 @@ import bench_calibrate  # noqa: E402
 import common  # noqa: E402
 import validation_split  # noqa: E402
 from bench_validation import _render  # noqa: E402
-from defocusmatte import calibrate, metrics, pipeline, synth  # noqa: E402
+from defocusmatte import calibrate, metrics, pipeline  # noqa: E402
 
 
 def scene_keys(arg):
@@ -41,11 +40,12 @@ def aligned_pull(faulty, camera):
     return pipeline.pull(*faulty, camera=camera.to_dict(), options=pipeline.PullOptions(align=True))
 
 
-def misregistered_tuning_scene(k):
+def misregistered_tuning_scene(k, draw=0):
     """(spec, scene, the ideal rig's sensors, camera, the misregistered rig's sensors) of tuning scene k (an
     index of the tuning split, or a scene name of untextured_regions.py: ``"fN"`` its fine-weave scenes,
     ``"xN"`` the extended tuning scenes), as bench_calibrate.py renders them (`rig_faults` before the
-    sensors' noise)."""
+    sensors' noise); `draw` > 0: both rigs' noise, and the misregistered rig's gains and cross-talk, drawn
+    from seed spec.seed + draw (`bench_calibrate.rig_draw`; the faults' geometry stays the spec's)."""
     if isinstance(k, str):
         import untextured_regions
 
@@ -55,9 +55,8 @@ def misregistered_tuning_scene(k):
     scene, _ = validation_split.build_scene(spec)
     sensors, camera = _render(scene, spec)
     ideal = common.render_thin_lens(scene, camera, seed=spec.seed)
-    faults = dataclasses.replace(spec.degrade_options(), **bench_calibrate.rig_faults(spec))
-    faulty = tuple(np.ascontiguousarray(s, np.float32) for s in synth.degrade(tuple(ideal), faults, seed=spec.seed))
-    return spec, scene, sensors, camera, faulty
+    ideal_rig, faulty = bench_calibrate.rig_draw(spec, ideal, spec.seed + draw)
+    return spec, scene, sensors if draw == 0 else ideal_rig, camera, faulty
 
 
 def main(argv):
