@@ -10,6 +10,11 @@ wide blur leaves most of a smooth background undecided.  ``all`` is the 52.
 over the tuning split's fine weave at r_B 9 px, 0.4 % noise and pinhole f/9.6,
 whose own background blur (1.5 px) leaves a tenth of the weave's contrast in
 I_P and none in I_F: a background textured in I_B alone.  ``all+fine`` is the 58.
+``weave`` is twelve more, ``w0``..``w11`` of `weave_specs`: the tuning mattes (two
+each) over weaves of fresh tuning seeds (period 3-6 px as each seed draws it),
+each capture by Latin hypercube over the split's ranges of r_B, noise and
+pinhole f-number: the split had one weave, these are its kind drawn as the
+split draws a scene.  ``all+fine+weave`` is the 70.
 
     .venv/bin/python benchmarks/adhoc/untextured_regions.py trimap CACHE all '{}' '{"fill_radius":0}'
     .venv/bin/python benchmarks/adhoc/untextured_regions.py pull CACHE all \
@@ -80,6 +85,22 @@ def wide_blur_specs():
 
 
 FINE_BLUR = (9.0, 9.6)  # r_B (px) and the pinhole's f-number of the ``f`` scenes
+WEAVE_DRAWS = 12  # the ``w`` scenes: weaves of fresh tuning seeds
+
+
+def weave_specs():
+    """The ``w`` scenes: the tuning mattes (two each) over weaves drawn from fresh tuning seeds (the
+    procedural ``fine`` kind, period 3-6 px and angle as its seed draws them), each capture by Latin
+    hypercube over the split's ranges, as `validation_split.scene_specs` draws them."""
+    rng = np.random.default_rng(7_900_100)
+    rb = validation_split._latin_hypercube(rng, WEAVE_DRAWS, *validation_split.RB_RANGE)
+    noise = validation_split._latin_hypercube(rng, WEAVE_DRAWS, *validation_split.NOISE_RANGE, zero_lowest=True)
+    fnumber = validation_split._latin_hypercube(rng, WEAVE_DRAWS, *validation_split.PINHOLE_FNUMBER_RANGE)
+    mattes = validation_split.TUNING_MATTES
+    return [validation_split.SceneSpec("tuning", 960 + i, mattes[i % len(mattes)],
+                                       validation_split.BackgroundSpec("fine", "fine", 7_900_000 + i),
+                                       float(rb[i]), float(noise[i]), float(fnumber[i]), 7_900_200 + i)
+            for i in range(WEAVE_DRAWS)]
 
 
 def fine_blur_specs():
@@ -98,21 +119,25 @@ def scene_names(arg):
         return [f"f{k}" for k in range(len(validation_split.TUNING_MATTES))]
     if arg == "all+fine":
         return scene_names("all") + scene_names("fine")
+    if arg == "weave":
+        return [f"w{k}" for k in range(WEAVE_DRAWS)]
+    if arg == "all+fine+weave":
+        return scene_names("all+fine") + scene_names("weave")
     return tuning.scene_names(arg)
 
 
 def scene_spec(name):
-    """The SceneSpec of a scene name: ``gN`` (`wide_blur_specs`), ``fN`` (`fine_blur_specs`), else
-    pull_options_tuning.py's."""
-    if name[0] in "gf":
-        return (wide_blur_specs() if name[0] == "g" else fine_blur_specs())[int(name[1:])]
+    """The SceneSpec of a scene name: ``gN`` (`wide_blur_specs`), ``fN`` (`fine_blur_specs`), ``wN``
+    (`weave_specs`), else pull_options_tuning.py's."""
+    if name[0] in "gfw":
+        return {"g": wide_blur_specs, "f": fine_blur_specs, "w": weave_specs}[name[0]]()[int(name[1:])]
     return tuning.scene_spec(name)
 
 
 def load(name, cache):
     path = os.path.join(cache, f"{name}.npz")
     if not os.path.exists(path):
-        if name[0] in "gf":
+        if name[0] in "gfw":
             spec = scene_spec(name)
             scene, user = validation_split.build_scene(spec)
             sensors, camera = bench_validation._render(scene, spec)
@@ -138,7 +163,8 @@ def automatic_trimap(sensors, camera, overrides):
 def _summary(tag, values, names):
     values = np.array(values)
     for label, keep in (("all", slice(None)), ("t + smooth", [n[0] in "tx" for n in names]),
-                        ("g", [n[0] == "g" for n in names]), ("f", [n[0] == "f" for n in names])):
+                        ("g", [n[0] == "g" for n in names]), ("f", [n[0] == "f" for n in names]),
+                        ("w", [n[0] == "w" for n in names])):
         v = values[keep]
         if v.size:
             yield tag, label, v
