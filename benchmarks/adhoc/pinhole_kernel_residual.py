@@ -16,7 +16,6 @@ Scene names as in untextured_regions.py (its cache).  Never run on the validatio
 from __future__ import annotations
 
 import dataclasses
-import json
 import os
 import sys
 
@@ -26,9 +25,7 @@ import numpy as np
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
-import bench_validation  # noqa: E402
 import untextured_regions  # noqa: E402
-import validation_split  # noqa: E402
 from defocusmatte import pipeline  # noqa: E402
 from defocusmatte.model import disk_filter, psf_radius  # noqa: E402
 
@@ -39,11 +36,7 @@ def noise_free(name, cache):
     """The scene `name` rendered again without noise, cached as NAME_n0 (the same render seed)."""
     path = os.path.join(cache, f"{name}_n0.npz")
     if not os.path.exists(path):
-        spec = dataclasses.replace(untextured_regions.scene_spec(name), noise=0.0)
-        scene, user = validation_split.build_scene(spec)
-        sensors, camera = bench_validation._render(scene, spec)
-        np.savez_compressed(path, label=spec.label, sensors=np.stack(sensors), gt=scene.alpha,
-                            camera=json.dumps(camera.to_dict()), user=user)
+        untextured_regions.render_to_cache(dataclasses.replace(untextured_regions.scene_spec(name), noise=0.0), path)
     return f"{name}_n0"
 
 

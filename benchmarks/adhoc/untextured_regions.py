@@ -134,17 +134,24 @@ def scene_spec(name):
     return tuning.scene_spec(name)
 
 
+def render_to_cache(spec, path):
+    """Render the scene of `spec` (a validation_split.SceneSpec) and cache it at `path` as `load` reads it."""
+    scene, user = validation_split.build_scene(spec)
+    sensors, camera = bench_validation._render(scene, spec)
+    _save(path, spec.label, sensors, camera.to_dict(), scene.alpha, user)
+
+
+def _save(path, label, sensors, camera, gt, user):
+    np.savez_compressed(path, label=label, sensors=np.stack(sensors), gt=gt, camera=json.dumps(camera), user=user)
+
+
 def load(name, cache):
     path = os.path.join(cache, f"{name}.npz")
     if not os.path.exists(path):
         if name[0] in "gfw":
-            spec = scene_spec(name)
-            scene, user = validation_split.build_scene(spec)
-            sensors, camera = bench_validation._render(scene, spec)
-            label, camera, gt = spec.label, camera.to_dict(), scene.alpha
+            render_to_cache(scene_spec(name), path)
         else:
-            label, sensors, camera, gt, user = tuning.load(name)
-        np.savez_compressed(path, label=label, sensors=np.stack(sensors), gt=gt, camera=json.dumps(camera), user=user)
+            _save(path, *tuning.load(name))
     data = np.load(path)
     sensors = list(data["sensors"])
     pattern = os.environ.get("UR_BAYER")
