@@ -74,10 +74,14 @@ def test_the_papers_checkerboard_artefact_comes_from_a_half_pixel_demosaic_and_m
     # Paper §8.3: a demosaic that shifts red and blue by half a pixel, with the beam splitter mirroring
     # one sensor, shifts them oppositely in the two images and gives a checkerboard alpha.  Here the
     # background-focused sensor is mirrored left-right; each sensor records an RGGB mosaic in its own
-    # grid; the images are demosaiced there and un-mirrored.  Measured (frame SAD /1000, raw
-    # checkerboard energy): RGB 0.63 / 0.074, Malvar 0.65 / 0.068, superpixel 2.51 / 0.120 (truth 0.070).
+    # grid; the images are demosaiced there and un-mirrored.  The pinhole's blur as the lens gives it: `pull`
+    # measuring it from the images reads the superpixel rig's misfit as 2.1 px of blur, which hides most of
+    # the checkerboard (SAD 2.53 -> 1.05, energy 0.118 -> 0.066; RGB 0.59 -> 0.40, Malvar 0.58 -> 0.53).
+    # Measured (frame SAD /1000, raw checkerboard energy): RGB 0.59 / 0.067, Malvar 0.58 / 0.057,
+    # superpixel 2.53 / 0.118 (truth 0.070).
     scene = synth.make_scene("hair", 72, 96, seed=1, background="texture")
     camera = synth.camera_for_radius(4.0)
+    lens = {**camera.to_dict(), "pinhole_bg_radius_px": camera.pinhole_background_radius()}
     sensors = synth.render_thin_lens(scene, camera, seed=1)
 
     def raw_rig(demosaic):
@@ -90,8 +94,7 @@ def test_the_papers_checkerboard_artefact_comes_from_a_half_pixel_demosaic_and_m
         return out
 
     def solved(images):
-        return pipeline.pull(*images, camera=camera.to_dict(),
-                             options=pipeline.PullOptions(post_process=False)).alpha
+        return pipeline.pull(*images, camera=lens, options=pipeline.PullOptions(post_process=False)).alpha
 
     rgb, malvar, shifted = (solved(images) for images in
                             (sensors, raw_rig(bayer.demosaic), raw_rig(_superpixel_demosaic)))

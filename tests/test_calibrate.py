@@ -34,6 +34,46 @@ def test_radii_of_the_filter_model(rf, rb, p):
     assert 0 < c.rb.support <= 1 and np.isfinite(c.rb.uncertainty) and c.rb.uncertainty < 0.01 * rb
 
 
+def test_the_pinhole_blur_pull_takes_is_the_one_the_images_show_where_they_reject_eq2(monkeypatch):
+    # A ray tracer's scene of uniform pixel squares seen by area-integrating pixels blurs by one pixel box
+    # more than the model's kernel holds (variance 1/12 per axis, r^2 / 4 + 1/12 -> + 1/6): at the f/14
+    # pinhole's 0.455 px (which pull took as none, being below half a pixel) the model's pinhole image
+    # missed the renderer's by far more than the noise.  Measured: 0.699 against sqrt(p^2 + 1/3) = 0.735,
+    # gain 29 noise variances; pull's frame SAD 0.727 -> 0.417 (raw 1.14 -> 0.63).
+    import math
+
+    from defocusmatte import metrics
+
+    scene = synth.noise_scene(H, W, seed=3)
+    camera = synth.camera_for_radius(4.0, pinhole_fnumber=14.0)
+    sensors = synth.render_thin_lens(scene, camera, seed=1)
+    p = camera.pinhole_background_radius()
+    _, rb = camera.radii()
+    found = calibrate.pinhole_blur(*sensors, rb, 0.0)
+    assert found.decisive
+    assert found.fit.value == pytest.approx(math.sqrt(p * p + 1.0 / 3.0), abs=0.07)
+    measured = pipeline.pull(*sensors, camera=camera.to_dict())
+    assert measured.report()["pinhole_blur"]["taken"] == "measured"
+    monkeypatch.setattr(pipeline, "measured_pinhole_blur", lambda images, rb, given, registration=None: (given, None))
+    as_eq2 = pipeline.pull(*sensors, camera=camera.to_dict())
+    assert metrics.sad(measured.alpha, scene.alpha) < 0.75 * metrics.sad(as_eq2.alpha, scene.alpha)
+
+
+@pytest.mark.parametrize("p", [0.0, 0.9])
+def test_a_pinhole_blur_the_images_agree_with_is_kept(p):
+    # the filter model's own images: the fit finds the blur they were made with and gains nothing on it
+    scene = synth.noise_scene(H, W, seed=5)
+    ideal = filter_model_images(scene, 4.0, 4.0, p)
+    found = calibrate.pinhole_blur(*ideal, 4.0, p)
+    assert found.fit.value == pytest.approx(p, abs=0.06)
+    assert not found.decisive and found.gain < 0.05
+    # and rejects a value far from it
+    assert calibrate.pinhole_blur(*ideal, 4.0, p + 0.6).decisive
+    # a background with no texture shows no blur: nothing is measured
+    flat = [np.full_like(image, 0.4) for image in ideal]
+    assert calibrate.pinhole_blur(*flat, 4.0, p).fit is None
+
+
 @pytest.mark.parametrize("p", [0.0, 0.8, 1.5])
 def test_the_pinhole_blur_over_a_weakly_textured_noisy_background_is_not_biased_by_the_noise(p, monkeypatch):
     # The scan of p compares I_P with I_B (x) disk(p): a wider disk averages more of I_B's noise away, which
@@ -284,8 +324,11 @@ def test_the_trimap_of_a_registered_rig_allows_for_what_the_registration_leaves(
     camera, scene, ideal = ideal_rig
     f, mf = moved(ideal[1], *FOREGROUND_FAULT)
     b, mb = moved(ideal[2], *BACKGROUND_FAULT)
-    given = {**camera.to_dict(), **_true_registration(mf, mb)}
-    reference = metrics.sad(pipeline.pull(*ideal, camera=camera.to_dict()).alpha, scene.alpha)
+    # the pinhole's blur as the lens gives it, on both rigs: `pull` would measure it on the ideal rig (SAD
+    # 0.58 -> 0.26) but not on the registered one, whose resampling residual reads as noise (gain 0.59)
+    lens = {**camera.to_dict(), "pinhole_bg_radius_px": camera.pinhole_background_radius()}
+    given = {**lens, **_true_registration(mf, mb)}
+    reference = metrics.sad(pipeline.pull(*ideal, camera=lens).alpha, scene.alpha)
     registered = metrics.sad(pipeline.pull(ideal[0], f, b, camera=given).alpha, scene.alpha)
     assert registered < 1.8 * reference
     no_allowance = pipeline.PullOptions()

@@ -235,6 +235,32 @@ def test_a_frame_is_exactly_a_single_pull(baseline, sequences, radii):
     assert not np.array_equal(plain.raw_alpha, one.raw_alpha)
 
 
+def test_the_pinhole_blur_is_measured_once_per_clip_and_every_frame_takes_it(sequences, tmp_path, radii,
+                                                                             monkeypatch):
+    # (pipeline.measured_pinhole_blur on the clip's first frame, as the paper calibrates once per rig set-up;
+    # here stubbed to a blur the frames would not find themselves, to see where it goes)
+    calls = []
+
+    def measured(images, rb, given, registration=None):
+        calls.append(given)
+        return 0.8, {"given_px": given, "measured_px": 0.8, "gain": 9.0, "taken": "measured"}
+
+    monkeypatch.setattr(pipeline, "measured_pinhole_blur", measured)
+    result = video.pull_video(*sequences, tmp_path / "out", rf=radii[0], rb=radii[1], frames="0:3",
+                              options=options(threads=1))
+    assert calls == [0.0] and result.report["pinhole_blur"]["taken"] == "measured"
+    assert result.report["camera"]["pinhole_bg_radius_px"] == 0.8
+    assert all(frame["pinhole_blur"] is None for frame in result.frames)  # the clip's camera gives it
+    images = [io.read_rgb(pattern % 1) for pattern in sequences]
+    one = pipeline.pull(*images, camera={"rf_px": radii[0], "rb_px": radii[1], "pinhole_bg_radius_px": 0.8},
+                        options=pipeline.PullOptions(solve={**video.VIDEO_SOLVE, **SOLVE, "num_threads": 1}))
+    assert np.allclose(result.read_alpha(1), one.alpha, atol=1.0 / 65535)
+    monkeypatch.undo()
+    alone = pipeline.pull(*images, rf=radii[0], rb=radii[1],
+                          options=pipeline.PullOptions(solve={**video.VIDEO_SOLVE, **SOLVE, "num_threads": 1}))
+    assert not np.array_equal(alone.raw_alpha, one.raw_alpha)  # (0.8 px is not what the frame's own pull takes)
+
+
 def test_video_input_range_and_exr(videos, tmp_path, radii):
     result = video.pull_video(*videos, tmp_path / "out", rf=radii[0], rb=radii[1], frames="1:3",
                               options=options(format="exr", preview="composite"))

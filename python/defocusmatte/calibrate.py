@@ -127,23 +127,24 @@ def _check_images(images):
 def _window_errors(sharp, blurred, radius):
     """E_r per pixel: the windowed mean over channels of (blurred - sharp (x) disk(r))^2."""
     model = disk_filter(sharp, radius) if radius > 0 else sharp
-    d2 = np.mean((blurred - model) ** 2, axis=2).astype(np.float32)
-    return cv2.GaussianBlur(d2, (0, 0), WINDOW_SIGMA)
+    d = blurred - model
+    d2 = np.einsum("ijk,ijk->ij", d, d) / np.float32(d.shape[2])
+    return cv2.GaussianBlur(d2.astype(np.float32), (0, 0), WINDOW_SIGMA)
 
 
 class _Relation:
     """sharp (x) disk(r) ~ blurred over one plane, scored on the frame's interior."""
 
     def __init__(self, sharp, blurred, margin):
-        self.sharp, self.blurred = sharp, blurred
+        self.sharp, self.blurred, self.margin = sharp, blurred, margin
         h, w = sharp.shape[:2]
         self.box = (margin, h - margin, margin, w - margin)
         self.cache = {}
         self.none = self.errors(0.0)
 
     def errors(self, radius):
-        """E_r over the interior (cached)."""
-        key = round(float(radius), 4)
+        """E_r over the interior (cached; disk(r) is the impulse below half a pixel, so those share one)."""
+        key = round(float(radius), 4) if radius >= 0.5 else 0.0
         if key not in self.cache:
             y0, y1, x0, x1 = self.box
             self.cache[key] = _window_errors(self.sharp, self.blurred, key)[y0:y1, x0:x1]
@@ -229,6 +230,81 @@ def _borrowed(fit, source):
                      source=source)
 
 
+def _noise_corrected(pinhole, rb_relation, rb, r):
+    """E_p of the pinhole relation with I_B's noise that disk(p) keeps taken off.  E_p holds I_B's noise as
+    much as disk(p) keeps of it (the sum of its weights squared): a wider p averages more of it away, which
+    a weakly textured background reads as a better fit.  The r_B relation's residual at its fit is the other
+    wide-aperture sensor's noise (disk(r_B) keeps next to none of I_B's), taken for I_B's: each p's share of
+    it taken off leaves the scan unbiased."""
+    if not NOISE_CORRECTED_PINHOLE:
+        return pinhole.errors(r)
+    return pinhole.errors(r) - _kernel_energy(r) * rb_relation.errors(rb)
+
+
+def _pinhole_fit(seen, background, rb_relation, rb, windows, max_radius):
+    """(the pinhole's own blur of the background: the p at which `seen` (the pinhole image, or as the
+    background sensor sees it) ~ I_B (x) disk(p) over the background `windows` of the r_B relation, that
+    relation of the pinhole)."""
+    pinhole = _Relation(background, seen, rb_relation.margin)
+    grid = np.arange(0.0, min(PINHOLE_MAX_RADIUS, max_radius) + 1e-9, FINE_STEP)
+    costs = np.stack([_noise_corrected(pinhole, rb_relation, rb, r) for r in grid])
+    return _joint_fit(grid, costs, windows), pinhole
+
+
+MIN_PINHOLE_WINDOWS = 25  # windows (pixels of the window map) `pinhole_blur` needs, as a quadrant's fit does
+QUANTUM_VARIANCE = (1.0 / 255.0) ** 2 / 12.0  # an 8-bit code's rounding error: below it no fit is better
+
+
+@dataclass
+class PinholeBlur:
+    """The pinhole's own background blur measured against a value given for it (`pinhole_blur`)."""
+
+    fit: RadiusFit  # the blur the images show (None: no window shows it)
+    given: float  # the value it was measured against (px)
+    gain: float  # how much better the fit explains the windows than `given`: the mean error removed over the
+                 # windows, in units of their noise variance plus QUANTUM_VARIANCE (0 without a fit)
+
+    @property
+    def decisive(self):
+        """Whether the images reject `given`: the fit removes more error than the noise holds."""
+        return self.fit is not None and self.gain > 1.0
+
+
+def pinhole_blur(pinhole, foreground, background, rb, given, *, pinhole_as_background=None):
+    """The pinhole's own blur of the background measured from the three images when r_B is known (a
+    camera's), against the value `given` for it (Eq. 2 with the pinhole's f-number).
+
+    The blur the model needs is the one its disk kernel reproduces, which over texture at the pixel scale
+    is not the lens's geometric blur: the scene's own structure within a pixel and the sensor's pixel area
+    set it too (a ray tracer's scene of uniform pixel squares seen by area-integrating pixels reads up to
+    0.25 px wider at p ~ 0.5 px; docs/tuning_history.md, session 33).  Measured as `estimate_radii`
+    measures it, over the windows where the foreground-focused image is the background-focused one blurred
+    by disk(rb) (EXPLAINED_SHARE of their difference explained), the noise taken off as there.
+    `pinhole_as_background` as there.
+
+    Returns
+    -------
+    PinholeBlur
+    """
+    p, f, b = _check_images((pinhole, foreground, background))
+    rb, given = float(rb), float(given)
+    h, w = p.shape[:2]
+    margin = int(math.ceil(rb + 1.0 + 3 * WINDOW_SIGMA)) if np.isfinite(rb) else 0
+    if not (np.isfinite(rb) and rb > 0 and min(h, w) >= 2 * margin + 16):
+        return PinholeBlur(fit=None, given=given, gain=0.0)
+    relation = _Relation(b, f, margin)
+    at_rb = relation.errors(rb)
+    windows = (relation.none - at_rb) / np.maximum(relation.none, 1e-30) >= EXPLAINED_SHARE
+    if windows.sum() < MIN_PINHOLE_WINDOWS:
+        return PinholeBlur(fit=None, given=given, gain=0.0)
+    seen = p if pinhole_as_background is None else _check_images((p, pinhole_as_background, b))[1]
+    fit, pinhole = _pinhole_fit(seen, b, relation, rb, windows, PINHOLE_MAX_RADIUS)
+    def cost(r):
+        return float(_noise_corrected(pinhole, relation, rb, r)[windows].mean())
+    gain = (cost(min(given, PINHOLE_MAX_RADIUS)) - cost(fit.value)) / (float(at_rb[windows].mean()) + QUANTUM_VARIANCE)
+    return PinholeBlur(fit=fit, given=given, gain=gain)
+
+
 DEFAULT_MAX_RADIUS = 20.0  # px: the largest radius considered, unless the frame allows less
 
 
@@ -304,16 +380,7 @@ def estimate_radii(pinhole, foreground, background, *, max_radius=None, fnumber_
     # The pinhole's blur (maybe none) over the background windows of the r_B fit, when that fit stands.
     if fits["rb"].source == "fit":
         seen = p if pinhole_as_background is None else _check_images((p, pinhole_as_background, b))[1]
-        pinhole = _Relation(b, seen, margin)
-        grid = np.arange(0.0, min(PINHOLE_MAX_RADIUS, max_radius) + 1e-9, FINE_STEP)
-        # E_p holds I_B's noise as much as disk(p) keeps of it (the sum of its weights squared): a wider p
-        # averages more of it away, which a weakly textured background reads as a better fit.  The r_B
-        # relation's residual at its fit is the other wide-aperture sensor's noise (disk(r_B) keeps next
-        # to none of I_B's), taken for I_B's: each p's share of it taken off leaves the scan unbiased.
-        noise = relations["rb"].errors(fits["rb"].value)
-        costs = np.stack([pinhole.errors(r) - (_kernel_energy(r) if NOISE_CORRECTED_PINHOLE else 0.0) * noise
-                          for r in grid])
-        fits["pinhole_bg"] = _joint_fit(grid, costs, background)
+        fits["pinhole_bg"] = _pinhole_fit(seen, b, relations["rb"], fits["rb"].value, background, max_radius)[0]
     else:
         ratio = fnumber_ratio or DEFAULT_FNUMBER_RATIO  # no background window to measure it on
         fits["pinhole_bg"] = RadiusFit(value=ratio * fits["rb"].value, uncertainty=float("nan"),

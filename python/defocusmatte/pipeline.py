@@ -103,6 +103,33 @@ def real_camera_solve_options(user=None, camera=None):
     return options
 
 
+def pinhole_blur_is_given(camera, options):
+    """Whether the pinhole's background blur is given, so that `pull` measures none: by the camera's
+    ``pinhole_bg_radius_px`` (calibrate's), or by `options` (PullOptions: its solve options or a
+    SolveOptions object, its trimap options)."""
+    solve, trimap = options.solve, options.trimap
+    return (isinstance(camera, dict) and "pinhole_bg_radius_px" in camera
+            or not (solve is None or isinstance(solve, dict)) or "pinhole_bg_radius" in (solve or {})
+            or (trimap is not None and trimap.pinhole_bg_radius is not None))
+
+
+def measured_pinhole_blur(images, rb, given, registration=None):
+    """(the pinhole's own background blur `pull` takes, what was measured) when nothing measured that blur
+    (a camera without ``pinhole_bg_radius_px``, or radii alone) and `given` is the value it would take
+    (Eq. 2 with the camera's pinhole f-number, or none): `calibrate.pinhole_blur`'s fit over the
+    background where the images reject `given` (`PinholeBlur.decisive`: the fit removes more error than
+    the noise holds), else `given`.  The model's kernel needs the blur it reproduces, which over texture
+    at the pixel scale is wider than the lens's geometric one (docs/tuning_history.md, session 33).  The
+    report (report.json's ``pinhole_blur``) names both values, the gain and which was taken."""
+    from . import calibrate
+    seen = calibrate.pinhole_as_seen_by(images[0], registration, "background")
+    found = calibrate.pinhole_blur(*images, rb, given, pinhole_as_background=seen)
+    report = {"given_px": round(float(given), 4),
+              "measured_px": None if found.fit is None else round(found.fit.value, 4),
+              "gain": round(found.gain, 4), "taken": "measured" if found.decisive else "given"}
+    return (float(found.fit.value) if found.decisive else float(given)), report
+
+
 @dataclass
 class PullOptions:
     """Options of `pull`; each stage has its own options object."""
@@ -151,6 +178,7 @@ class PullResult:
                                     # solve's SolveResult.alpha_sigma; the solve's own without the post step)
     calibration: dict = None  # what `calibrate` measured when pull was given no lens information (else None)
     registration: dict = None  # the sensors' align / colour applied before the solve (PullOptions.align, camera)
+    pinhole_blur: dict = None  # the pinhole's background blur measured from the images (`measured_pinhole_blur`)
 
     def report(self):
         """A JSON-friendly report: radii, size, seconds per stage, the solve."""
@@ -162,7 +190,8 @@ class PullResult:
                 "cg_iterations": self.solve.cg_iterations, "termination": self.solve.termination,
                 "initial_costs": self.solve.initial_costs, "final_costs": self.solve.final_costs,
                 "alpha_sigma": _sigma_report(self.alpha_sigma, self.trimap, self.solve.noise_variance),
-                "calibration": self.calibration, "registration": self.registration}
+                "calibration": self.calibration, "registration": self.registration,
+                "pinhole_blur": self.pinhole_blur}
 
 
 def trimap_options_for(trimap_options, solve_options):
@@ -253,7 +282,11 @@ def pull(pinhole, foreground, background, *, rf=None, rb=None, camera=None, trim
         the result's ``calibration`` says what was found.
     camera : dict, optional
         CAMERA.json contents (focal_mm, pixel_um, fg_depth_m, bg_depth_m,
-        lens_fnumber); the radii follow from Eq. 2.
+        lens_fnumber); the radii follow from Eq. 2.  Where neither it
+        (``pinhole_bg_radius_px``) nor `options` give the pinhole's own
+        background blur, it is measured over the background and taken where
+        the images reject the value Eq. 2 gives (`measured_pinhole_blur`;
+        the result's ``pinhole_blur`` says what was measured).
     trimap : (H, W) array, optional
         A user trimap (0 = background, 255 = foreground, else unknown);
         replaces the automatic trimap from defocus.
@@ -275,6 +308,12 @@ def pull(pinhole, foreground, background, *, rf=None, rb=None, camera=None, trim
     check_radii(rf, rb, images[0].shape)
 
     solve_options = real_camera_solve_options(opts.solve, camera)
+    pinhole_blur = None
+    if not estimated and not pinhole_blur_is_given(camera, opts):
+        t1 = time.perf_counter()
+        solve_options["pinhole_bg_radius"], pinhole_blur = measured_pinhole_blur(
+            images, rb, solve_options.get("pinhole_bg_radius", 0.0), registration)
+        seconds["pinhole_blur"] = time.perf_counter() - t1
     trimap_options = trimap_options_for(opts.trimap, solve_options)
     # before any stage: the automatic trimap may leave any share unknown
     user_trimap = None if trimap is None else trimap_module.read_trimap(trimap)
@@ -294,6 +333,7 @@ def pull(pinhole, foreground, background, *, rf=None, rb=None, camera=None, trim
                          trimap_options=trimap_options, valid=valid)
     result.calibration = calibration
     result.registration = registration
+    result.pinhole_blur = pinhole_blur
     return result
 
 

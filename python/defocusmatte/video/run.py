@@ -128,6 +128,7 @@ def pull_video(pinhole, foreground, background, out, *, rf=None, rb=None, camera
             schedule = [ClipCalibration(clip.positions[0], rf, rb, camera)]
             if opts.pull.align:
                 schedule = [_registered(clip, schedule[0], opts.pull.mirror)]
+            schedule = [_with_measured_pinhole_blur(clip, schedule[0], opts.pull)]
         if opts.pull.align:  # each calibration's camera holds its registration (a mirror's flip included)
             opts.pull = dataclasses.replace(opts.pull, align=False, mirror=None)
         for c in schedule:
@@ -161,6 +162,7 @@ class ClipCalibration:
     rb: float
     camera: dict | None
     checked: list = field(default_factory=list)
+    pinhole_blur: dict | None = None  # the pinhole's background blur measured on `start`'s frame (or None)
 
 
 def _calibrations(clip, every, align=False, mirror=None):
@@ -204,6 +206,22 @@ def _registered(clip, calibration, mirror):
     camera = (pipeline.camera_dict(calibration.camera) if calibration.camera is not None
               else {"rf_px": calibration.rf, "rb_px": calibration.rb})
     return dataclasses.replace(calibration, camera={**camera, **registration})
+
+
+def _with_measured_pinhole_blur(clip, calibration, options):
+    """`calibration` (radii given, not measured) with the pinhole's own background blur that `pull` would
+    take on its first frame (`pipeline.measured_pinhole_blur`) in its camera, for every frame of the clip
+    to take (the paper calibrates once per rig set-up); unchanged where the camera or `options`
+    (PullOptions) give that blur (`pipeline.pinhole_blur_is_given`)."""
+    camera = (pipeline.camera_dict(calibration.camera) if calibration.camera is not None
+              else {"rf_px": calibration.rf, "rb_px": calibration.rb})
+    if pipeline.pinhole_blur_is_given(camera, options):
+        return calibration
+    images = pipeline.check_sensor_images(*clip.read(calibration.start))
+    images, registration, _ = pipeline.registered_images(images, calibration.rf, calibration.rb, camera, False)
+    given = pipeline.real_camera_solve_options(options.solve, camera).get("pinhole_bg_radius", 0.0)
+    value, report = pipeline.measured_pinhole_blur(images, calibration.rb, given, registration)
+    return dataclasses.replace(calibration, camera={**camera, "pinhole_bg_radius_px": value}, pinhole_blur=report)
 
 
 def _calibration_at(schedule, position):
@@ -358,6 +376,7 @@ def _finish(clip, schedule, out, opts, progress, wall, status, threads, executor
     report = _run_report(clip, first.rf, first.rb, progress.reports, progress.computed, progress.skipped, wall,
                          status, progress.error, opts, threads, executor, sources, preview)
     report["camera"] = first.camera  # CAMERA.json as given, or what calibrate measured on the first frame
+    report["pinhole_blur"] = first.pinhole_blur  # the pinhole's blur measured on the first frame, if it was
     if opts.recalibrate_every is not None:  # each re-measured stretch of the clip, from its first frame on
         report["calibrations"] = [{"frame": clip.all_numbers[c.start], "rf_px": c.rf, "rb_px": c.rb,
                                    "camera": c.camera, "checked": [clip.all_numbers[p] for p in c.checked]}
