@@ -259,7 +259,7 @@ QUANTUM_VARIANCE = (1.0 / 255.0) ** 2 / 12.0  # an 8-bit code's rounding error: 
 class PinholeBlur:
     """The pinhole's own background blur measured against a value given for it (`pinhole_blur`)."""
 
-    fit: RadiusFit  # the blur the images show (None: no window shows it)
+    fit: RadiusFit | None  # the blur the images show (None: no window shows it)
     given: float  # the value it was measured against (px)
     gain: float  # how much better the fit explains the windows than `given`: the mean error removed over the
                  # windows, in units of their noise variance plus QUANTUM_VARIANCE (0 without a fit)
