@@ -288,19 +288,23 @@ def pinhole_blur(pinhole, foreground, background, rb, given, *, pinhole_as_backg
     """
     p, f, b = _check_images((pinhole, foreground, background))
     rb, given = float(rb), float(given)
-    h, w = p.shape[:2]
-    margin = int(math.ceil(rb + 1.0 + 3 * WINDOW_SIGMA)) if np.isfinite(rb) else 0
-    if not (np.isfinite(rb) and rb > 0 and min(h, w) >= 2 * margin + 16):
-        return PinholeBlur(fit=None, given=given, gain=0.0)
+    nothing = PinholeBlur(fit=None, given=given, gain=0.0)
+    if not (np.isfinite(rb) and rb > 0):
+        return nothing
+    margin = int(math.ceil(rb + 1.0 + 3 * WINDOW_SIGMA))
+    if min(p.shape[:2]) < 2 * margin + 16:
+        return nothing
     relation = _Relation(b, f, margin)
     at_rb = relation.errors(rb)
     windows = (relation.none - at_rb) / np.maximum(relation.none, 1e-30) >= EXPLAINED_SHARE
     if windows.sum() < MIN_PINHOLE_WINDOWS:
-        return PinholeBlur(fit=None, given=given, gain=0.0)
+        return nothing
     seen = p if pinhole_as_background is None else _check_images((p, pinhole_as_background, b))[1]
     fit, pinhole = _pinhole_fit(seen, b, relation, rb, windows, PINHOLE_MAX_RADIUS)
+
     def cost(r):
         return float(_noise_corrected(pinhole, relation, rb, r)[windows].mean())
+
     gain = (cost(min(given, PINHOLE_MAX_RADIUS)) - cost(fit.value)) / (float(at_rb[windows].mean()) + QUANTUM_VARIANCE)
     return PinholeBlur(fit=fit, given=given, gain=gain)
 

@@ -197,15 +197,20 @@ def _calibrations(clip, every, align=False, mirror=None):
     return schedule
 
 
+def _camera_of(calibration):
+    """`calibration`'s CAMERA.json as a new dict: its camera, or its radii as ``rf_px`` / ``rb_px``."""
+    if calibration.camera is not None:
+        return pipeline.camera_dict(calibration.camera)
+    return {"rf_px": calibration.rf, "rb_px": calibration.rb}
+
+
 def _registered(clip, calibration, mirror):
     """`calibration` (radii given, not measured) with the registration of its first frame
     (`calibrate.register`, `mirror` as there) in its camera, for every frame of the clip to apply."""
     from ..calibrate import register
     images = pipeline.check_sensor_images(*clip.read(calibration.start))
     registration = register(*images, radius=max(calibration.rf, calibration.rb), mirror=mirror)
-    camera = (pipeline.camera_dict(calibration.camera) if calibration.camera is not None
-              else {"rf_px": calibration.rf, "rb_px": calibration.rb})
-    return dataclasses.replace(calibration, camera={**camera, **registration})
+    return dataclasses.replace(calibration, camera={**_camera_of(calibration), **registration})
 
 
 def _with_measured_pinhole_blur(clip, calibration, options):
@@ -213,8 +218,7 @@ def _with_measured_pinhole_blur(clip, calibration, options):
     take on its first frame (`pipeline.measured_pinhole_blur`) in its camera, for every frame of the clip
     to take (the paper calibrates once per rig set-up); unchanged where the camera or `options`
     (PullOptions) give that blur (`pipeline.pinhole_blur_is_given`)."""
-    camera = (pipeline.camera_dict(calibration.camera) if calibration.camera is not None
-              else {"rf_px": calibration.rf, "rb_px": calibration.rb})
+    camera = _camera_of(calibration)
     if pipeline.pinhole_blur_is_given(camera, options):
         return calibration
     images = pipeline.check_sensor_images(*clip.read(calibration.start))
